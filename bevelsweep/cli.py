@@ -98,7 +98,8 @@ def mesh(config, overrides, output, plot_dir, as_json):
 
     mesh_command.run(
         cfg.gear, mu_d=cfg.parameters.mu_d, mu_k=cfg.parameters.mu_k, friction=cfg.model.friction,
-        output=output, plot_dir=plot_dir, as_json=as_json, config_toml=cfg.to_toml(), echo=click.echo,
+        friction_signs=cfg.model.friction_signs, output=output, plot_dir=plot_dir, as_json=as_json,
+        config_toml=cfg.to_toml(), echo=click.echo,
     )
 
 

@@ -269,6 +269,7 @@ class GearConfig(_Section):
     profile_shift: tuple[float, float] = _key((0.2809, -0.2809), _List(_real(ge=-1, le=1), 2, "pinion, gear"))
     root_fillet_coefficient: float = _key(0.38, _real(ge=0, le=0.5))
     bore_ratio: float = _key(2.0, _real(ge=1.2, le=4))
+    root_flank: bool = _key(False, _FLAG)
     youngs_modulus_GPa: float = _key(206.0, _real(gt=0))
     poisson_ratio: float = _key(0.3, _real(ge=0, le=0.5))
     density_kg_m3: float = _key(7850.0, _real(gt=0))
@@ -329,6 +330,7 @@ class ModelConfig(_Section):
     stiffness_amplitude: float = _key(0.0, _real(ge=0, lt=1))
     coupling: str = _key("consistent", _Choice(("consistent", "as-printed")))
     friction: bool = _key(True, _FLAG)
+    friction_signs: str = _key("consistent", _Choice(("consistent", "as-printed")))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -48,11 +48,11 @@ def coupling_vector(gear, reading):
 
 
 @lru_cache(maxsize=8)
-def _tables_cached(gear, stiffness, mu_d, mu_k, friction):
+def _tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs):
     from .gear import tables
 
     if stiffness == "micro-element":
-        return tables.build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction)
+        return tables.build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
     return tables.lumped_tables(gear)
 
 
@@ -74,7 +74,8 @@ def _kernel_tables_cached(tables):
 def mesh_tables(cfg):
     """The mesh tables the model of ``cfg`` reads (built once per gear pair and cached)."""
     par = cfg.parameters
-    return _tables_cached(cfg.gear, cfg.model.stiffness, par.mu_d, par.mu_k, cfg.model.friction)
+    model = cfg.model
+    return _tables_cached(cfg.gear, model.stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs)
 
 
 KERNEL_PIECES = 64  # pieces per table segment in the kernel's copy of the tables

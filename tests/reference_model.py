@@ -106,10 +106,31 @@ class ReferenceModel:
         self._fit_segments(evaluate, degree)
 
     # ------------------------------------------------------------------------------------------------------------
+    @staticmethod
+    def coupling_of(gear, reading):
+        """The coefficient vector c of the x_n row, written again from model-notes §4.
+
+        consistent: c = −s ∘ (a, a), the projection of the bearing motion on the line of action, with
+        a = (sin α_n cos δ_g, sin α_n sin δ_g, cos α_n) and s the force signs; as printed: the a1 … a6 of
+        Eq. 1 in the order of the printed row, ẍ_n − a1ẍ_p + a2ẍ_g − a3ÿ_p + a4ÿ_g + a5z̈_p − a6z̈_g.
+        """
+        z_p, z_g = gear.teeth
+        shaft = np.radians(gear.shaft_angle_deg)
+        d_p = np.arctan2(np.sin(shaft), z_g / z_p + np.cos(shaft))
+        d_g = shaft - d_p
+        alpha = np.radians(gear.pressure_angle_deg)
+        if reading == "consistent":
+            a = np.array([np.sin(alpha) * np.cos(d_g), np.sin(alpha) * np.sin(d_g), np.cos(alpha)])
+            return -FORCE_SIGN * np.concatenate([a, a])
+        a1, a2, a3, a4, a5, a6 = np.sin(alpha) * np.array(
+            [np.cos(d_p), np.cos(d_g), np.sin(d_p), np.sin(d_g), np.cos(d_p), np.cos(d_g)])
+        # q = (x_p, y_p, z_p, x_g, y_g, z_g): the row's terms moved to the right-hand side
+        return np.array([a1, a3, -a5, -a2, -a4, a6])
+
     @classmethod
     def from_config(cls, cfg, tables=None):
         """A :class:`ReferenceModel` with the parameters, tables and coupling of a bevelsweep config."""
-        from bevelsweep.simulate import coupling_vector, mesh_tables
+        from bevelsweep.simulate import mesh_tables
 
         if tables is None:
             tables = mesh_tables(cfg)
@@ -124,7 +145,7 @@ class ReferenceModel:
             d=p.d,
             zeta_q=list(p.zeta_p) + list(p.zeta_g),
             k_q=list(p.k_p) + list(p.k_g),
-            coupling=coupling_vector(cfg.gear, cfg.model.coupling),
+            coupling=cls.coupling_of(cfg.gear, cfg.model.coupling),
             kappa=kappa,
             breakpoints=tables.breakpoints,
             evaluate=tables.evaluate,

@@ -91,14 +91,15 @@ def test_mesh_passes_the_config_to_the_library(write_config, monkeypatch):
     monkeypatch.setitem(sys.modules, "bevelsweep.commands.mesh", fake)
     sys.modules["bevelsweep.commands"].mesh = fake
     path = write_config("[gear]\nslices = 7\n")
-    result = CliRunner().invoke(main, ["mesh", str(path), "--set", "parameters.mu_d=0.1", "-o", "m.h5",
+    sets = ["parameters.mu_d=0.1", "model.friction_signs=as-printed"]
+    result = CliRunner().invoke(main, ["mesh", str(path), "--set", sets[0], "--set", sets[1], "-o", "m.h5",
                                        "--plot", "figs", "--json"])
     assert result.exit_code == 0, result.output
     (gear, kwargs), = calls
-    cfg = load_config(path, ["parameters.mu_d=0.1"])
+    cfg = load_config(path, sets)
     assert gear == cfg.gear and gear.slices == 7
-    assert kwargs == dict(mu_d=0.1, mu_k=0.05, friction=True, output=Path("m.h5"), plot_dir=Path("figs"),
-                          as_json=True, config_toml=cfg.to_toml(), echo=click.echo)
+    assert kwargs == dict(mu_d=0.1, mu_k=0.05, friction=True, friction_signs="as-printed", output=Path("m.h5"),
+                          plot_dir=Path("figs"), as_json=True, config_toml=cfg.to_toml(), echo=click.echo)
 
 
 def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):

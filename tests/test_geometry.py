@@ -22,6 +22,7 @@ except ImportError:  # the config module is optional for the gear package
         profile_shift: tuple = (0.2809, -0.2809)
         root_fillet_coefficient: float = 0.38
         bore_ratio: float = 2.0
+        root_flank: bool = False
         youngs_modulus_GPa: float = 206.0
         poisson_ratio: float = 0.3
         density_kg_m3: float = 7850.0

@@ -24,7 +24,7 @@ def iso6336_mesh_stiffness(z1, z2, x1, x2, alpha_deg, eps, hfp=1.25):
     return c_single, c_single * (0.75 * eps + 0.25)
 
 
-def _polar_tooth(z, x, alpha, rb, rf, r_contact, alpha1, E, nu, b):
+def _polar_tooth(z, x, alpha, rb, rf, r_contact, alpha1, E, nu, b, flank):
     """Independent evaluation of the cantilever integrals in the radius, with scipy quad.
 
     Half thickness from the involute tooth-thickness formula psi(r) = pi/(2z) + 2x tan(a)/z +
@@ -45,7 +45,7 @@ def _polar_tooth(z, x, alpha, rb, rf, r_contact, alpha1, E, nu, b):
     bend = involute_part(lambda xx, h: 1.5 * (rb - ca * xx) ** 2 / h**3)
     shear = involute_part(lambda xx, h: 1.2 * (1 + nu) * ca**2 / h)
     axial = involute_part(lambda xx, h: 0.5 * sa**2 / h)
-    if rf < rb:
+    if flank and rf < rb:
         hb = rb * np.sin(psi_b)
         xr, xb = np.sqrt(rf**2 - hb**2), rb * np.cos(psi_b)
         bend += quad(lambda xx: 1.5 * (rb - ca * xx) ** 2 / hb**3, xr, xb)[0]
@@ -54,17 +54,19 @@ def _polar_tooth(z, x, alpha, rb, rf, r_contact, alpha1, E, nu, b):
     return np.array([bend, shear, axial]) / (E * b)
 
 
+@pytest.mark.parametrize("flank", [False, True])
 @pytest.mark.parametrize("member", [0, 1])
-def test_spur_tooth_integrals_match_independent_quadrature(member):
-    """Tian's alpha-parametrised integrals (Eqs. 15-17) equal the beam integrals in the radius."""
+def test_spur_tooth_integrals_match_independent_quadrature(member, flank):
+    """Tian's alpha-parametrised integrals (Eqs. 15-17) equal the beam integrals in the radius,
+    with the tooth clamped on the base circle or continued to the root at constant thickness."""
     g = spur_geometry(**TIAN)
     z, x = g.virtual_teeth[member], g.profile_shift[member]
     rb, rf = g.base_radius_mm[member, 0], g.root_radius_mm[member, 0]
     alpha2 = g.half_tooth_angle[member]
     for r_c in np.linspace(max(rb, rf) * 1.02, g.tip_radius_mm[member, 0], 4):
         alpha1 = np.sqrt((r_c / rb) ** 2 - 1) - alpha2
-        ours = tooth_compliance(rb, rf, alpha2, alpha1, 16e-3, 206.8e9, 0.3, rf / 2, 48)[:3]
-        ref = _polar_tooth(z, x, g.pressure_angle, rb, rf, r_c, alpha1, 206.8e9, 0.3, 16e-3)
+        ours = tooth_compliance(rb, rf, alpha2, alpha1, 16e-3, 206.8e9, 0.3, rf / 2, 48, flank)[:3]
+        ref = _polar_tooth(z, x, g.pressure_angle, rb, rf, r_c, alpha1, 206.8e9, 0.3, 16e-3, flank)
         assert ours == pytest.approx(ref, rel=1e-8)
 
 
@@ -74,7 +76,7 @@ def test_spur_mean_stiffness_vs_iso6336():
     ours = mean_stiffness(g) / (16.0 * 1e6)  # N/(mm um)
     _, c_ga = iso6336_mesh_stiffness(19, 48, 0, 0, 20, g.contact_ratio)
     assert g.contact_ratio == pytest.approx(1.646, abs=1e-3)
-    assert 0.9 < ours / c_ga < 1.1  # 17.9 vs 19.0
+    assert 0.9 < ours / c_ga < 1.1  # 20.3 vs 19.0
 
 
 @pytest.mark.parametrize("shift", [(0.0, 0.0), (0.2809, -0.2809)])
@@ -83,14 +85,19 @@ def test_table1_mean_stiffness_vs_iso6336(shift):
     g = pair_geometry(gear(profile_shift=shift))
     ours = mean_stiffness(g) / (g.face_width_mm * 1e6)
     _, c_ga = iso6336_mesh_stiffness(*g.virtual_teeth, *shift, 25.0, g.contact_ratio)
-    assert 1 / 1.25 < ours / c_ga < 1.25  # 16.6-16.7 vs 16.0-16.1
+    assert 1 / 1.25 < ours / c_ga < 1.25  # 18.3-19.0 vs 16.0-16.1
 
 
 def test_table1_magnitudes():
+    """Table 1 with x = 0 against the magnitudes the model notes give for this reading (the tooth
+    clamped on the base circle, one foundation term per gear, bore ratio 2): k_av 1.9e8 N/m,
+    k_max/k_min 1.8.  Continuing the tooth below the base circle (root_flank) makes it softer."""
     g = pair_geometry(gear(profile_shift=(0.0, 0.0)))
     ms = mesh_stiffness(g, np.linspace(0, 1, 801)[:-1])
-    assert 1.4e8 < ms.k.mean() < 2.2e8
-    assert 1.6 < ms.k.max() / ms.k.min() < 2.0
+    assert ms.k.mean() == pytest.approx(1.9e8, rel=0.03)
+    assert ms.k.max() / ms.k.min() == pytest.approx(1.8, abs=0.05)
+    soft = mean_stiffness(pair_geometry(gear(profile_shift=(0.0, 0.0), root_flank=True)))
+    assert 0.8 < soft / mean_stiffness(g) < 0.95
 
 
 def test_slice_convergence():

@@ -101,3 +101,61 @@ def test_gear_package_imports_no_io_or_ui_modules():
             "print(','.join(bad))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def _spur_friction_on_gear(rbp, rbg, alpha_w, s_p, side):
+    """Friction on the gear per unit mu |N| at a contact ``s_p`` from the pinion's base-tangent point.
+
+    An independent planar construction of the virtual spur pair: the pinion turns counter-
+    clockwise about the origin and drives the gear clockwise about (a, 0); the friction on the gear
+    acts along the profile tangent in the direction of the pinion's sliding over it.  Returns its
+    components along the gear's direction of rotation and along the inward radius at the contact.
+    """
+    rwp, rwg = rbp / np.cos(alpha_w), rbg / np.cos(alpha_w)
+    centre = np.array([rwp + rwg, 0.0])
+    sa, ca = np.sin(alpha_w), np.cos(alpha_w)
+    n = np.array([sa, ca]) if side == DRIVE else np.array([sa, -ca])  # the normal force on the gear
+    tangent = np.array([n[1], -n[0]])
+    p = np.array([rwp, 0.0]) + (s_p - rwp * sa) * n  # the line passes the pitch point, tangent at N1
+    w_p, w_g = 1.0, -rbp / rbg
+    v_p = w_p * np.array([-p[1], p[0]])
+    rel = p - centre
+    v_g = w_g * np.array([-rel[1], rel[0]])
+    f = np.sign((v_p - v_g) @ tangent) * tangent
+    e_t, e_r = v_g / np.linalg.norm(v_g), -rel / np.linalg.norm(rel)
+    return f @ e_t, f @ e_r
+
+
+@pytest.mark.parametrize("side", [DRIVE, BACK])
+def test_friction_terms_follow_the_sliding_and_are_perpendicular(side):
+    """One slice, single-pair zone: the friction part of (r_x, r_y, r_z) is the friction force of the
+    planar construction above (tangential: r_z; radial: r_x / cos(delta_g)), times sign(F_m); on the
+    drive side it is perpendicular to the normal force of Eq. 26.  Eqs. B-1..B-6 as printed are
+    neither.  (On the back side the model's normal force lies along the drive line, docs/model.md §5,
+    so the perpendicularity is that of the planar construction's own normal.)"""
+    from bevelsweep.gear.geometry import contact_kinematics, pair_positions
+
+    g = pair_geometry(gear(slices=1))
+    dz, pitch = g.contact_ratio - 1.0, g.pitch_phase(side)
+    phi = np.array([a for a in np.linspace(dz, 1.0, 12)[1:-1] if abs(a - pitch) > 0.02])
+    u, on = pair_positions(g, side, phi)
+    s_p = np.where(on, contact_kinematics(g, np.clip(u, 0.0, g.contact_ratio))["S_p"][..., 0], 0.0).sum(axis=0)
+    rbp, rbg = g.base_radius_mm[:, 0]
+    want = np.array([_spur_friction_on_gear(rbp, rbg, g.working_pressure_angle, s, side) for s in s_p]).T
+    sign_fm = 1.0 if side == DRIVE else -1.0
+    dg = g.pitch_angle[1]
+    for reading, agrees in (("consistent", True), ("as-printed", False)):
+        dry = mesh_state(g, side, phi, mu=0.0, signs=reading)
+        wet = mesh_state(g, side, phi, mu=MU, signs=reading)
+        d = {q: (wet[q] - dry[q]) / MU for q in ("r_x", "r_y", "r_z")}
+        got = np.array([d["r_z"], d["r_x"] / np.cos(dg)]) * sign_fm
+        normal = np.array([dry["r_x"], dry["r_y"], dry["r_z"]])
+        dot = normal[0] * d["r_x"] + normal[1] * d["r_y"] + normal[2] * d["r_z"]
+        assert np.allclose(np.sum(normal**2, axis=0), 1.0)  # one contact: a unit direction
+        assert np.allclose(d["r_y"] / np.sin(dg), d["r_x"] / np.cos(dg))
+        if agrees:
+            assert np.allclose(got, want, atol=1e-9)
+            assert side == BACK or np.max(np.abs(dot)) < 1e-12
+        else:
+            assert not np.allclose(got, want, atol=1e-3)
+            assert side == BACK or np.min(np.abs(dot)) > 0.1

@@ -47,7 +47,7 @@ def _config_lines(f):
                 else f"from {sw.start:g} to {sw.stop:g} ({sw.points} points)")
         lines.append(f"  swept: {sw.parameter} {grid}, direction {sw.direction}, "
                      f"continuation {'on' if sw.continuation else 'off'}, {f.chunk_start.size} chunks")
-    friction = "on" if m.friction else "off"
+    friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
     lines += [
         f"  model: {m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling, friction {friction}",
         f"  parameters: {fixed}",

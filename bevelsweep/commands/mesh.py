@@ -36,6 +36,7 @@ def summary(cfg_gear, tables, geom):
         "load_share": tables.load_at_points,
         "pitch_phase": {"drive": tables.pitch_phase[0], "back": tables.pitch_phase[1]},
         "mu": {"drive": tables.mu[0], "back": tables.mu[1]},
+        "friction_signs": tables.friction_signs,
         "slices": tables.slices,
         "pitch_angle_deg": [float(v) for v in geom.pitch_angle * 180.0 / 3.141592653589793],
         "outer_cone_distance_mm": geom.outer_cone_distance_mm,
@@ -65,12 +66,12 @@ def _text(s, cfg_gear):
                  f"C {L['C']:.4f}  D {L['D']:.4f} (leaving pair), 1 in the single zone")
     p, mu = s["pitch_phase"], s["mu"]
     lines.append(f"  friction reversal     phase {p['drive']:.4f} (drive, mu_d = {mu['drive']:g}), "
-                 f"{p['back']:.4f} (back, mu_k = {mu['back']:g})")
+                 f"{p['back']:.4f} (back, mu_k = {mu['back']:g}); friction signs {s['friction_signs']}")
     return "\n".join(lines)
 
 
-def run(cfg_gear, *, mu_d, mu_k, friction, output=None, plot_dir=None, as_json=False, echo=print,
-        config_toml=None, overwrite=True):
+def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=None, plot_dir=None, as_json=False,
+        echo=print, config_toml=None, overwrite=True):
     """Build the mesh tables of ``cfg_gear``; print a summary, optionally write HDF5 and PNGs.
 
     Parameters
@@ -78,6 +79,7 @@ def run(cfg_gear, *, mu_d, mu_k, friction, output=None, plot_dir=None, as_json=F
     cfg_gear : GearConfig
     mu_d, mu_k : float, friction coefficients (drive, back side)
     friction : bool, include the friction terms of r and h
+    friction_signs : str, reading of the friction signs (``[model] friction_signs``)
     output : path, optional, HDF5 mesh file (layout in docs/hdf5.md)
     plot_dir : path, optional, directory for the PNG figures
     as_json : bool, print one JSON object instead of the readable summary
@@ -85,7 +87,7 @@ def run(cfg_gear, *, mu_d, mu_k, friction, output=None, plot_dir=None, as_json=F
     config_toml : str, optional, stored in the file's ``config_toml`` attribute
     overwrite : bool, replace an existing output file
     """
-    tables = build_tables(cfg_gear, mu_d=mu_d, mu_k=mu_k, friction=friction)
+    tables = build_tables(cfg_gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
     geom = pair_geometry(cfg_gear)
     s = summary(cfg_gear, tables, geom)
     if output is not None:

@@ -82,6 +82,7 @@ class PairGeometry:
     inertia_kg_m2: np.ndarray  # (2,) I_p, I_g about the gear axes
     torsion_weight: np.ndarray  # (2,) w_p, w_g of the friction-moment term of h
     bore_radius_mm: np.ndarray  # (2,) fixed bore radius of each virtual gear (fillet foundation)
+    root_flank: bool  # the tooth between root and base circle as a constant-section beam (else clamped on r_b)
     youngs_modulus_Pa: float
     poisson_ratio: float
 
@@ -164,7 +165,7 @@ def pair_geometry(gear):
     gear : GearConfig-like
         Any object with the attributes of :class:`bevelsweep.config.GearConfig` (module_mm,
         teeth, pressure_angle_deg, face_width_mm, shaft_angle_deg, addendum_coefficient,
-        clearance_coefficient, profile_shift, bore_ratio, youngs_modulus_GPa, poisson_ratio,
+        clearance_coefficient, profile_shift, bore_ratio, root_flank, youngs_modulus_GPa, poisson_ratio,
         density_kg_m3, inertia_kg_m2, slices).
 
     Returns
@@ -186,13 +187,14 @@ def pair_geometry(gear):
         delta=delta, sigma=sigma, re=re, b=b, ro=ro, width=np.full(n, b / n), mo=mo, teeth=teeth,
         zv=zv, x=x, alpha=alpha, ha=gear.addendum_coefficient, c=gear.clearance_coefficient,
         mean_module=gear.module_mm * (re - b / 2) / re, bore_ratio=gear.bore_ratio,
+        root_flank=bool(gear.root_flank),
         inertia=inertia, real_base_scale=np.cos(delta), E=gear.youngs_modulus_GPa * 1e9,
         nu=gear.poisson_ratio,
     )
 
 
 def spur_geometry(teeth, module_mm, pressure_angle_deg, face_width_mm, *, profile_shift=(0.0, 0.0),
-                  addendum_coefficient=1.0, clearance_coefficient=0.25, bore_ratio=2.0,
+                  addendum_coefficient=1.0, clearance_coefficient=0.25, bore_ratio=2.0, root_flank=False,
                   youngs_modulus_GPa=206.0, poisson_ratio=0.3):
     """A spur gear pair as one slice, for checking the stiffness code against spur results."""
     teeth = np.asarray(teeth, float)
@@ -202,7 +204,7 @@ def spur_geometry(teeth, module_mm, pressure_angle_deg, face_width_mm, *, profil
         width=np.array([float(face_width_mm)]), mo=mo, teeth=teeth, zv=teeth,
         x=np.asarray(profile_shift, float), alpha=np.radians(pressure_angle_deg),
         ha=addendum_coefficient, c=clearance_coefficient, mean_module=float(module_mm),
-        bore_ratio=bore_ratio, inertia=np.array([1.0, 1.0]), real_base_scale=np.ones(2),
+        bore_ratio=bore_ratio, root_flank=root_flank, inertia=np.array([1.0, 1.0]), real_base_scale=np.ones(2),
         E=youngs_modulus_GPa * 1e9, nu=poisson_ratio,
     )
 
@@ -217,7 +219,7 @@ def _inertia(gear, delta, re, b):
 
 
 def _assemble(*, delta, sigma, re, b, ro, width, mo, teeth, zv, x, alpha, ha, c, mean_module,
-              bore_ratio, inertia, real_base_scale, E, nu):
+              bore_ratio, root_flank, inertia, real_base_scale, E, nu):
     r, rb, ra, rf, pb, alpha_w = _virtual_pair(mo, zv, x, alpha, ha, c)
     eps, start_u, line_u, pitch_u = _contact_path(rb[:, 0], ra[:, 0], pb[0], alpha_w)
     if not 1.0 < eps < 2.0:
@@ -239,7 +241,7 @@ def _assemble(*, delta, sigma, re, b, ro, width, mo, teeth, zv, x, alpha, ha, c,
         contact_ratio=float(eps), start_u=float(start_u), line_u=float(line_u), pitch_u=float(pitch_u),
         half_tooth_angle=_tooth_angle(zv, x, alpha), mean_base_radius_mm=rb_mean,
         arm_ratio=rb[0] / rb_mean[0], inertia_kg_m2=np.asarray(inertia, float),
-        torsion_weight=np.array([wp, 1.0 - wp]), bore_radius_mm=rf_mean / bore_ratio,
+        torsion_weight=np.array([wp, 1.0 - wp]), bore_radius_mm=rf_mean / bore_ratio, root_flank=bool(root_flank),
         youngs_modulus_Pa=float(E), poisson_ratio=float(nu),
     )
 

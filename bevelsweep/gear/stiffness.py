@@ -20,10 +20,11 @@ involute parametrised by the angle ``a`` in ``[-alpha_1, alpha_2]`` (``alpha_1``
 
 with ``alpha_2 = pi/(2 z) + inv(alpha_n) + 2 x tan(alpha_n)/z`` (Eq. 19 with the profile-shift term
 the print drops) and ``alpha_1 = tan(alpha_c) - alpha_2`` at a contact of pressure angle
-``alpha_c``.  When the root circle lies below the base circle, the part between them is a beam of
-constant half thickness ``r_b sin(alpha_2)`` (integrated in closed form, Chen & Shao 2011); when it
-lies above, the involute integral stops at the root circle.  The fillet foundation (Sainsot, Velex
-& Duverger 2004) is::
+``alpha_c``.  When the root circle lies below the base circle the tooth is clamped on the base
+circle (the integrals above); with ``root_flank`` the part between them is added as a beam of
+constant half thickness ``r_b sin(alpha_2)`` (integrated in closed form, Chen & Shao 2011).  When
+the root lies above the base circle, the involute integral stops at the root circle.  The fillet
+foundation (Sainsot, Velex & Duverger 2004) is::
 
     1/k_f = cos^2(alpha_1)/(E b) [L* (u_f/S_f)^2 + M* (u_f/S_f) + P* (1 + Q* tan^2(alpha_1))]
 
@@ -95,7 +96,7 @@ def foundation_coefficients(h_f, theta_f):
     return np.tensordot(SAINSOT, basis, axes=(1, 0))
 
 
-def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_points=48):
+def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_points=48, flank=False):
     """Bending, shear, axial and fillet-foundation compliance of one tooth, m/N.
 
     Parameters
@@ -107,6 +108,8 @@ def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_p
     E, nu : float, Young's modulus (Pa) and Poisson's ratio
     r_int : array_like, bore radius (same unit as ``rb``)
     quadrature_points : int, Gauss-Legendre points on the involute
+    flank : bool, where the root circle lies below the base circle, add the part between them as a
+        beam of constant half thickness (else the tooth is clamped on the base circle)
 
     Returns
     -------
@@ -128,15 +131,15 @@ def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_p
     bend = np.sum(w * 1.5 * (1.0 - ca[..., None] * x) ** 2 * dx / h**3, axis=-1)
     shear = 1.2 * (1.0 + nu) * ca**2 * np.sum(w * dx / h, axis=-1)
     axial = 0.5 * sa**2 * np.sum(w * dx / h, axis=-1)
-    # constant-section part between root and base circle (only where r_f < r_b)
-    hb = np.sin(alpha2)
+    hb = np.sin(alpha2)  # half thickness on the base circle / r_b
     below = ratio < 1.0
-    xr = np.sqrt(np.clip(ratio**2 - hb**2, 0.0, None))
-    xb = np.cos(alpha2)
-    length = np.where(below, xb - xr, 0.0)
-    bend = bend + np.where(below, ((1 - ca * xr) ** 3 - (1 - ca * xb) ** 3) / (3 * ca) * 1.5 / hb**3, 0.0)
-    shear = shear + 1.2 * (1.0 + nu) * ca**2 * length / hb
-    axial = axial + 0.5 * sa**2 * length / hb
+    if flank:  # the part between root and base circle (where r_f < r_b) as a constant-section beam
+        xr = np.sqrt(np.clip(ratio**2 - hb**2, 0.0, None))
+        xb = np.cos(alpha2)
+        length = np.where(below, xb - xr, 0.0)
+        bend = bend + np.where(below, ((1 - ca * xr) ** 3 - (1 - ca * xb) ** 3) / (3 * ca) * 1.5 / hb**3, 0.0)
+        shear = shear + 1.2 * (1.0 + nu) * ca**2 * length / hb
+        axial = axial + 0.5 * sa**2 * length / hb
     # fillet foundation (Sainsot 2004) on the root circle
     h_root = np.where(below, hb, np.sin(a_low) + t_root * np.cos(a_low))  # half thickness / r_b
     theta_f = np.arcsin(np.clip(h_root / ratio, -1.0, 1.0))
@@ -163,7 +166,7 @@ def pair_compliance(geom, u, quadrature_points=48):
         rb = geom.base_radius_mm[j]
         alpha1 = s / rb - geom.half_tooth_angle[j]  # tan(alpha_c) - alpha_2
         out[1:] += tooth_compliance(rb, geom.root_radius_mm[j], geom.half_tooth_angle[j], alpha1,
-                                    width, E, nu, geom.bore_radius_mm[j], quadrature_points)
+                                    width, E, nu, geom.bore_radius_mm[j], quadrature_points, geom.root_flank)
     return out
 
 

@@ -54,6 +54,7 @@ class MeshTables:
     slices : int
     pitch_phase : tuple of 2 floats, phase of the pitch-point crossing per side (nan if none)
     mu : tuple of 2 floats, friction coefficients used (drive, back)
+    friction_signs : str, the reading of the friction signs (:func:`friction_sign_factors`)
     load_at_points : dict, load share of a pair at A, B (entering pair) and C, D (leaving pair)
     component_means : dict, ``{component: (mean stiffness alone N/m, mean deflection share)}``
     """
@@ -70,6 +71,7 @@ class MeshTables:
     slices: int
     pitch_phase: tuple
     mu: tuple
+    friction_signs: str = "consistent"
     load_at_points: dict = field(default_factory=dict)
     component_means: dict = field(default_factory=dict)
 
@@ -99,11 +101,29 @@ class MeshTables:
 # --- exact phase functions ------------------------------------------------------------------
 
 
-def mesh_state(geom, side, phi, *, mu, quadrature_points=48, state_phi=None):
+FRICTION_SIGNS = ("consistent", "as-printed")
+
+
+def friction_sign_factors(side, reading):
+    """Signs (radial, tangential) of the friction terms of r_x, r_y and of r_z, h on ``side``.
+
+    ``"consistent"``: the friction force is perpendicular to the normal force and opposes the
+    sliding on both sides (on the back side the normal force is ``F_m < 0`` along the drive line,
+    so the tangential terms change sign there).  ``"as-printed"``: Eqs. B-1..B-8, ``+`` throughout.
+    """
+    if reading == "as-printed":
+        return 1.0, 1.0
+    if reading == "consistent":
+        return -1.0, (1.0 if side == DRIVE else -1.0)
+    raise ValueError(f"unknown friction_signs reading {reading!r}")
+
+
+def mesh_state(geom, side, phi, *, mu, quadrature_points=48, state_phi=None, signs="consistent"):
     """The quantities of :data:`QUANTITIES` at phases ``phi``, with k, k1, k2 in N/m.
 
     ``state_phi`` decides the discrete state (pairs in contact, sliding sign); the table builder
-    passes each segment's midpoint so that the segment ends give one-sided limits.
+    passes each segment's midpoint so that the segment ends give one-sided limits.  ``signs`` is
+    the reading of the friction signs (:func:`friction_sign_factors`).
     """
     phi = np.atleast_1d(np.asarray(phi, float))
     sphi = phi if state_phi is None else np.broadcast_to(np.asarray(state_phi, float), phi.shape)
@@ -114,12 +134,13 @@ def mesh_state(geom, side, phi, *, mu, quadrature_points=48, state_phi=None):
     u_state, _ = pair_positions(geom, side, sphi)
     lam = np.sign(u_state - geom.pitch_u)[..., None]  # (2, P, 1), constant on a segment
     ag = np.broadcast_to(kin["alpha_g"][..., None], kin["S_p"].shape)
-    normal = np.einsum("o,ipo->p", J, L[..., None] * (np.sin(ag) + lam * mu * np.cos(ag)))
-    axial = np.einsum("o,ipo->p", J, L[..., None] * (np.cos(ag) + lam * mu * np.sin(ag)))
+    s_rad, s_tan = friction_sign_factors(side, signs)
+    normal = np.einsum("o,ipo->p", J, L[..., None] * (np.sin(ag) + s_rad * lam * mu * np.cos(ag)))
+    axial = np.einsum("o,ipo->p", J, L[..., None] * (np.cos(ag) + s_tan * lam * mu * np.sin(ag)))
     wp, wg = geom.torsion_weight
     rbp, rbg = geom.mean_base_radius_mm
     arms = wp * kin["S_p"] / rbp + wg * kin["S_g"] / rbg
-    h = np.dot(geom.arm_ratio, J) * L.sum(axis=0) + mu * np.einsum("o,ipo->p", J, L[..., None] * lam * arms)
+    h = np.dot(geom.arm_ratio, J) * L.sum(axis=0) + s_tan * mu * np.einsum("o,ipo->p", J, L[..., None] * lam * arms)
     dg = geom.pitch_angle[GEAR]
     return {
         "k": ms.k, "r_x": np.cos(dg) * normal, "r_y": np.sin(dg) * normal, "r_z": axial, "h": h,
@@ -164,7 +185,7 @@ def _segment_means(coef_k, widths):
     return float(np.sum(widths * (coef_k @ half_int)))
 
 
-def build_tables(gear, *, mu_d, mu_k, friction=True):
+def build_tables(gear, *, mu_d, mu_k, friction=True, friction_signs="consistent"):
     """Tabulate the mesh quantities of both contact sides once for a gear pair.
 
     Parameters
@@ -173,6 +194,7 @@ def build_tables(gear, *, mu_d, mu_k, friction=True):
         ``quadrature_points`` and ``table_degree``
     mu_d, mu_k : float, friction coefficients of the drive and back side
     friction : bool, if False the friction terms of r and h are dropped (mu = 0)
+    friction_signs : str, ``"consistent"`` or ``"as-printed"`` (:func:`friction_sign_factors`)
 
     Returns
     -------
@@ -188,7 +210,7 @@ def build_tables(gear, *, mu_d, mu_k, friction=True):
     state = np.repeat(0.5 * (lo + hi), nc)
     coef = np.empty((2, lo.size, len(QUANTITIES), nc))
     for side in (DRIVE, BACK):
-        vals = mesh_state(geom, side, phi, mu=mu[side], quadrature_points=nq, state_phi=state)
+        vals = mesh_state(geom, side, phi, mu=mu[side], quadrature_points=nq, state_phi=state, signs=friction_signs)
         stacked = np.stack([vals[q].reshape(lo.size, nc) for q in QUANTITIES], axis=1)
         coef[side] = chebyshev_fit(stacked)
     k_av = _segment_means(coef[DRIVE, :, 0], hi - lo)
@@ -198,7 +220,8 @@ def build_tables(gear, *, mu_d, mu_k, friction=True):
     k_dense = chebyshev.chebval(dense, coef[DRIVE, :, 0].T, tensor=True) * k_av  # (S, 201)
     eps = geom.contact_ratio
     dz = eps - 1.0
-    ends = mesh_state(geom, DRIVE, [0.0, dz], mu=mu[DRIVE], quadrature_points=nq, state_phi=[0.5 * dz] * 2)
+    ends = mesh_state(geom, DRIVE, [0.0, dz], mu=mu[DRIVE], quadrature_points=nq, state_phi=[0.5 * dz] * 2,
+                      signs=friction_signs)
     grid = (np.arange(_SUMMARY_POINTS) + 0.5) / _SUMMARY_POINTS
     summary = component_summary(mesh_stiffness(geom, grid, DRIVE, quadrature_points=nq))
     return MeshTables(
@@ -207,6 +230,7 @@ def build_tables(gear, *, mu_d, mu_k, friction=True):
                             * np.cos(geom.pressure_angle)),
         k_mean_N_per_m=k_av, k_min_N_per_m=float(k_dense.min()), k_max_N_per_m=float(k_dense.max()),
         slices=geom.slices, pitch_phase=(geom.pitch_phase(DRIVE), geom.pitch_phase(BACK)), mu=mu,
+        friction_signs=friction_signs,
         load_at_points={"A": float(ends["L1"][0]), "B": float(ends["L1"][1]),
                         "C": float(ends["L2"][0]), "D": float(ends["L2"][1])},
         component_means=summary,

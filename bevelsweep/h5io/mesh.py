@@ -64,7 +64,7 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=48, ov
             quantities=list(QUANTITIES), sides=["drive", "back"], contact_ratio=tables.contact_ratio,
             double_zone_fraction=tables.double_zone_fraction, base_pitch_mm=tables.base_pitch_mm,
             k_mean_N_per_m=tables.k_mean_N_per_m, k_min_N_per_m=tables.k_min_N_per_m,
-            k_max_N_per_m=tables.k_max_N_per_m, slices=tables.slices,
+            k_max_N_per_m=tables.k_max_N_per_m, slices=tables.slices, friction_signs=tables.friction_signs,
             convention="numpy.polynomial.chebyshev; on segment s, x = 2 (phi - bp[s])/(bp[s+1] - bp[s]) - 1",
             **{f"load_{p}": v for p, v in tables.load_at_points.items()},
         )
@@ -81,7 +81,7 @@ def _write_geometry(g, geom):
         working_pressure_angle_deg=np.degrees(geom.working_pressure_angle),
         pitch_point_base_pitches=geom.pitch_u, mean_base_radius_mm=geom.mean_base_radius_mm,
         inertia_kg_m2=geom.inertia_kg_m2, torsion_weight=geom.torsion_weight,
-        bore_radius_mm=geom.bore_radius_mm, youngs_modulus_Pa=geom.youngs_modulus_Pa,
+        bore_radius_mm=geom.bore_radius_mm, root_flank=geom.root_flank, youngs_modulus_Pa=geom.youngs_modulus_Pa,
         poisson_ratio=geom.poisson_ratio,
     )
     ro = _dataset(g, "cone_distance_mm", geom.cone_distance_mm, "mm", description="R_o of slice centres")
@@ -119,5 +119,6 @@ def read_tables(path):
             slices=int(a["slices"]), pitch_phase=(float(f["drive"].attrs["pitch_phase"]),
                                                   float(f["back"].attrs["pitch_phase"])),
             mu=(float(f["drive"].attrs["mu"]), float(f["back"].attrs["mu"])),
+            friction_signs=str(a.get("friction_signs", "as-printed")),  # files before the attribute: Eqs. B-1..B-8
             load_at_points={p: float(a[f"load_{p}"]) for p in "ABCD"},
         )
