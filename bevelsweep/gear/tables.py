@@ -14,11 +14,13 @@ With ``L_i`` the load shares, ``J_o`` the slice weights, ``alpha_gio`` the gear 
 the contact point, ``lambda_io`` the sliding sign, ``S_pio, S_gio`` the friction arms, ``p_o`` the
 arm ratios and ``w_p, w_g`` the torsion weights (see :mod:`bevelsweep.gear.geometry`)::
 
-    r_x = cos(delta_g) sum_i sum_o J_o L_i [sin(alpha_gio) + lambda_io mu cos(alpha_gio)]
-    r_y = sin(delta_g) sum_i sum_o J_o L_i [sin(alpha_gio) + lambda_io mu cos(alpha_gio)]
-    r_z =              sum_i sum_o J_o L_i [cos(alpha_gio) + lambda_io mu sin(alpha_gio)]
-    h   = sum_o p_o J_o sum_i L_i + mu sum_i sum_o L_i lambda_io J_o [w_p S_pio/R'_bp + w_g S_gio/R'_bg]
+    r_x = cos(delta_g) sum_i sum_o J_o L_i [sin(alpha_gio) + s_r lambda_io mu cos(alpha_gio)]
+    r_y = sin(delta_g) sum_i sum_o J_o L_i [sin(alpha_gio) + s_r lambda_io mu cos(alpha_gio)]
+    r_z =              sum_i sum_o J_o L_i [cos(alpha_gio) + s_t lambda_io mu sin(alpha_gio)]
+    h   = sum_o p_o J_o sum_i L_i + s_t mu sum_i sum_o L_i lambda_io J_o [w_p S_pio/R'_bp + w_g S_gio/R'_bg]
     k   = sum_i sum_o k_io / k_av
+
+with the friction signs ``s_r, s_t`` of :func:`friction_sign_factors` (Eqs. B-1..B-8 print ``+1``).
 
 ``mu`` is ``mu_d`` on the drive side and ``mu_k`` on the back side (0 without friction); a pair out
 of contact has ``L_i = 0``.  ``k_av`` is the mean of the drive-side stiffness over one cycle.
@@ -99,9 +101,6 @@ class MeshTables:
 
 
 # --- exact phase functions ------------------------------------------------------------------
-
-
-FRICTION_SIGNS = ("consistent", "as-printed")
 
 
 def friction_sign_factors(side, reading):
