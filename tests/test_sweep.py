@@ -290,6 +290,18 @@ def test_another_config_is_refused_unless_overwrite(tmp_path):
     assert read_sweep(path, sections=False).config.parameters.F == 0.1
 
 
+def test_a_file_from_before_a_model_key_is_refused(tmp_path):
+    """A key added since the file was written took its default there: resuming would mix two models."""
+    path = tmp_path / "r.h5"
+    run_sweep(tiny(), path=path, jobs=1, progress=False)
+    with h5py.File(path, "a") as f:
+        f.attrs["config_toml"] = "\n".join(line for line in f.attrs["config_toml"].splitlines()
+                                           if not line.startswith("friction_signs"))
+    with pytest.raises(BevelsweepError, match=r"written by an older bevelsweep, without model.friction_signs: "
+                                              r"its points follow other model defaults; use --overwrite"):
+        run_sweep(tiny(), path=path, jobs=1, progress=False)
+
+
 def test_a_file_of_another_kind_is_refused(tmp_path):
     path = tmp_path / "plain.h5"
     with h5py.File(path, "w") as f:

@@ -22,6 +22,7 @@ written once and read once, whatever the number of points or chunks.
 import dataclasses
 import os
 import shutil
+import tomllib
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -292,6 +293,12 @@ def _chunks_covered(row_done, chunk_start, chunk_stop):
     return np.array([bool(np.all(row_done[a:b])) for a, b in zip(chunk_start, chunk_stop)], dtype=bool)
 
 
+def _keys_missing(old_toml, new_toml):
+    """``section.key`` names of ``new_toml`` that ``old_toml`` does not set (keys added since it was written)."""
+    old, new = tomllib.loads(old_toml), tomllib.loads(new_toml)
+    return [f"{s}.{k}" for s, keys in new.items() if isinstance(keys, dict) for k in keys if k not in old.get(s, {})]
+
+
 def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history):
     """Write a new sweep file with every point not computed yet (replaces any file at ``path``)."""
     with _new_file(path) as f:
@@ -319,6 +326,10 @@ def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, over
         old = read_sweep(path, sections=False, what="sweep")
         if old.config is None:
             raise BevelsweepError(f"{path}: its configuration does not load ({old.config_error}); {hint}")
+        missing = _keys_missing(old.config_toml, cfg.to_toml())
+        if missing:
+            raise BevelsweepError(f"{path} was written by an older bevelsweep, without {', '.join(missing)}: its points "
+                                  f"follow other model defaults; {hint}")
         difference = config_difference(old.config, cfg)
         if difference:
             raise BevelsweepError(f"{path} holds a sweep of a different configuration ({difference}); {hint}")
