@@ -109,7 +109,8 @@ def _spur_friction_on_gear(rbp, rbg, alpha_w, s_p, side):
     An independent planar construction of the virtual spur pair: the pinion turns counter-
     clockwise about the origin and drives the gear clockwise about (a, 0); the friction on the gear
     acts along the profile tangent in the direction of the pinion's sliding over it.  Returns its
-    components along the gear's direction of rotation and along the inward radius at the contact.
+    components along the gear's direction of rotation and along the inward radius at the contact, and
+    the moments of the friction on the pinion and on the gear, each in its own direction of rotation.
     """
     rwp, rwg = rbp / np.cos(alpha_w), rbg / np.cos(alpha_w)
     centre = np.array([rwp + rwg, 0.0])
@@ -123,7 +124,9 @@ def _spur_friction_on_gear(rbp, rbg, alpha_w, s_p, side):
     v_g = w_g * np.array([-rel[1], rel[0]])
     f = np.sign((v_p - v_g) @ tangent) * tangent
     e_t, e_r = v_g / np.linalg.norm(v_g), -rel / np.linalg.norm(rel)
-    return f @ e_t, f @ e_r
+    m_p = -f @ (v_p / np.linalg.norm(v_p)) * np.linalg.norm(p)
+    m_g = f @ e_t * np.linalg.norm(rel)
+    return f @ e_t, f @ e_r, m_p, m_g
 
 
 @pytest.mark.parametrize("side", [DRIVE, BACK])
@@ -131,7 +134,9 @@ def test_friction_terms_follow_the_sliding_and_are_perpendicular(side):
     """One slice, single-pair zone: the friction part of (r_x, r_y, r_z) is the friction force of the
     planar construction above (tangential: r_z; radial: r_x / cos(delta_g)), times sign(F_m); on the
     drive side it is perpendicular to the normal force of Eq. 26.  Eqs. B-1..B-6 as printed are
-    neither.  (On the back side the model's normal force lies along the drive line, docs/model.md §5,
+    neither.  The friction part of h is the friction moments' share of x_n'' (x_n = r_bp theta_p -
+    r_bg theta_g: the pinion's moment counts against, the gear's for), in both readings on the drive
+    side and only in the consistent one on the back side.  (On the back side the model's normal force lies along the drive line, docs/model.md §5,
     so the perpendicularity is that of the planar construction's own normal.)"""
     from bevelsweep.gear.geometry import contact_kinematics, pair_positions
 
@@ -141,18 +146,23 @@ def test_friction_terms_follow_the_sliding_and_are_perpendicular(side):
     u, on = pair_positions(g, side, phi)
     s_p = np.where(on, contact_kinematics(g, np.clip(u, 0.0, g.contact_ratio))["S_p"][..., 0], 0.0).sum(axis=0)
     rbp, rbg = g.base_radius_mm[:, 0]
-    want = np.array([_spur_friction_on_gear(rbp, rbg, g.working_pressure_angle, s, side) for s in s_p]).T
+    planar = np.array([_spur_friction_on_gear(rbp, rbg, g.working_pressure_angle, s, side) for s in s_p]).T
+    want = planar[:2]
+    w_p, w_g = g.torsion_weight
+    rbp_m, rbg_m = g.mean_base_radius_mm
+    want_h = -planar[2] * w_p / rbp_m + planar[3] * w_g / rbg_m
     sign_fm = 1.0 if side == DRIVE else -1.0
     dg = g.pitch_angle[1]
     for reading, agrees in (("consistent", True), ("as-printed", False)):
         dry = mesh_state(g, side, phi, mu=0.0, signs=reading)
         wet = mesh_state(g, side, phi, mu=MU, signs=reading)
-        d = {q: (wet[q] - dry[q]) / MU for q in ("r_x", "r_y", "r_z")}
+        d = {q: (wet[q] - dry[q]) / MU for q in ("r_x", "r_y", "r_z", "h")}
         got = np.array([d["r_z"], d["r_x"] / np.cos(dg)]) * sign_fm
         normal = np.array([dry["r_x"], dry["r_y"], dry["r_z"]])
         dot = normal[0] * d["r_x"] + normal[1] * d["r_y"] + normal[2] * d["r_z"]
         assert np.allclose(np.sum(normal**2, axis=0), 1.0)  # one contact: a unit direction
         assert np.allclose(d["r_y"] / np.sin(dg), d["r_x"] / np.cos(dg))
+        assert np.allclose(d["h"] * sign_fm, want_h, atol=1e-9) == (agrees or side == DRIVE)
         if agrees:
             assert np.allclose(got, want, atol=1e-9)
             assert side == BACK or np.max(np.abs(dot)) < 1e-12
