@@ -302,6 +302,14 @@ def test_a_file_from_before_a_model_key_is_refused(tmp_path):
         run_sweep(tiny(), path=path, jobs=1, progress=False)
 
 
+def test_a_key_left_to_its_derived_default_is_a_config_difference(tmp_path):
+    """initial.x_n left out (its default derives from D + F) is not a key the file lacks."""
+    path = tmp_path / "r.h5"
+    run_sweep(tiny(), path=path, jobs=1, progress=False)
+    with pytest.raises(BevelsweepError, match=r"holds a sweep of a different configuration \(\[initial\] x_n"):
+        run_sweep(tiny("initial.x_n=1.2"), path=path, jobs=1, progress=False)
+
+
 def test_a_file_of_another_kind_is_refused(tmp_path):
     path = tmp_path / "plain.h5"
     with h5py.File(path, "w") as f:

@@ -293,10 +293,11 @@ def _chunks_covered(row_done, chunk_start, chunk_stop):
     return np.array([bool(np.all(row_done[a:b])) for a, b in zip(chunk_start, chunk_stop)], dtype=bool)
 
 
-def _keys_missing(old_toml, new_toml):
-    """``section.key`` names of ``new_toml`` that ``old_toml`` does not set (keys added since it was written)."""
-    old, new = tomllib.loads(old_toml), tomllib.loads(new_toml)
-    return [f"{s}.{k}" for s, keys in new.items() if isinstance(keys, dict) for k in keys if k not in old.get(s, {})]
+def _keys_added(stored_toml, config):
+    """``section.key`` names that ``config``, read from ``stored_toml``, writes and the stored text does not set:
+    the keys added since the file was written, which took today's defaults when it was read back."""
+    stored, now = tomllib.loads(stored_toml), tomllib.loads(config.to_toml())
+    return [f"{s}.{k}" for s, keys in now.items() if isinstance(keys, dict) for k in keys if k not in stored.get(s, {})]
 
 
 def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history):
@@ -326,7 +327,7 @@ def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, over
         old = read_sweep(path, sections=False, what="sweep")
         if old.config is None:
             raise BevelsweepError(f"{path}: its configuration does not load ({old.config_error}); {hint}")
-        missing = _keys_missing(old.config_toml, cfg.to_toml())
+        missing = _keys_added(old.config_toml, old.config)
         if missing:
             raise BevelsweepError(f"{path} was written by an older bevelsweep, without {', '.join(missing)}: its points "
                                   f"follow other model defaults; {hint}")
