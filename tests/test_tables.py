@@ -5,7 +5,7 @@ import time
 import numpy as np
 import pytest
 
-from bevelsweep.gear.geometry import BACK, DRIVE, pair_geometry
+from bevelsweep.gear.geometry import BACK, DRIVE, contact_kinematics, pair_geometry, pair_positions
 from bevelsweep.gear.tables import QUANTITIES, build_tables, lumped_tables, mesh_state
 from test_geometry import gear
 
@@ -138,8 +138,6 @@ def test_friction_terms_follow_the_sliding_and_are_perpendicular(side):
     r_bg theta_g: the pinion's moment counts against, the gear's for), in both readings on the drive
     side and only in the consistent one on the back side.  (On the back side the model's normal force lies along the drive line, docs/model.md §5,
     so the perpendicularity is that of the planar construction's own normal.)"""
-    from bevelsweep.gear.geometry import contact_kinematics, pair_positions
-
     g = pair_geometry(gear(slices=1))
     dz, pitch = g.contact_ratio - 1.0, g.pitch_phase(side)
     phi = np.array([a for a in np.linspace(dz, 1.0, 12)[1:-1] if abs(a - pitch) > 0.02])
