@@ -276,7 +276,7 @@ class GearConfig(_Section):
     inertia_kg_m2: str | tuple[float, float] = _key(
         "blank", _WordOr("blank", "computed from the gear blanks", _List(_real(gt=0), 2, "I_p, I_g")))
     slices: int = _key(20, _int(ge=1, le=500))
-    quadrature_points: int = _key(48, _int(ge=8, le=400))
+    quadrature_points: int = _key(48, _int(ge=8, le=400))  # = gear.stiffness.QUADRATURE_POINTS (tested)
     table_degree: int = _key(24, _int(ge=4, le=64))
 
     @property

@@ -2,10 +2,11 @@
 
 Library code raises :class:`BevelsweepError` subclasses for bad input; the CLI turns them into
 one line and exit status 2.  Failures *inside* a run (divergence, step-size underflow, ...) are
-never exceptions: kernels return a :class:`Status` code and the caller records it.
+never exceptions: kernels return a :class:`Status` code (defined with them, in
+:mod:`bevelsweep.dynamics.status`, and re-exported here) and the caller records it.
 """
 
-from enum import IntEnum
+from .dynamics.status import MESSAGES, Status  # noqa: F401  (re-exported: the codes are defined with the kernels)
 
 
 class BevelsweepError(Exception):
@@ -52,24 +53,3 @@ _MISSING = _Missing()
 MISSING = _MISSING  # value placeholder for errors about a key that has no value (e.g. unknown sections)
 
 
-class Status(IntEnum):
-    """Outcome of one simulated point; stored in HDF5 with :data:`MESSAGES` in its attributes."""
-
-    OK = 0
-    DIVERGED = 1
-    STEP_UNDERFLOW = 2
-    TOO_MANY_STEPS = 3
-    CHATTER = 4
-    NONFINITE = 5
-    NOT_RUN = 6
-
-
-MESSAGES = {
-    Status.OK: "ok",
-    Status.DIVERGED: "the state exceeded [integration] divergence; the motion is unbounded for these parameters",
-    Status.STEP_UNDERFLOW: "the step size fell below the floating-point resolution of t; loosen [integration] rtol/atol",
-    Status.TOO_MANY_STEPS: "more than [integration] max_steps_per_period steps in one mesh period; raise it or loosen rtol",
-    Status.CHATTER: "more than [integration] max_events_per_period contact switches in one mesh period (chattering)",
-    Status.NONFINITE: "a non-finite value appeared in the state or its derivative",
-    Status.NOT_RUN: "not computed yet",
-}

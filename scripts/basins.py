@@ -19,7 +19,7 @@ from joblib import Parallel, delayed
 
 from bevelsweep.config import load_config
 from bevelsweep.errors import Status
-from bevelsweep.simulate import simulate_point
+from bevelsweep.analysis.point import simulate_point
 
 
 def outcome(path, sets, x0, v0, transient, record):

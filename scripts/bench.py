@@ -29,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # the plain-numpy reference model lives with the tests
 
 from bevelsweep.config import load_config  # noqa: E402
-from bevelsweep.h5io.results import read_sweep  # noqa: E402
-from bevelsweep.simulate import mesh_tables, simulate_point  # noqa: E402
+from bevelsweep.io.read import read_sweep  # noqa: E402
+from bevelsweep.analysis.point import mesh_tables, model_tables, simulate_point  # noqa: E402
 
 
 def sweep_sets(points, transient, record):
@@ -110,7 +110,7 @@ def part_b(omegas, periods):
                           [f"parameters.omega={om}", "integration.rtol=1e-8", "integration.atol=1e-10",
                            "integration.transient_periods=0", f"integration.record_periods={periods}",
                            "lyapunov.enabled=false"])
-        tables = mesh_tables(cfg)
+        tables = model_tables(cfg)
         simulate_point(cfg, tables=tables, record=2)  # compiled / loaded before timing
         runs = []
         for _ in range(REPEATS):  # the same mesh periods as the baseline, from the same state; median
@@ -118,7 +118,7 @@ def part_b(omegas, periods):
             ours = simulate_point(cfg, tables=tables)
             runs.append(time.perf_counter() - t0)
         t_ours = float(np.median(runs))
-        ref = ReferenceModel.from_config(cfg, tables)
+        ref = ReferenceModel.from_config(cfg, mesh_tables(cfg))
         t0 = time.perf_counter()
         ref.run(cfg.initial.state(cfg.parameters), periods, rtol=1e-8, atol=1e-10,
                 max_step_fraction=cfg.integration.max_step,
@@ -141,7 +141,7 @@ def line_fit(x, y, unit):
 
 
 def part_c(tmp, quick):
-    from bevelsweep.sweep import run_sweep
+    from bevelsweep.sweeps.run import run_sweep
 
     def sweep_time(points, record, jobs, name):
         cfg = load_config(ROOT / "configs/omega.toml",

@@ -16,7 +16,7 @@ import time
 
 CODE = (
     "from bevelsweep.config import load_config\n"
-    "from bevelsweep.simulate import simulate_point\n"
+    "from bevelsweep.analysis.point import simulate_point\n"
     "r = simulate_point(load_config(None, ['integration.transient_periods=2', 'integration.record_periods=2']))\n"
     "print('label', r.label)\n"
 )

@@ -130,7 +130,7 @@ class ReferenceModel:
     @classmethod
     def from_config(cls, cfg, tables=None):
         """A :class:`ReferenceModel` with the parameters, tables and coupling of a bevelsweep config."""
-        from bevelsweep.simulate import mesh_tables
+        from bevelsweep.analysis.point import mesh_tables
 
         if tables is None:
             tables = mesh_tables(cfg)

@@ -1,10 +1,7 @@
-"""The installed ``bevelsweep`` console script: start-up time, clean errors, and the wiring of its commands."""
+"""The installed ``bevelsweep`` console script: a light start-up, clean errors, and the wiring of its commands."""
 
-import shutil
 import subprocess
 import sys
-import time
-import types
 from pathlib import Path
 
 import click
@@ -15,27 +12,12 @@ from bevelsweep import __version__
 from bevelsweep.cli import main
 from bevelsweep.config import load_config
 
-
-def _script():
-    beside = Path(sys.executable).with_name("bevelsweep")
-    found = str(beside) if beside.exists() else shutil.which("bevelsweep")
-    if found is None:
-        pytest.fail("the bevelsweep console script is not installed: pip install -e .")
-    return found
+from helpers import bevelsweep
 
 
-def bevelsweep(*args):
-    return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=60)
-
-
-def test_version_is_fast():
-    bevelsweep("--version")  # warm the file cache
-    start = time.perf_counter()
-    done = bevelsweep("--version")
-    elapsed = time.perf_counter() - start
-    print(f"bevelsweep --version: {elapsed:.3f} s wall time (target < 0.5 s)")
+def test_version():
+    done = bevelsweep("--version")  # fast: it imports nothing heavy (below); scripts/bench.py times it
     assert done.returncode == 0 and done.stdout.strip() == f"bevelsweep, version {__version__}"
-    assert elapsed < 1.5
 
 
 def test_importing_the_cli_imports_nothing_heavy():
@@ -84,12 +66,10 @@ def test_missing_config_file(tmp_path):
 
 
 def test_mesh_passes_the_config_to_the_library(write_config, monkeypatch):
+    from bevelsweep.commands import mesh
+
     calls = []
-    fake = types.ModuleType("bevelsweep.commands.mesh")
-    fake.run = lambda gear, **kwargs: calls.append((gear, kwargs))
-    monkeypatch.setitem(sys.modules, "bevelsweep.commands", types.ModuleType("bevelsweep.commands"))
-    monkeypatch.setitem(sys.modules, "bevelsweep.commands.mesh", fake)
-    sys.modules["bevelsweep.commands"].mesh = fake
+    monkeypatch.setattr(mesh, "run", lambda gear, **kwargs: calls.append((gear, kwargs)))
     path = write_config("[gear]\nslices = 7\n")
     sets = ["parameters.mu_d=0.1", "model.friction_signs=as-printed"]
     result = CliRunner().invoke(main, ["mesh", str(path), "--set", sets[0], "--set", sets[1], "-o", "m.h5",
@@ -103,14 +83,14 @@ def test_mesh_passes_the_config_to_the_library(write_config, monkeypatch):
 
 
 def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):
-    from bevelsweep import sweep
     from bevelsweep.errors import WorkerLost
+    from bevelsweep.sweeps import run as sweep_run
 
     def dies(cfg, **kwargs):
         raise WorkerLost("a worker process died (The exit codes of the workers are {SIGKILL(-9)}): killed, "
                          "out of memory, or a crash")
 
-    monkeypatch.setattr(sweep, "run_sweep", dies)
+    monkeypatch.setattr(sweep_run, "run_sweep", dies)
     result = CliRunner().invoke(main, ["run", "-o", str(tmp_path / "x.h5")])
     assert result.exit_code == 1
     assert result.output.strip().splitlines() == [

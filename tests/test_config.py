@@ -264,3 +264,9 @@ def test_missing_file_is_an_os_error(tmp_path):
 def test_messages_in_code(call, message):
     with pytest.raises(ConfigError, match="^" + re.escape(message) + "$"):
         call(Config())
+
+
+def test_the_quadrature_default_is_the_stiffness_module_s():
+    from bevelsweep.gear.stiffness import QUADRATURE_POINTS
+
+    assert GearConfig().quadrature_points == QUADRATURE_POINTS

@@ -16,9 +16,10 @@ import math
 import numpy as np
 import pytest
 
-from bevelsweep.simulate import coupling_vector, simulate_point
+from bevelsweep.analysis.point import simulate_point
+from bevelsweep.gear.coupling import coupling_vector
 
-from dyn_helpers import cfg_of
+from helpers import cfg_of
 
 UNDAMPED = [
     "model.stiffness=constant", "model.friction=false", "model.coupling=consistent",

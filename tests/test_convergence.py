@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from bevelsweep.simulate import simulate_point
+from bevelsweep.analysis.point import simulate_point
 
-from dyn_helpers import cfg_of
+from helpers import cfg_of
 
 
 def test_stroboscopic_points_converge_with_rtol():

@@ -7,35 +7,7 @@ import pytest
 
 from bevelsweep.gear.geometry import BACK, DRIVE, contact_kinematics, pair_geometry, pair_positions
 
-try:
-    from bevelsweep.config import GearConfig as _Gear
-except ImportError:  # the config module is optional for the gear package
-    @dataclasses.dataclass(frozen=True)
-    class _Gear:
-        module_mm: float = 4.0
-        teeth: tuple = (10, 16)
-        pressure_angle_deg: float = 25.0
-        face_width_mm: float = 10.0
-        shaft_angle_deg: float = 90.0
-        addendum_coefficient: float = 1.0
-        clearance_coefficient: float = 0.25
-        profile_shift: tuple = (0.2809, -0.2809)
-        root_fillet_coefficient: float = 0.38
-        bore_ratio: float = 2.0
-        root_flank: bool = False
-        youngs_modulus_GPa: float = 206.0
-        poisson_ratio: float = 0.3
-        density_kg_m3: float = 7850.0
-        inertia_kg_m2: object = "blank"
-        slices: int = 20
-        quadrature_points: int = 48
-        table_degree: int = 24
-
-
-def gear(**changes):
-    """The Table 1 pair (paper preset, x = +-0.2809) with ``changes``."""
-    return dataclasses.replace(_Gear(), **changes)
-
+from helpers import gear
 
 def test_table1_pitch_angles_and_cone_distance():
     g = pair_geometry(gear())

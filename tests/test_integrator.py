@@ -11,11 +11,11 @@ import math
 import numpy as np
 import pytest
 
-from bevelsweep.dynamics import integrator as ig
+from bevelsweep.dynamics.model import G_BEARING
 from bevelsweep.errors import Status
-from bevelsweep.simulate import simulate_point
+from bevelsweep.analysis.point import simulate_point
 
-from dyn_helpers import LINEAR, cfg_of, trajectory
+from helpers import LINEAR, cfg_of, trajectory
 
 
 def _steady(omega, F, eps, zeta, D, t):
@@ -116,12 +116,12 @@ def test_several_switches_inside_one_maximal_step():
     crossings = np.concatenate([(2 - d) / v, (2 + d) / v])
     per_period = np.bincount(np.floor(crossings).astype(int))
     assert per_period.max() >= 3  # several switches fall inside one period, hence one step
-    assert tr.counters[ig.C_EVENTS] == 12
+    assert tr.work["events"][0] == 12
     # one step per period, plus one more for every switch that cut a step short
-    assert tr.counters[ig.C_STEPS] <= 12 + 12 + 4
+    assert tr.work["steps"][0] <= 12 + 12 + 4
     t = tr.t
     np.testing.assert_allclose(tr.z[0:12:2], -2.0 + v * t, rtol=1e-13)
-    assert np.all(tr.mode[2:] == 1)  # every coordinate ended beyond +d
+    assert np.all(tr.mode[G_BEARING:] == 1)  # every coordinate ended beyond +d
 
 
 def test_a_grazing_excursion_between_samples_is_found():
@@ -139,8 +139,8 @@ def test_a_grazing_excursion_between_samples_is_found():
     tr = trajectory(cfg, state)
     rec = tr.advance(3, record=True)
     t_hit = (v0 - math.sqrt(v0 ** 2 - 2 * a * (D - x0))) / a
-    assert rec["impacts"].shape[0] >= 1
-    first = rec["impacts"][0]
+    assert rec.impacts.shape[0] >= 1
+    first = rec.impacts[0]
     assert first[1] == 1  # a drive-side impact
     assert abs(first[0] - t_hit) < 1e-9
     assert abs(first[2 + 12] - D) < 1e-10
@@ -158,3 +158,16 @@ def test_failures_end_the_point_with_a_status():
     res = simulate_point(cfg_of("parameters.omega=0.2", "parameters.F=0.02", "parameters.d=0.02",
                                 "integration.max_events_per_period=10", "integration.transient_periods=50"))
     assert res.status == Status.CHATTER
+    # a tolerance that no step representable at t ~ 5e10 can meet: the step size underflows
+    res = simulate_point(cfg_of("integration.rtol=1e-14", "integration.atol=1e-300", "integration.transient_periods=2",
+                                "lyapunov.enabled=false"), t0_period=10**10)
+    assert res.status == Status.STEP_UNDERFLOW and res.label == "failed"
+
+
+def test_a_nonfinite_state_ends_the_run_with_nonfinite():
+    cfg = cfg_of("lyapunov.enabled=false")
+    state = cfg.initial.state(cfg.parameters)
+    state[3] = math.nan  # the config refuses non-finite values: the kernel sees one only from code
+    tr = trajectory(cfg, state)
+    tr.advance(2)
+    assert tr.status == Status.NONFINITE and tr.work["steps"][0] == 0

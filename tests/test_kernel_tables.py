@@ -4,7 +4,8 @@ import numpy as np
 
 from bevelsweep.config import load_config
 from bevelsweep.dynamics.model import NQ_KERNEL, table_eval
-from bevelsweep.simulate import kernel_tables, mesh_tables
+from bevelsweep.analysis.point import mesh_tables
+from bevelsweep.dynamics.kernel_tables import kernel_tables
 
 NAMES = ("k", "r_x", "r_y", "r_z", "h")
 
@@ -32,7 +33,7 @@ def test_kernel_tables_reproduce_the_master_tables():
 
 
 def test_stiffness_bounds_hold_on_every_segment():
-    from bevelsweep.simulate import stiffness_bounds
+    from bevelsweep.dynamics.kernel_tables import stiffness_bounds
 
     tables = mesh_tables(load_config(None))
     bp = tables.breakpoints

@@ -6,7 +6,7 @@ import pytest
 from bevelsweep.gear.geometry import BACK, DRIVE, pair_geometry
 from bevelsweep.gear.loadshare import face_load, inverse_unitary_potential, load_shares
 from bevelsweep.gear.stiffness import mesh_stiffness
-from test_geometry import gear
+from helpers import gear
 
 
 @pytest.mark.parametrize("side", [DRIVE, BACK])

@@ -16,14 +16,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-from bevelsweep.dynamics.lyapunov import make_smooth_tle
-from bevelsweep.simulate import Trajectory, mesh_tables, simulate_point
+from bevelsweep.dynamics.tangent import make_smooth_tle
+from bevelsweep.analysis.point import Trajectory, model_tables, simulate_point
 
-from dyn_helpers import cfg_of
+from helpers import cfg_of
 
 
 @njit
-def lorenz(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
+def lorenz(t, z, nz, p, out):
     s, r, b = p[0], p[1], p[2]
     x, y, w = z[0], z[1], z[2]
     out[0] = s * (y - x)
@@ -61,7 +61,7 @@ def _stroboscopic_map(cfg, tables, y):
 
 def _monodromy(cfg):
     """Periodic point and finite-difference monodromy matrix of the stroboscopic map."""
-    tables = mesh_tables(cfg)
+    tables = model_tables(cfg)
     res = simulate_point(cfg, transient=1500, record=4)
     assert res.n == 1 and res.p == 1
     y0 = res.strobe[-1]
@@ -80,14 +80,14 @@ def test_tle_equals_the_floquet_exponent_and_needs_the_saltation_matrix():
     T = 2 * math.pi / cfg.parameters.omega
     floquet = math.log(np.max(np.abs(np.linalg.eigvals(M)))) / T
     # the tangent dynamics over one period, impact and saltation included, is the monodromy
-    tables = mesh_tables(cfg)
+    tables = model_tables(cfg)
     for i in range(14):
         v = np.zeros(14)
         v[i] = 1.0
         tr = Trajectory(cfg, y0, tables, tangent=v)
         rec = tr.advance(1, record=True)
-        assert rec["impacts"].shape[0] == 1
-        np.testing.assert_allclose(tr.z[14:] * math.exp(rec["lyap_log"][0]), M[:, i], atol=1e-7)
+        assert rec.impacts.shape[0] == 1
+        np.testing.assert_allclose(tr.z[14:] * math.exp(rec.lyap_log[0]), M[:, i], atol=1e-7)
     with_saltation = simulate_point(cfg)
     assert with_saltation.p == 1  # one impact per period: the saltation matrix matters
     assert with_saltation.tle == pytest.approx(floquet, rel=0.01)
@@ -100,7 +100,7 @@ def test_tle_equals_the_floquet_exponent_and_needs_the_saltation_matrix():
         v[i] = 1.0
         tr = Trajectory(off, y0, tables, tangent=v)
         rec = tr.advance(1, record=True)
-        worst = max(worst, np.max(np.abs(tr.z[14:] * math.exp(rec["lyap_log"][0]) - M[:, i])))
+        worst = max(worst, np.max(np.abs(tr.z[14:] * math.exp(rec.lyap_log[0]) - M[:, i])))
     assert worst > 1e-3
     without = simulate_point(off)
     # same trajectory, same steps: the whole difference is the saltation matrix (~1 % here)
@@ -122,7 +122,7 @@ def test_torsional_exponent_sum_is_the_mean_divergence(omega, F):
                  f"parameters.omega={omega}", f"parameters.F={F}", f"parameters.zeta={zeta}",
                  "integration.rtol=1e-11", "integration.atol=1e-13",
                  "output.trajectory_samples_per_period=2000")
-    tables = mesh_tables(cfg)
+    tables = model_tables(cfg)
     pre = simulate_point(cfg, transient=200, record=1)
     y = pre.final_state
     n_periods = 150
@@ -136,9 +136,9 @@ def test_torsional_exponent_sum_is_the_mean_divergence(omega, F):
             v[12:14] = e
             tr = Trajectory(cfg, y, tables, t0_period=period0 + j, tangent=v)
             rec = tr.advance(1, record=True, spp=2000 if e[0] else 0)
-            cols.append(tr.z[14 + 12:14 + 14] * math.exp(rec["lyap_log"][0]))
+            cols.append(tr.z[14 + 12:14 + 14] * math.exp(rec.lyap_log[0]))
             if e[0]:
-                in_contact += np.mean(rec["samples_contact"] != 0)
+                in_contact += np.mean(rec.samples_contact != 0)
                 y_next = tr.state
         logdet += math.log(abs(cols[0][0] * cols[1][1] - cols[0][1] * cols[1][0]))
         y = y_next

@@ -9,8 +9,8 @@ import pytest
 import bevelsweep
 from bevelsweep.commands.mesh import run
 from bevelsweep.gear.tables import QUANTITIES, build_tables
-from bevelsweep.h5io.mesh import read_tables
-from test_geometry import gear
+from bevelsweep.io.mesh import read_tables
+from helpers import gear
 
 KEYS = ("contact_ratio", "double_zone_fraction", "k_mean_N_per_m", "k_min_N_per_m", "k_max_N_per_m", "slices")
 

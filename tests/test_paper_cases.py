@@ -10,9 +10,9 @@ the paper's motion is reached all the same (the last test).
 import numpy as np
 import pytest
 
-from bevelsweep.simulate import simulate_point
+from bevelsweep.analysis.point import simulate_point
 
-from dyn_helpers import cfg_of
+from helpers import cfg_of
 
 DISAGREE = "this reading of the model reaches another motion type than the paper (docs/model.md §9)"
 

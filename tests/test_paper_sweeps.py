@@ -8,9 +8,9 @@ Eq. 43 read as printed this model puts the grazing at ε = 0.090 (docs/model.md 
 import numpy as np
 import pytest
 
-from bevelsweep.simulate import simulate_point
+from bevelsweep.analysis.point import simulate_point
 
-from dyn_helpers import cfg_of
+from helpers import cfg_of
 
 
 @pytest.mark.slow

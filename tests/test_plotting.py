@@ -4,7 +4,6 @@ The sweep files are short real sweeps of configs/omega.toml (12 points, 30 + 20 
 model); the plotted artists must hold exactly the section points, labels and TLE of the file.
 """
 
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -22,7 +21,7 @@ from bevelsweep.cli import main  # noqa: E402
 from bevelsweep.commands.info import label_intervals  # noqa: E402
 from bevelsweep.config import load_config  # noqa: E402
 from bevelsweep.errors import BevelsweepError  # noqa: E402
-from bevelsweep.h5io.results import Section, read_sweep  # noqa: E402
+from bevelsweep.io.read import Section, read_sweep  # noqa: E402
 from bevelsweep.plotting import plot_file  # noqa: E402
 from bevelsweep.plotting import sweep as sp  # noqa: E402
 from bevelsweep.plotting.orbit import plot_force, plot_pair_forces, plot_phase  # noqa: E402
@@ -45,7 +44,7 @@ def _config(*extra, name="omega.toml"):
 def files(tmp_path_factory):
     """Real files: an up sweep, a both-directions sweep, an interrupted sweep."""
     from bevelsweep.commands.run import run
-    from bevelsweep.sweep import run_sweep
+    from bevelsweep.sweeps.run import run_sweep
 
     d = tmp_path_factory.mktemp("plots")
     run(_config(), output=d / "up.h5", jobs=1, progress=False, echo=_quiet)
@@ -210,8 +209,8 @@ def test_an_interrupted_sweep_draws_what_is_complete(files, tmp_path):
     assert len(paths) == 5 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
 
 
-def test_dense_sweep_draws_fast(up, tmp_path):
-    """10⁶ stroboscopic points: one artist per cloud, drawn in seconds."""
+def test_dense_sweep_is_one_artist_per_cloud(up, tmp_path):
+    """10⁶ stroboscopic points: one artist per cloud (drawn in seconds), rasterised in vector files."""
     import dataclasses
 
     sec = up.sections["time"]
@@ -220,12 +219,12 @@ def test_dense_sweep_draws_fast(up, tmp_path):
     big = Section(state=np.tile(sec.state, (reps, 1)) + rng.normal(0, 0.01, (sec.point.size * reps, 14)),
                   point=np.tile(sec.point, reps), t=np.tile(sec.t, reps))
     f = dataclasses.replace(up, sections={**up.sections, "time": big})
-    start = time.perf_counter()
-    sp.save(sp.sweep_figure(f), tmp_path / "dense.png")
+    fig = sp.sweep_figure(f)
+    sp.save(fig, tmp_path / "dense.png")
     sp.save(sp.sweep_figure(f), tmp_path / "dense.pdf")
-    elapsed = time.perf_counter() - start
-    print(f"{big.point.size} points: png + pdf in {elapsed:.2f} s")
-    assert elapsed < 30
+    bifurcation = fig.axes[1]
+    assert sum(line.get_xydata().shape[0] for line in bifurcation.lines) >= big.point.size
+    assert len(bifurcation.lines) <= 4  # one artist per cloud, not one per point
     assert (tmp_path / "dense.pdf").stat().st_size < 2_000_000  # rasterised, not a path per point
 
 

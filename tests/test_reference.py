@@ -19,7 +19,7 @@ import pytest
 from scipy.optimize import brentq
 
 from bevelsweep.config import load_config
-from bevelsweep.simulate import mesh_tables, simulate_point
+from bevelsweep.analysis.point import mesh_tables, simulate_point
 
 from reference_model import QUANTITIES, ReferenceModel
 

@@ -5,14 +5,18 @@ import numpy as np
 import pytest
 
 from bevelsweep import __version__
-from bevelsweep.classify import MOTION_NAMES, Motion
+from bevelsweep.analysis.classify import MOTION_NAMES, Motion
 from bevelsweep.config import STATE_NAMES
 from bevelsweep.errors import MESSAGES, BevelsweepError, Status
-from bevelsweep.h5io import results
-from bevelsweep.h5io.results import config_difference, prepare_sweep, read_sweep, write_chunk, write_orbit
-from bevelsweep.simulate import mesh_tables, simulate_point
-from bevelsweep.sweep import plan_sweep, run_chunk, run_sweep
-from test_sweep import assert_same_file, h5_content, tiny
+from bevelsweep.io import layout
+from bevelsweep.io.orbit import write_orbit
+from bevelsweep.io.read import read_sweep
+from bevelsweep.io.resume import config_difference, prepare_sweep
+from bevelsweep.io.sweep import write_chunk
+from bevelsweep.analysis.point import mesh_tables, simulate_point
+from bevelsweep.sweeps.plan import plan_sweep
+from bevelsweep.sweeps.run import run_chunk, run_sweep
+from helpers import assert_same_file, h5_content, tiny
 
 SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "status", "motion", "label", "steps", "rejected", "events",
                   "rhs_evaluations", "wall_time")
@@ -53,7 +57,7 @@ def test_layout(swept):
         assert list(sw["status"].attrs["messages"]) == [MESSAGES[s] for s in Status]
         assert list(sw["status"].attrs["names"])[Status.DIVERGED] == "diverged"
         assert list(sw["motion"].attrs["names"]) == [MOTION_NAMES[m] for m in Motion]
-        for name in results.SECTIONS:
+        for name in layout.SECTIONS:
             g = f["sections"][name]
             assert set(g) == {"state", "point", "t"} and list(g["state"].attrs["columns"]) == list(STATE_NAMES)
             assert g["state"].shape[1] == 14 and g["point"].shape == g["t"].shape == g["state"].shape[:1]

@@ -9,9 +9,9 @@ from bevelsweep.cli import main
 from bevelsweep.commands.info import info, label_intervals
 from bevelsweep.commands.orbit import orbit
 from bevelsweep.commands.run import run
-from bevelsweep.h5io.results import read_sweep
-from test_cli import bevelsweep
-from test_sweep import FAST, TINY, TORSIONAL, assert_same_file, tiny
+from bevelsweep.io.read import read_sweep
+from helpers import bevelsweep
+from helpers import FAST, TINY, TORSIONAL, assert_same_file, tiny
 
 SETS = [arg for o in (*FAST, *TORSIONAL, *TINY) for arg in ("--set", o)]
 
@@ -77,7 +77,7 @@ def test_info_of_a_partial_file_and_a_failure(tmp_path):
     def stop(index):
         raise Stop
 
-    from bevelsweep.sweep import run_sweep
+    from bevelsweep.sweeps.run import run_sweep
 
     with pytest.raises(Stop):
         run_sweep(cfg, path=tmp_path / "p.h5", jobs=1, progress=False, on_chunk=stop)

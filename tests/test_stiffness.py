@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from bevelsweep.gear.geometry import DRIVE, involute, pair_geometry, spur_geometry
 from bevelsweep.gear.stiffness import (COMPONENTS, hertz_compliance, mean_stiffness, mesh_stiffness,
                                        pair_compliance, tooth_compliance)
-from test_geometry import gear
+from helpers import gear
 
 # Spur pair of Tian (2004, MSc thesis, Univ. Alberta) and Wu, Zuo & Parey (J. Sound Vib. 317, 2008):
 # z = 19/48, m = 3.2 mm, alpha = 20 deg, b = 16 mm, E = 206.8 GPa, nu = 0.3.

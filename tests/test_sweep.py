@@ -10,68 +10,18 @@ import h5py
 import numpy as np
 import pytest
 
-from bevelsweep.classify import Motion
+from bevelsweep.analysis.classify import Motion
 from bevelsweep.config import load_config
 from bevelsweep.errors import BevelsweepError, Status, WorkerLost
-from bevelsweep.h5io.results import VOLATILE, read_sweep
-from bevelsweep.simulate import simulate_point
-from bevelsweep import sweep
-from bevelsweep.sweep import DOWN, UP, plan_sweep, run_chunk, run_sweep
+from bevelsweep.io.read import read_sweep
+from bevelsweep.analysis.point import simulate_point
+from bevelsweep.sweeps import schedule as sched
+from bevelsweep.sweeps.plan import DOWN, UP, Chunk, plan_sweep
+from bevelsweep.sweeps import workers as workers_module
+from bevelsweep.sweeps.workers import workers
+from bevelsweep.sweeps.run import run_chunk, run_sweep
 
-FAST = ("integration.transient_periods=20", "integration.record_periods=20", "sweep.chunk_transient_periods=20")
-TORSIONAL = ("model.dofs=torsional", "model.stiffness=constant")
-TINY = ("sweep.start=0.8", "sweep.stop=2.0", "sweep.points=8", "sweep.chunks=3")
-
-
-def tiny(*overrides, model=TORSIONAL):
-    """A tiny, fast sweep config: 8 points in 3 chunks, 20 + 20 periods, torsional constant-stiffness model."""
-    return load_config(None, [*FAST, *model, *TINY, *overrides])
-
-
-# --- comparing files ---------------------------------------------------------------------------
-
-_REFERENCE_ATTRS = ("DIMENSION_LIST", "REFERENCE_LIST")  # object references: compared through the scale names
-
-
-def h5_content(path, skip=VOLATILE):
-    """Every dataset and attribute of an HDF5 file, by name (dimension scales as the names attached)."""
-    out = {}
-
-    def attrs(obj):
-        return {k: v for k, v in obj.attrs.items() if k not in _REFERENCE_ATTRS}
-
-    def visit(name, obj):
-        if name in skip:
-            return
-        if isinstance(obj, h5py.Dataset):
-            scales = [[s.name for s in obj.dims[i].values()] for i in range(obj.ndim)]
-            out[name] = (obj.dtype.str, obj[()], attrs(obj), scales)
-        else:
-            out[name] = attrs(obj)
-
-    with h5py.File(path, "r") as f:
-        out["/"] = attrs(f)
-        f.visititems(visit)
-    return out
-
-
-def _equal(a, b):
-    if isinstance(a, dict):
-        return isinstance(b, dict) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
-    if isinstance(a, (tuple, list)):
-        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
-    a, b = np.asarray(a), np.asarray(b)
-    if a.dtype.kind == "f":
-        return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
-    return a.shape == b.shape and np.array_equal(a, b)
-
-
-def assert_same_file(p1, p2):
-    c1, c2 = h5_content(p1), h5_content(p2)
-    assert c1.keys() == c2.keys()
-    different = [k for k in c1 if not _equal(c1[k], c2[k])]
-    assert not different, f"{p1} and {p2} differ in {different}"
-
+from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, tiny
 
 # --- the plan ----------------------------------------------------------------------------------
 
@@ -190,7 +140,7 @@ def test_dask_local_cluster_gives_the_same_file(tmp_path):
 
 def test_unreachable_scheduler_is_a_clean_error(tmp_path, monkeypatch):
     pytest.importorskip("dask.distributed")
-    monkeypatch.setattr(sweep, "CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr(workers_module, "CONNECT_TIMEOUT", "1s")
     with pytest.raises(BevelsweepError, match="cannot connect to the dask scheduler tcp://127.0.0.1:1"):
         run_sweep(tiny(), path=tmp_path / "x.h5", backend="dask", scheduler="tcp://127.0.0.1:1", progress=False)
 
@@ -246,7 +196,7 @@ def test_resume_after_an_interruption_gives_the_uninterrupted_file(tmp_path):
 _CHILD = """
 import sys
 from bevelsweep.config import load_config
-from bevelsweep.sweep import run_sweep
+from bevelsweep.sweeps.run import run_sweep
 run_sweep(load_config(None, sys.argv[2:]), path=sys.argv[1], jobs=1, progress=False)
 """
 
@@ -343,18 +293,18 @@ def test_missing_dask_says_what_to_install(tmp_path, monkeypatch):
 
 
 def test_a_chunk_run_in_pieces_and_resumed_between_them_gives_the_same_file(tmp_path, monkeypatch):
-    from bevelsweep.h5io import results
+    from bevelsweep.io import sweep as sweep_io
 
     cfg = tiny("sweep.points=12", "sweep.chunks=2")  # two chunks of 6 points
-    monkeypatch.setattr(sweep, "PIECE_POINTS", 100)
+    monkeypatch.setattr(sched, "PIECE_POINTS", 100)
     run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
-    monkeypatch.setattr(sweep, "PIECE_POINTS", 2)  # three pieces per chunk
+    monkeypatch.setattr(sched, "PIECE_POINTS", 2)  # three pieces per chunk
     run_sweep(cfg, path=tmp_path / "pieces.h5", jobs=2, progress=False)
     assert_same_file(tmp_path / "whole.h5", tmp_path / "pieces.h5")
 
     # interrupted after three pieces: the chunks are part-way, the rest continues from the stored states
     written = []
-    write_points = results.write_points
+    write_points = sweep_io.write_points
 
     class Stop(Exception):
         pass
@@ -365,12 +315,12 @@ def test_a_chunk_run_in_pieces_and_resumed_between_them_gives_the_same_file(tmp_
         written.append(args[1])
         return write_points(*args, **kw)
 
-    monkeypatch.setattr(results, "write_points", stop_after_three)
+    monkeypatch.setattr(sweep_io, "write_points", stop_after_three)
     with pytest.raises(Stop):
         run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     cut = read_sweep(tmp_path / "cut.h5")
     assert cut.done.sum() == 6 and not cut.chunk_done.any()  # both chunks started, neither finished
-    monkeypatch.setattr(results, "write_points", write_points)
+    monkeypatch.setattr(sweep_io, "write_points", write_points)
     run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     assert_same_file(tmp_path / "whole.h5", tmp_path / "cut.h5")
 
@@ -379,11 +329,11 @@ def test_a_chunk_run_in_pieces_and_resumed_between_them_gives_the_same_file(tmp_
 
 def test_piece_stop_takes_the_fewest_points_that_reach_the_target():
     w = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
-    assert sweep.piece_stop(w, 0, 5, 3.0, 64) == 2   # 1 + 2 reaches 3
-    assert sweep.piece_stop(w, 0, 5, 3.5, 64) == 3
-    assert sweep.piece_stop(w, 1, 5, 0.0, 64) == 2   # at least one point
-    assert sweep.piece_stop(w, 1, 5, 1e9, 64) == 5   # never past the chunk
-    assert sweep.piece_stop(w, 0, 5, 1e9, 2) == 2    # never more than the limit
+    assert sched.piece_stop(w, 0, 5, 3.0, 64) == 2   # 1 + 2 reaches 3
+    assert sched.piece_stop(w, 0, 5, 3.5, 64) == 3
+    assert sched.piece_stop(w, 1, 5, 0.0, 64) == 2   # at least one point
+    assert sched.piece_stop(w, 1, 5, 1e9, 64) == 5   # never past the chunk
+    assert sched.piece_stop(w, 0, 5, 1e9, 2) == 2    # never more than the limit
 
 
 class _Done:
@@ -402,10 +352,10 @@ def _makespan(weights, chunks, slots, speed=lambda row: 1.0, overhead=0.0):
     plan_chunks = []
     start = 0
     for i, n in enumerate(chunks):
-        plan_chunks.append(sweep.Chunk(index=i, start=start, values=np.zeros(n), direction=UP))
+        plan_chunks.append(Chunk(index=i, start=start, values=np.zeros(n), direction=UP))
         start += n
-    cursors = [sweep._Cursor(chunk=c, row=c.start, first=True) for c in plan_chunks]
-    schedule = sweep.Schedule(cursors, weights, slots)
+    cursors = [sched.Cursor(chunk=c, row=c.start, first=True) for c in plan_chunks]
+    schedule = sched.Schedule(cursors, weights, slots)
     free = [0.0] * slots  # when each worker is free
     running, pieces = [], []  # (end time, cursor, stop, results)
     now = 0.0
@@ -453,7 +403,7 @@ def test_schedule_puts_the_critical_chunk_first():
 def test_schedule_keeps_a_chunk_measured_slow_running(monkeypatch):
     # the weights say every row costs the same, but chunk 5 is eight times slower: once its first piece
     # is measured it is the critical path, and each of its pieces starts when the one before ends
-    monkeypatch.setattr(sweep, "PIECE_POINTS", 4)
+    monkeypatch.setattr(sched, "PIECE_POINTS", 4)
     weights = np.ones(128)
     slow = lambda row: 8.0 if 80 <= row < 96 else 1.0  # noqa: E731
     makespan, pieces = _makespan(weights, [16] * 8, 2, speed=slow)
@@ -476,9 +426,9 @@ def test_more_workers_than_chunks_gets_a_note(tmp_path):
 
 def test_a_dead_worker_is_a_clean_error():
     with pytest.raises(WorkerLost, match=r"a worker process died \(.*exit code.*\): killed, out of memory, or a crash"):
-        with sweep.workers("loky", jobs=2) as pool:
+        with workers("loky", jobs=2) as pool:
             pool.result(pool.submit(os._exit, 3))  # the worker process exits while running the task
-    with sweep.workers("loky", jobs=2) as pool:  # the next run starts new workers
+    with workers("loky", jobs=2) as pool:  # the next run starts new workers
         assert pool.result(pool.submit(abs, -2)) == 2
 
 
@@ -487,6 +437,6 @@ def test_point_weights_follow_the_periods_integrated():
                "integration.record_periods=10", "sweep.chunk_transient_periods=90")
     plan = plan_sweep(cfg.sweep)
     # rows 0 and 2 open a chunk: 90 + 10 periods; the others 30 + 10; a period lasts 2π/ω
-    assert np.allclose(sweep.point_weights(cfg, plan), [100 / 1.0, 40 / 2.0, 100 / 4.0, 40 / 0.5])
+    assert np.allclose(sched.point_weights(cfg, plan), [100 / 1.0, 40 / 2.0, 100 / 4.0, 40 / 0.5])
     off = load_config(None, [*FAST, *TORSIONAL, "sweep.values=[1.0, 2.0]", "sweep.continuation=false"])
-    assert np.allclose(sweep.point_weights(off, plan_sweep(off.sweep)), [40 / 1.0, 40 / 2.0])
+    assert np.allclose(sched.point_weights(off, plan_sweep(off.sweep)), [40 / 1.0, 40 / 2.0])

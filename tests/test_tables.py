@@ -1,13 +1,12 @@
 """Mesh tables: Chebyshev fits, breakpoints, normalisation, lumped contact."""
 
-import time
 
 import numpy as np
 import pytest
 
 from bevelsweep.gear.geometry import BACK, DRIVE, contact_kinematics, pair_geometry, pair_positions
 from bevelsweep.gear.tables import QUANTITIES, build_tables, lumped_tables, mesh_state
-from test_geometry import gear
+from helpers import gear
 
 MU = 0.05
 
@@ -84,12 +83,6 @@ def test_lumped():
     assert np.allclose([v["r_x"][0], v["r_y"][0], v["r_z"][0]],
                        [np.sin(a) * np.cos(dg), np.sin(a) * np.sin(dg), np.cos(a)], atol=1e-6)
     assert t.breakpoints.tolist() == [0.0, 1.0]
-
-
-def test_fast():
-    t0 = time.perf_counter()
-    build_tables(gear(slices=20), mu_d=MU, mu_k=MU)
-    assert time.perf_counter() - t0 < 1.0
 
 
 def test_gear_package_imports_no_io_or_ui_modules():

@@ -7,12 +7,9 @@ Example::
 
 import math
 from collections import Counter
+from pathlib import Path
 
-from ..classify import MOTION_NAMES, Motion
-from ..errors import Status
-from ..h5io.results import read_sweep
-
-DIRECTION_NAMES = {1: "up", -1: "down"}
+import click
 
 
 def label_intervals(value, label, done):
@@ -20,18 +17,9 @@ def label_intervals(value, label, done):
 
     Rows not on disk end a run and belong to none.
     """
-    runs = []
-    current = None
-    for v, lab, d in zip(value, label, done):
-        if not d:
-            current = None
-            continue
-        if current is not None and current[0] == lab:
-            current[2], current[3] = v, current[3] + 1
-        else:
-            current = [lab, v, v, 1]
-            runs.append(current)
-    return [tuple(r) for r in runs]
+    from ..analysis.classify import label_runs
+
+    return [(label[a], value[a], value[b - 1], b - a) for a, b in label_runs(label, done) if done[a]]
 
 
 def _config_lines(f):
@@ -74,6 +62,11 @@ def info(path, echo=print):
     Config summary, points done, counts per motion class and status, and the intervals of each
     n-p-q label along the swept parameter (one list per direction).
     """
+    from ..analysis.classify import MOTION_NAMES, Motion
+    from ..errors import Status
+    from ..io.read import read_sweep
+    from ..sweeps.plan import DIRECTION_NAMES
+
     f = read_sweep(path, sections=False)
     state = "complete" if f.complete else "incomplete (run the same command again to resume)"
     echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
@@ -88,7 +81,7 @@ def info(path, echo=print):
     if f.kind == "orbit":
         _orbit_lines(f, echo)
         return
-    directions = [None] if f.direction is None else [1, -1]
+    directions = [None] if f.direction is None else list(DIRECTION_NAMES)
     for sign in directions:
         rows = slice(None) if sign is None else f.direction == sign
         title = "labels" if sign is None else f"labels ({DIRECTION_NAMES[sign]})"
@@ -99,6 +92,8 @@ def info(path, echo=print):
 
 
 def _orbit_lines(f, echo):
+    from ..io.read import read_sweep
+
     full = read_sweep(f.path)
     tle = "not computed" if math.isnan(f.tle[0]) else f"{f.tle[0]:.6g}"
     echo(f"  point: {f.parameter} = {f.value[0]:g}: {f.label[0]}, TLE {tle}")
@@ -109,3 +104,15 @@ def _orbit_lines(f, echo):
         t = full.trajectory["t"]
         span = f" over t = {t[0]:.6g} .. {t[-1]:.6g}" if t.size else ""
         echo(f"  trajectory: {t.size} samples{span}")
+
+
+@click.command("info")
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+def command(file):
+    """What a sweep or orbit file holds: configuration, points done, motion classes, label intervals.
+
+    \b
+    Example:
+      bevelsweep info omega.h5
+    """
+    info(file, echo=click.echo)

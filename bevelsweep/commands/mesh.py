@@ -8,16 +8,20 @@ Example::
 """
 
 import json
+from pathlib import Path
 
-from ..gear.geometry import pair_geometry
-from ..gear.stiffness import COMPONENTS
-from ..gear.tables import build_tables
+import click
+
+from ..config import load_config
+from .options import config_options
 
 _N_PER_MM_UM = 1e6  # N/m per N/(mm um) for each mm of face width
 
 
 def summary(cfg_gear, tables, geom):
     """The numbers of the summary as a JSON-ready dict."""
+    from ..gear.stiffness import COMPONENTS
+
     b = geom.face_width_mm
     comp = tables.component_means
     return {
@@ -45,6 +49,8 @@ def summary(cfg_gear, tables, geom):
 
 
 def _text(s, cfg_gear):
+    from ..gear.stiffness import COMPONENTS
+
     zp, zg = cfg_gear.teeth
     lines = [
         f"straight bevel pair {zp}/{zg}, m = {cfg_gear.module_mm:g} mm, b = {cfg_gear.face_width_mm:g} mm, "
@@ -87,11 +93,14 @@ def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=N
     config_toml : str, optional, stored in the file's ``config_toml`` attribute
     overwrite : bool, replace an existing output file
     """
+    from ..gear.geometry import pair_geometry
+    from ..gear.tables import build_tables
+
     tables = build_tables(cfg_gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
     geom = pair_geometry(cfg_gear)
     s = summary(cfg_gear, tables, geom)
     if output is not None:
-        from ..h5io.mesh import write_mesh
+        from ..io.mesh import write_mesh
 
         write_mesh(output, tables, geom, config_toml=config_toml,
                    quadrature_points=cfg_gear.quadrature_points, overwrite=overwrite)
@@ -112,3 +121,24 @@ def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=N
         echo(f"  wrote {output}")
     for p in plots:
         echo(f"  wrote {p}")
+
+
+@click.command("mesh")
+@config_options
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the mesh tables and the geometry to this HDF5 file.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Write PNG figures of k(t) and L(t) into DIR.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the summary.")
+def command(config, overrides, output, plot_dir, as_json):
+    """Mesh stiffness k(t) and load sharing L(t) of the gear pair (paper §2).
+
+    \b
+    Example:
+      bevelsweep mesh configs/paper.toml --plot figures/ -o mesh.h5
+      bevelsweep mesh --set gear.slices=40 --json
+    """
+    cfg = load_config(config, overrides)
+    run(cfg.gear, mu_d=cfg.parameters.mu_d, mu_k=cfg.parameters.mu_k, friction=cfg.model.friction,
+        friction_signs=cfg.model.friction_signs, output=output, plot_dir=plot_dir, as_json=as_json,
+        config_toml=cfg.to_toml(), echo=click.echo)

@@ -10,6 +10,11 @@ import importlib.util
 import math
 from pathlib import Path
 
+import click
+
+from ..config import load_config
+from .options import config_options
+
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
 
@@ -22,7 +27,7 @@ def swept_value(cfg):
 
 def summary_lines(result, cfg):
     """The summary of one point, as lines of text."""
-    from ..classify import MOTION_NAMES, Motion
+    from ..analysis.classify import MOTION_NAMES, Motion
 
     tle = "not computed" if math.isnan(result.tle) else f"{result.tle:.6g}"
     periods = result.strobe.shape[0]
@@ -53,18 +58,17 @@ def orbit(cfg, *, output=None, plot_dir=None, echo=print):
     -------
     PointResult
     """
-    from ..h5io.results import write_orbit
-    from ..simulate import mesh_tables, simulate_point
+    from ..io.orbit import write_orbit
+    from ..analysis.point import mesh_tables, simulate_point
 
-    tables = mesh_tables(cfg)
-    result = simulate_point(cfg, tables=tables, trajectory=True)
+    result = simulate_point(cfg, trajectory=True)
     for line in summary_lines(result, cfg):
         echo(line)
     if output is None and plot_dir is not None:
         Path(plot_dir).mkdir(parents=True, exist_ok=True)
         output = Path(plot_dir) / ORBIT_FILE
     if output is not None:
-        write_orbit(output, cfg, result, value=swept_value(cfg), tables=tables)
+        write_orbit(output, cfg, result, value=swept_value(cfg), tables=mesh_tables(cfg))
         echo(f"  wrote {output}")
     if plot_dir is not None:
         if importlib.util.find_spec(PLOT_MODULE) is None:
@@ -76,3 +80,20 @@ def orbit(cfg, *, output=None, plot_dir=None, echo=print):
             for p in written or ():
                 echo(f"  wrote {p}")
     return result
+
+
+@click.command("orbit")
+@config_options
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the orbit file (trajectory, sections, label) to this HDF5 file.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Write PNG figures of the orbit into DIR (and the orbit file, as DIR/orbit.h5 without -o).")
+def command(config, overrides, output, plot_dir):
+    """One operating point: trajectory, Poincaré sections, n-p-q label and TLE (paper §4).
+
+    \b
+    Example:
+      bevelsweep orbit configs/case_drive.toml -o drive.h5 --plot figures/
+      bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
+    """
+    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, echo=click.echo)

@@ -7,14 +7,16 @@ Example::
     bevelsweep plot drive.h5                      # an orbit file: orbit.png, phase.png, force.png, ...
 """
 
-import sys
+from pathlib import Path
+
+import click
+
+from ..config import STATE_NAMES
+from ..plotting import FORMATS
+from .options import echo_err
 
 
-def _stderr(message):
-    print(message, file=sys.stderr)
-
-
-def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=_stderr):
+def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
@@ -36,3 +38,28 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=_stderr):
     for p in paths:
         echo(f"wrote {p}")
     return paths
+
+
+@click.command("plot")
+@click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Write the figures into DIR (default: <file stem>_plots/ next to FILE).")
+@click.option("--format", "fmt", type=click.Choice(FORMATS), default="png", show_default=True,
+              help="File format of the figures (mesh plots are PNG only).")
+@click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
+              help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
+                   + ", ".join(STATE_NAMES) + ").")
+def command(file, out_dir, fmt, var):
+    """Figures of a sweep, orbit or mesh file; the kind is read from the file.
+
+    A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
+    figure and each on its own (paper Figs. 13, 16, 18). An orbit: phase portrait with Poincaré points, F_m and
+    the pair forces (Figs. 10-12). A mesh file: the mesh plots. A sweep still running or interrupted is drawn
+    as far as it is complete, with a note on stderr and in the figures.
+
+    \b
+    Example:
+      bevelsweep plot omega.h5
+      bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
+    """
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, echo=click.echo, warn=echo_err)

@@ -1,5 +1,10 @@
 """The two numba decorators of the kernels, and the freshness of their on-disk cache.
 
+``piece`` marks a part of a larger kernel, written as its own function for the reader: numba
+inlines it into its caller before compiling (``inline="always"``), so it costs no call and no
+compile time of its own.  (A separately compiled function is optimised again inside every caller
+that links it, so a deep chain of compiled functions costs compile time at every level.)
+
 ``leaf`` compiles a function that allocates nothing: it is compiled without numba's reference
 counting (``_nrt=False``), so calling it costs no atomic increments and decrements of its array
 arguments (about 10 ns each; the vector field takes seven arrays and is called millions of times).
@@ -24,6 +29,7 @@ from numba import njit
 
 leaf = njit(cache=True, nogil=True, _nrt=False)
 driver = njit(cache=True, nogil=True)
+piece = njit(inline="always", nogil=True)
 
 STAMP = "bevelsweep-kernels.sha256"  # the digest of the kernel sources the cache was written from
 

@@ -4,7 +4,10 @@ The tableau is data (checked by a property test).  :func:`make_dp5_step` builds 
 given vector field, so that the same step serves the gear model and the smooth test systems
 (Lorenz).
 
-The vector field signature is ``fun(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out) -> float``.
+The vector field signature is ``fun(t, z, nz, args, out) -> float``: it writes dz/dt of the first
+``nz`` components of ``z`` into ``out`` and may return a number (the gear field returns its mesh
+force).  ``args`` is whatever the field needs (a parameter array for Lorenz, a
+:class:`~bevelsweep.dynamics.model.FieldArgs` for the gear); the step passes it through untouched.
 
 References
 ----------
@@ -58,27 +61,27 @@ def make_dp5_step(fun):
     time: numba's on-disk cache cannot store a function that receives a dispatcher object, so
     cached drivers call a step built here for their field.
 
-    The step ``step(t, z, nz, h, K, ztmp, znew, mode, jcyc, seg, p, bp, coef, tab)`` starts
+    The step ``step(t, z, nz, h, K, ztmp, znew, args)`` starts
     from (t, z) with ``K[0] = f(t, z)`` already set, fills ``K[1..6]`` (``K[6]`` is f at the
     new point, reusable as the next ``K[0]``, FSAL) and ``znew``, and returns the field's
     return value at the new point.
     """
 
     @njit(_nrt=False)
-    def dp5_step(t, z, nz, h, K, ztmp, znew, mode, jcyc, seg, p, bp, coef, tab):
+    def dp5_step(t, z, nz, h, K, ztmp, znew, args):
         for s in range(1, N_STAGES):
             for i in range(nz):
                 acc = 0.0
                 for r in range(s):
                     acc += A[s, r] * K[r, i]
                 ztmp[i] = z[i] + h * acc
-            fun(t + C[s] * h, ztmp, nz, mode, jcyc, seg, p, bp, coef, tab, K[s])
+            fun(t + C[s] * h, ztmp, nz, args, K[s])
         for i in range(nz):
             acc = B[0] * K[0, i]
             for r in range(2, N_STAGES):  # B[1] = 0
                 acc += B[r] * K[r, i]
             znew[i] = z[i] + h * acc
-        return fun(t + h, znew, nz, mode, jcyc, seg, p, bp, coef, tab, K[N_STAGES])
+        return fun(t + h, znew, nz, args, K[N_STAGES])
 
     return dp5_step
 
@@ -103,6 +106,12 @@ def step_factor(err):
     if err == 0.0:
         return MAX_FACTOR
     return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * err ** ERR_EXP))
+
+
+@leaf
+def reject_factor(err):
+    """Factor for the retried step size after a step rejected with error norm ``err`` > 1."""
+    return max(MIN_FACTOR, SAFETY * err ** ERR_EXP)
 
 
 @leaf

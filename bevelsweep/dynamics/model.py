@@ -20,21 +20,24 @@ Modes
 -----
 The right-hand side is evaluated for a *fixed* mode, so that it is smooth inside an integration
 step (the integrator locates every switch and changes the mode explicitly).  A mode is an int
-array of length :data:`N_MODE`:
+array of length :data:`N_MODE`, one region per switching group:
 
-- ``mode[0]`` = xr, the backlash region: +1 (x_n > D), 0 (|x_n| <= D), -1 (x_n < -D);
-- ``mode[1]`` = fr, the sign of the trial force K f(x_n) + 2ζẋ_n while xr != 0 (0 when xr = 0);
-- ``mode[2 + j]`` = the clearance region of bearing coordinate q_j, like xr with d.
+- ``mode[G_BACKLASH]`` = xr, the backlash region: +1 (x_n > D), 0 (|x_n| <= D), -1 (x_n < -D);
+- ``mode[G_FORCE]`` = fr, the sign of the trial force K f(x_n) + 2ζẋ_n while xr != 0 (0 when xr = 0);
+- ``mode[G_BEARING + j]`` = the clearance region of bearing coordinate q_j, like xr with d.
 
 Drive-side contact is xr = fr = +1, back-side contact xr = fr = -1, anything else carries no force
 (tooth disengagement, or a contact that would pull the teeth together: no adhesion).
 
-Every function here takes arrays and scalars only.
+The field has the generic signature of :mod:`bevelsweep.dynamics.dopri`, ``rhs(t, z, nz, args, out)``,
+with ``args`` a :class:`FieldArgs`; every function here takes arrays, scalars and those named tuples.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
+
 from ._jit import leaf
 
 # --- parameter vector layout (float64 array ``p``) ---
@@ -57,19 +60,55 @@ N_PARAMS = 26
 N_STATE = np.int64(14)  # the 14 state variables
 IX = np.int64(12)       # index of x_n
 IV = np.int64(13)       # index of ẋ_n
-N_MODE = 8       # xr, fr, six bearing regions
-NQ_KERNEL = 5    # table quantities the kernel reads: k, r_x, r_y, r_z, h
+N_BEARINGS = 6          # bearing coordinates q_j = y[2j], j = 0..5 (x_p, y_p, z_p, x_g, y_g, z_g)
+NQ_KERNEL = 5           # table quantities the kernel reads: k, r_x, r_y, r_z, h
+TAB_SIZE = 16           # length of the scratch array that receives table values (>= NQ_KERNEL)
 TWO_PI = 2.0 * math.pi
+
+# --- switching groups: the surfaces whose crossing changes the mode ---
+G_BACKLASH = 0                   # x_n = ±D (impact or release)
+G_FORCE = 1                      # trial force K f(x_n) + 2ζẋ_n = 0 while |x_n| > D (contact lost or regained)
+G_BEARING = 2                    # q_j = ±d, groups G_BEARING + j for the six bearing coordinates
+N_GROUPS = G_BEARING + N_BEARINGS
+N_MODE = N_GROUPS  # a mode holds one region per group: xr, fr, and the six bearing regions
 
 # sign with which r_{j mod 3} F_m acts on q_j in Eq. 43 (x_p, y_p, z_p, x_g, y_g, z_g)
 FORCE_SIGN = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+
+GearSystem = namedtuple("GearSystem", ["p", "bp", "coef", "kbound"])
+GearSystem.__doc__ = """What the gear field reads that is fixed for a run (numba reads the fields by name).
+
+p : float64 (N_PARAMS,), the parameter vector (layout ``P_*``)
+bp : float64 (S + 1,), the breakpoints of the mesh tables (phases in [0, 1])
+coef : float64 (2, S, M, 5, n), the kernel's piecewise Chebyshev tables
+    (:func:`bevelsweep.dynamics.kernel_tables.kernel_tables`)
+kbound : float64 (2, S, 2), bounds on |k| and |dk/dφ| per side and segment
+"""
+
+FieldArgs = namedtuple("FieldArgs", ["p", "bp", "coef", "mode", "cycle", "seg", "tab"])
+FieldArgs.__doc__ = """The argument bundle of the gear field :func:`rhs`: where on the mesh cycle, in which mode.
+
+p, bp, coef : the arrays of the :class:`GearSystem` the field reads (flat: a nested tuple measured
+    10 ns slower per call, numba passing every array of it as separate arguments)
+mode : int64 (N_MODE,), the mode the field is evaluated in (see the module description)
+cycle : int, the mesh cycle j, t in [2πj/ω, 2π(j+1)/ω)
+seg : int, the table segment the time lies in
+tab : float64 (TAB_SIZE,), scratch that receives the table values
+"""
+
+
+@leaf
+def field_args(sys, mode, cycle, seg, tab):
+    """The :class:`FieldArgs` of the system ``sys`` in ``mode`` at table segment ``seg`` of cycle ``cycle``."""
+    return FieldArgs(sys.p, sys.bp, sys.coef, mode, cycle, seg, tab)
 
 
 @leaf
 def contact_of(mode):
     """Contact state of a mode: +1 drive side, -1 back side, 0 no force."""
-    if mode[0] != 0 and mode[0] == mode[1]:
-        return mode[0]
+    xr = mode[G_BACKLASH]
+    if xr != 0 and xr == mode[G_FORCE]:
+        return xr
     return 0
 
 
@@ -79,7 +118,7 @@ def table_eval(coef, bp, side, seg, phi, nq, out):
 
     ``coef`` has shape (2, S, M, 5, n): each segment is cut into M equal pieces, each quantity a
     Chebyshev series of n terms on a piece (Clenshaw recurrence; see
-    :func:`bevelsweep.simulate.kernel_tables`).  The local variable is clamped to the segment:
+    :func:`bevelsweep.dynamics.kernel_tables.kernel_tables`).  The local variable is clamped to the segment:
     the integrator never straddles a segment boundary, so a phase a rounding error outside the
     segment still belongs to it.
     """
@@ -141,11 +180,15 @@ def stiffness_factor(t, p):
 
 
 @leaf
-def trial_force(t, x, xd, xr, jcyc, seg, p, bp, coef, tab):
-    """K f(x_n) + 2ζẋ_n on the side of region ``xr`` (+1 drive, -1 back), ignoring the contact test."""
+def trial_force(t, x, xd, xr, a):
+    """K f(x_n) + 2ζẋ_n on the side of region ``xr`` (+1 drive, -1 back), ignoring the contact test.
+
+    ``a`` is the :class:`FieldArgs` of the time ``t`` (its mode is not read).
+    """
+    p = a.p
     side = 0 if xr > 0 else 1
-    table_eval(coef, bp, side, seg, phase(t, p[P_OMEGA], jcyc), 1, tab)
-    K = tab[0] * stiffness_factor(t, p)
+    table_eval(a.coef, a.bp, side, a.seg, phase(t, p[P_OMEGA], a.cycle), 1, a.tab)
+    K = a.tab[0] * stiffness_factor(t, p)
     if xr > 0:
         delta = x - p[P_D]
     else:
@@ -164,31 +207,38 @@ def region(q, bound):
 
 
 @leaf
-def mode_from_state(t, y, jcyc, seg, p, bp, coef, tab, mode):
-    """Set ``mode`` from the state alone (the memoryless contact rule of model-notes §4)."""
+def mode_from_state(t, y, a, mode):
+    """Set ``mode`` from the state alone (the memoryless contact rule of model-notes §4).
+
+    ``a`` is the :class:`FieldArgs` of the time ``t`` (its own mode is not read).
+    """
+    p = a.p
     xr = region(y[IX], p[P_D])
-    mode[0] = xr
+    mode[G_BACKLASH] = xr
     if xr != 0:
-        mode[1] = 1 if trial_force(t, y[IX], y[IV], xr, jcyc, seg, p, bp, coef, tab) > 0.0 else -1
+        mode[G_FORCE] = 1 if trial_force(t, y[IX], y[IV], xr, a) > 0.0 else -1
     else:
-        mode[1] = 0
+        mode[G_FORCE] = 0
     d = p[P_DB]
-    for j in range(6):
+    for j in range(N_BEARINGS):
         q = y[2 * j]
         if d == 0.0:
-            mode[2 + j] = 1  # no clearance: f2(q) = q everywhere, no switch to track
+            mode[G_BEARING + j] = 1  # no clearance: f2(q) = q everywhere, no switch to track
         else:
-            mode[2 + j] = region(q, d)
+            mode[G_BEARING + j] = region(q, d)
 
 
 @leaf
-def rhs(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
-    """Vector field in a fixed mode; with ``nz == 28`` also the tangent dynamics.
+def rhs(t, z, nz, a, out):
+    """Vector field in the fixed mode ``a.mode``; with ``nz == 28`` also the tangent dynamics.
 
     ``z[:14]`` is the state; when ``nz == 28``, ``z[14:]`` is a tangent vector v and
     ``out[14:] = J v`` with J the Jacobian of the vector field of this mode.
     Returns the mesh force F_m.
     """
+    p = a.p
+    tab = a.tab
+    mode = a.mode
     omega = p[P_OMEGA]
     zeta = p[P_ZETA]
     contact = contact_of(mode)
@@ -198,7 +248,7 @@ def rhs(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
     hh = 0.0
     if contact != 0:
         side = 0 if contact > 0 else 1
-        table_eval(coef, bp, side, seg, phase(t, omega, jcyc), NQ_KERNEL, tab)
+        table_eval(a.coef, a.bp, side, a.seg, phase(t, omega, a.cycle), NQ_KERNEL, tab)
         K = tab[0] * stiffness_factor(t, p)
         if contact > 0:
             delta = z[IX] - p[P_D]
@@ -212,7 +262,7 @@ def rhs(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
     dacc = 0.0
     torsional = p[P_TORSIONAL] != 0.0
     d = p[P_DB]
-    for j in range(6):
+    for j in range(N_BEARINGS):
         i = 2 * j
         if torsional:
             out[i] = 0.0
@@ -223,7 +273,7 @@ def rhs(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
             continue
         q = z[i]
         qd = z[i + 1]
-        reg = mode[2 + j]
+        reg = mode[G_BEARING + j]
         if reg > 0:
             f2 = q - d
         elif reg < 0:
@@ -232,12 +282,12 @@ def rhs(t, z, nz, mode, jcyc, seg, p, bp, coef, tab, out):
             f2 = 0.0
         kj = p[P_KB + j]
         zj = p[P_ZB + j]
-        a = -2.0 * zj * qd - kj * f2
+        acc_j = -2.0 * zj * qd - kj * f2
         if contact != 0:
-            a += FORCE_SIGN[j] * tab[1 + j % 3] * Fm
+            acc_j += FORCE_SIGN[j] * tab[1 + j % 3] * Fm
         out[i] = qd
-        out[i + 1] = a
-        acc += p[P_C + j] * a
+        out[i + 1] = acc_j
+        acc += p[P_C + j] * acc_j
         if nz > N_STATE:
             vq = z[N_STATE + i]
             vqd = z[N_STATE + i + 1]

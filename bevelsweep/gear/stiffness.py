@@ -46,6 +46,7 @@ import numpy as np
 from .geometry import DRIVE, GEAR, PINION, contact_kinematics, pair_positions
 
 COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")  # order of the compliance axis
+QUADRATURE_POINTS = 48  # Gauss-Legendre points of each potential-energy integral (the [gear] quadrature_points default)
 _MM = 1e-3  # metres per millimetre
 
 # Sainsot et al. (2004) Table: X* = A/theta_f^2 + B h_f^2 + C h_f/theta_f + D/theta_f + E h_f + F
@@ -96,7 +97,7 @@ def foundation_coefficients(h_f, theta_f):
     return np.tensordot(SAINSOT, basis, axes=(1, 0))
 
 
-def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_points=48, flank=False):
+def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_points=QUADRATURE_POINTS, flank=False):
     """Bending, shear, axial and fillet-foundation compliance of one tooth, m/N.
 
     Parameters
@@ -150,7 +151,7 @@ def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_p
     return np.stack([bend, shear, axial, found]) / (E * np.asarray(width_m))
 
 
-def pair_compliance(geom, u, quadrature_points=48):
+def pair_compliance(geom, u, quadrature_points=QUADRATURE_POINTS):
     """Compliance components of a tooth pair at drive-equivalent positions ``u`` (base pitches).
 
     Returns
@@ -170,7 +171,7 @@ def pair_compliance(geom, u, quadrature_points=48):
     return out
 
 
-def mesh_stiffness(geom, phi, side=DRIVE, *, quadrature_points=48, state_phi=None):
+def mesh_stiffness(geom, phi, side=DRIVE, *, quadrature_points=QUADRATURE_POINTS, state_phi=None):
     """Mesh stiffness over mesh phases ``phi`` of one contact side.
 
     Parameters
@@ -195,7 +196,7 @@ def mesh_stiffness(geom, phi, side=DRIVE, *, quadrature_points=48, state_phi=Non
                          k_slice=k_slice, compliance=comp)
 
 
-def mean_stiffness(geom, *, quadrature_points=48, points=32):
+def mean_stiffness(geom, *, quadrature_points=QUADRATURE_POINTS, points=32):
     """Mean drive-side mesh stiffness over one cycle, N/m (Gauss-Legendre on each zone)."""
     nodes, weights = np.polynomial.legendre.leggauss(points)
     total = 0.0

@@ -34,7 +34,7 @@ from numpy.polynomial import chebyshev
 
 from .geometry import BACK, DRIVE, GEAR, contact_kinematics, pair_geometry, pair_positions, pitch_angles
 from .loadshare import face_load, load_shares
-from .stiffness import component_summary, mesh_stiffness
+from .stiffness import QUADRATURE_POINTS, component_summary, mesh_stiffness
 
 QUANTITIES = ("k", "r_x", "r_y", "r_z", "h", "L1", "L2", "k1", "k2")  # coef axis 2; dynamics read the first 5
 _BREAK_TOL = 1e-9  # breakpoints closer than this (in phase) are merged
@@ -117,7 +117,7 @@ def friction_sign_factors(side, reading):
     raise ValueError(f"unknown friction_signs reading {reading!r}")
 
 
-def mesh_state(geom, side, phi, *, mu, quadrature_points=48, state_phi=None, signs="consistent"):
+def mesh_state(geom, side, phi, *, mu, quadrature_points=QUADRATURE_POINTS, state_phi=None, signs="consistent"):
     """The quantities of :data:`QUANTITIES` at phases ``phi``, with k, k1, k2 in N/m.
 
     ``state_phi`` decides the discrete state (pairs in contact, sliding sign); the table builder
@@ -255,3 +255,18 @@ def lumped_tables(gear):
         k_min_N_per_m=float("nan"), k_max_N_per_m=float("nan"), slices=1,
         pitch_phase=(float("nan"), float("nan")), mu=(0.0, 0.0),
     )
+
+
+def pair_loads(tables, t, contact, omega):
+    """Load shares (L1, L2) of the entering and leaving pair at times ``t``.
+
+    Read from the tables at the mesh phase φ = ωt/2π mod 1, on the back side (1) in back-side
+    contact and on the drive side (0) otherwise.
+    """
+    phi = np.mod(omega * np.asarray(t) / (2.0 * np.pi), 1.0)
+    back = np.asarray(contact) < 0
+    out = []
+    for q in ("L1", "L2"):
+        drive_side, back_side = tables.evaluate(0, phi)[q], tables.evaluate(1, phi)[q]
+        out.append(np.where(back, back_side, drive_side))
+    return out

@@ -12,7 +12,7 @@ matplotlib is imported by the submodules only, so importing this package costs n
 import sys
 from pathlib import Path
 
-FORMATS = ("png", "pdf", "svg")  # --format choices
+from .common import FORMATS  # the --format choices
 DEFAULT_VAR = "x_n"  # state variable of the bifurcation diagram
 
 
@@ -29,7 +29,7 @@ def default_out_dir(path):
 def file_kind(path):
     """"sweep", "orbit" or "mesh"; raises :class:`BevelsweepError` for anything else."""
     from ..errors import BevelsweepError
-    from ..h5io.results import file_kind
+    from ..io.files import file_kind
 
     path = Path(path)
     if not path.exists():
@@ -88,7 +88,7 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
 
 
 def _plot_sweep(path, out, *, fmt, var, warn):
-    from ..h5io.results import read_sweep
+    from ..io.read import read_sweep
     from .sweep import missing_caption, write_sweep_plots
 
     f = read_sweep(path, what="sweep")
@@ -105,7 +105,7 @@ def _plot_mesh(path, out):
     from ..config import loads_config
     from ..errors import BevelsweepError
     from ..gear.geometry import pair_geometry
-    from ..h5io.mesh import read_config_toml, read_tables
+    from ..io.mesh import read_config_toml, read_tables
     from .mesh import write_mesh_plots
 
     toml = read_config_toml(path)

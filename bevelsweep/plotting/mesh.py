@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from ..gear.geometry import DRIVE  # noqa: E402
 from ..gear.loadshare import face_load, inverse_unitary_potential, load_shares  # noqa: E402
-from ..gear.stiffness import mesh_stiffness  # noqa: E402
+from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness  # noqa: E402
 
 _POINTS = 600  # samples along one mesh cycle / along the path of contact
 
@@ -25,7 +25,7 @@ def _ax(ax, projection=None):
     return ax
 
 
-def path_profile(geom, *, quadrature_points=48, points=_POINTS):
+def path_profile(geom, *, quadrature_points=QUADRATURE_POINTS, points=_POINTS):
     """The mesh seen by one tooth pair travelling A -> D on the drive side.
 
     Returns a dict: ``u`` (base pitches from A), ``s_mm`` (mm along the mean slice's path),
@@ -112,7 +112,7 @@ def plot_load_profile(geom, prof, *, axes=None):
     return a + b
 
 
-def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=48):
+def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS):
     """Write the mesh PNGs into ``plot_dir`` (created if needed); returns the paths."""
     out = Path(plot_dir)
     out.mkdir(parents=True, exist_ok=True)

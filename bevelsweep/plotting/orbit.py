@@ -16,9 +16,9 @@ from typing import NamedTuple
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..classify import MOTION_NAMES, Motion
+from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES
-from .sweep import FORMATS, parameter_label, save
+from .common import FORMATS, axes_or_current, parameter_label, save
 
 X_N, DX_N = STATE_NAMES.index("x_n"), STATE_NAMES.index("dx_n")
 FORCE_PERIODS = 20  # mesh periods of the F_m time history (b): the last ones recorded
@@ -26,14 +26,6 @@ ZOOM_PERIODS = 3  # mesh periods of the pair forces (c): the last ones recorded
 POINCARE_COLOUR = "tab:red"  # the paper's "●"
 TRAJECTORY_COLOUR = "tab:blue"
 PAIR_COLOURS = ("tab:blue", "tab:orange")  # entering pair, leaving pair
-
-
-def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
-
-        ax = plt.gca()
-    return ax
 
 
 def _omega(f):
@@ -68,7 +60,7 @@ def plot_phase(f, *, ax=None):
     -------
     PhaseArtists
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     state = f.trajectory["state"]
     (traj,) = ax.plot(state[:, X_N], state[:, DX_N], "-", lw=0.5, color=TRAJECTORY_COLOUR, label="trajectory",
                       rasterized=state.shape[0] > 50_000)
@@ -118,7 +110,7 @@ def plot_force(f, *, periods=FORCE_PERIODS, zoom_periods=ZOOM_PERIODS, ax=None):
     The last ``zoom_periods`` periods, enlarged in :func:`plot_pair_forces`, are shaded and marked "c"
     (``zoom_periods=0``: no shading).
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     tr = f.trajectory
     rows = _last_periods(f, periods)
     (line,) = ax.plot(tr["t"][rows], tr["F_m"][rows], "-", lw=0.7, color="k", label="$F_m$")
@@ -149,7 +141,7 @@ def plot_pair_forces(f, *, periods=ZOOM_PERIODS, ax=None):
     The paper's Figs. 10c–12c: in the double-pair zones the force is shared, at the switching
     points it jumps.  The load shares are on a twin axis (right).
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     tr = f.trajectory
     rows = _last_periods(f, periods)
     t = tr["t"][rows]
@@ -223,7 +215,7 @@ def plot_orbit_file(path, out_dir, *, fmt="png"):
     BevelsweepError
         When ``path`` is not an orbit file.
     """
-    from ..h5io.results import read_sweep
+    from ..io.read import read_sweep
 
     f = read_sweep(path, what="orbit")
     return write_orbit_plots(f, out_dir, fmt=fmt)

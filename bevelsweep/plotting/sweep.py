@@ -26,16 +26,14 @@ from typing import NamedTuple
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..classify import MOTION_NAMES, Motion
+from ..analysis.classify import MOTION_NAMES, Motion, label_runs
 from ..config import STATE_NAMES
+from ..sweeps.plan import DIRECTION_NAMES
+from .common import DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label  # noqa: F401
 
-FORMATS = ("png", "pdf", "svg")  # the file formats written
-DPI = 120  # resolution of PNG files
-VECTOR_DPI = 200  # resolution of the rasterised point clouds in PDF and SVG files
 
 # --- how things look ---------------------------------------------------------------------------------------------
 
-DIRECTION_NAMES = {1: "up", -1: "down"}  # /sweep/direction codes
 SWEEP_COLOUR = {1: "0.1", -1: "tab:orange"}  # Γn and TLE: the up (or only) sweep, the down sweep
 IMPACT_COLOUR = {("drive", 1): "tab:blue", ("back", 1): "tab:green",  # the paper's blue and green
                  ("drive", -1): "tab:purple", ("back", -1): "tab:olive"}  # the down sweep
@@ -56,29 +54,6 @@ NARROW_WIDTH = 0.36
 TLE_MARKERS = 200  # the TLE line carries a marker per point up to this many points
 MAX_TRANSITION_LINES = 60  # above this many transitions the lower panels carry no transition lines
 
-PARAMETER_LABELS = {
-    "omega": "mesh frequency ω", "F": "mean load F", "epsilon": "transmission-error amplitude ε",
-    "zeta": "mesh damping ratio ζ", "D": "half backlash D", "d": "bearing clearance d",
-    "zeta_p": "pinion bearing damping ζ₁", "zeta_g": "gear bearing damping ζ₂",
-    "k_p": "pinion bearing stiffness k₁", "k_g": "gear bearing stiffness k₂",
-    "mu_d": "friction coefficient μ_d (drive side)", "mu_k": "friction coefficient μ_k (back side)",
-}  # x-axis labels of the swept [parameters] keys (all dimensionless)
-
-
-def parameter_label(name):
-    """The axis label of the swept parameter ``name``."""
-    return PARAMETER_LABELS.get(name, name)
-
-
-def state_label(name):
-    """Mathtext for a state variable of :data:`STATE_NAMES`: ``x_n`` → $x_n$, ``dx_n`` → $\\dot{x}_n$."""
-    if name not in STATE_NAMES:
-        raise ValueError(f"unknown state variable {name!r}; one of {', '.join(STATE_NAMES)}")
-    base, _, sub = name.partition("_")
-    sym = rf"\dot{{{base[1:]}}}" if base.startswith("d") else base
-    return f"${sym}_{{{sub}}}$"
-
-
 def marker_size(count):
     """Marker size (points) for a cloud of ``count`` points: legible alone, not a blot when dense."""
     if count <= 2_000:
@@ -88,14 +63,6 @@ def marker_size(count):
     if count <= 200_000:
         return 0.8
     return 0.45
-
-
-def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
-
-        ax = plt.gca()
-    return ax
 
 
 def _directions(f):
@@ -153,7 +120,7 @@ def plot_bifurcation(f, *, var="x_n", ax=None):
     list of Line2D
         One cloud per sweep direction (up first); its data are the section points.
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     size = marker_size(f.sections["time"].point.size)
     lines = []
     for sign in _directions(f):
@@ -174,7 +141,7 @@ def plot_impacts(f, *, ax=None):
         The clouds Γp then Γq for each sweep direction (up first).  A section without points
         still has its (empty) cloud, so the legend always names both.
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     col = "dx_n"
     size = marker_size(f.sections["drive"].point.size + f.sections["back"].point.size)
     lines = []
@@ -199,7 +166,7 @@ def plot_tle(f, *, ax=None):
 
     Rows not computed (and points whose TLE was not computed) are NaN: gaps in the line.
     """
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     lines = []
     for sign in _directions(f):
         rows = np.flatnonzero(_row_mask(f, sign))
@@ -250,15 +217,11 @@ def label_bands(value, label, motion, done):
     order = np.argsort(value, kind="stable")
     v, lab = value[order], np.asarray(label, dtype=object)[order]
     mot, dn = np.asarray(motion)[order], np.asarray(done, dtype=bool)[order]
-    lab = np.where(dn, lab, "")
-    change = (lab[1:] != lab[:-1]) | (dn[1:] != dn[:-1])
-    starts = np.r_[0, np.flatnonzero(change) + 1]
-    stops = np.r_[starts[1:], v.size]
     half = 0.5 * (v[-1] - v[0]) / (v.size - 1) if v.size > 1 else 0.5
     edges = np.r_[v[0] - half, 0.5 * (v[1:] + v[:-1]), v[-1] + half]
-    return [Band(str(lab[a]), int(mot[a]) if dn[a] else -1, float(v[a]), float(v[b - 1]), float(edges[a]),
-                 float(edges[b]), int(b - a), bool(dn[a]))
-            for a, b in zip(starts, stops)]
+    return [Band(str(lab[a]) if dn[a] else "", int(mot[a]) if dn[a] else -1, float(v[a]), float(v[b - 1]),
+                 float(edges[a]), float(edges[b]), int(b - a), bool(dn[a]))
+            for a, b in label_runs(lab, dn)]
 
 
 def band_colours(bands):
@@ -317,7 +280,7 @@ def plot_strip(f, *, ax=None):
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Rectangle
 
-    ax = _axes(ax)
+    ax = axes_or_current(ax)
     signs = _directions(f)
     done = f.done
     per_row = []
@@ -512,13 +475,6 @@ def panel_figure(f, panel, *, var="x_n"):
         ax.grid(alpha=0.25, lw=0.5)
     _titles(fig, f)
     return fig
-
-
-def save(fig, path):
-    """Write ``fig`` to ``path`` (format from the suffix); returns the path."""
-    path = Path(path)
-    fig.savefig(path, dpi=DPI if path.suffix.lower() == ".png" else VECTOR_DPI)
-    return path
 
 
 def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):

@@ -1,4 +1,4 @@
-"""Top Lyapunov exponent machinery shared by the gear driver and smooth test systems (numba).
+"""Tangent vectors: renormalisation, and the top Lyapunov exponent of a smooth field (numba).
 
 Description
 -----------
@@ -12,6 +12,7 @@ Runge–Kutta steps.  To keep v representable it is renormalised every Δt (Bene
 also mapped by the saltation matrix at every impact (Müller 1995), which
 :func:`bevelsweep.dynamics.integrator.run_periods` does; a smooth system needs nothing more than
 :func:`make_smooth_tle`, which is how the machinery is checked against the Lorenz system.
+The exponent is formed from the logs in :mod:`bevelsweep.analysis.lyapunov`.
 
 References
 ----------
@@ -26,8 +27,9 @@ import numpy as np
 from numba import njit
 
 from ._jit import leaf
+from .dopri import N_STAGES, error_norm, make_dp5_step, reject_factor, step_factor
 
-from .dopri import ERR_EXP, MIN_FACTOR, N_STAGES, SAFETY, error_norm, make_dp5_step, step_factor
+HUGE = 1e300  # a tangent longer than this is treated as overflowed (its square would not be finite)
 
 
 @leaf
@@ -37,7 +39,7 @@ def renormalize(z, start, stop):
     for i in range(start, stop):
         acc += z[i] * z[i]
     nv = math.sqrt(acc)
-    if not (nv > 0.0) or nv > 1e300:
+    if not (nv > 0.0) or nv > HUGE:
         return math.nan
     for i in range(start, stop):
         z[i] /= nv
@@ -47,10 +49,11 @@ def renormalize(z, start, stop):
 def make_smooth_tle(fun):
     """Build ``tle(z, n, p, t_end, dt, rtol, atol, logs) -> int`` for a smooth field ``fun``.
 
-    ``fun`` has the vector-field signature of :mod:`bevelsweep.dynamics.dopri` and, with
-    ``nz = 2n``, returns the tangent dynamics in ``out[n:]``.  ``z`` holds the state and the
-    tangent vector; the steps land on every multiple of ``dt``, where ``logs[k]`` receives the
-    log growth of the tangent over the k-th interval.  Returns the number of logs written.
+    ``fun(t, z, nz, p, out)`` has the vector-field signature of :mod:`bevelsweep.dynamics.dopri`
+    with the parameter array ``p`` as its argument bundle and, with ``nz = 2n``, returns the tangent
+    dynamics in ``out[n:]``.  ``z`` holds the state and the tangent vector; the steps land on every
+    multiple of ``dt``, where ``logs[k]`` receives the log growth of the tangent over the k-th
+    interval.  Returns the number of logs written.
     """
     step = make_dp5_step(fun)
 
@@ -60,13 +63,9 @@ def make_smooth_tle(fun):
         K = np.empty((N_STAGES + 1, nz))
         ztmp = np.empty(nz)
         znew = np.empty(nz)
-        mode = np.zeros(8, dtype=np.int64)
-        bp = np.zeros(2)
-        coef = np.zeros((1, 1, 1, 1, 1))
-        tab = np.zeros(16)
         t = 0.0
         h = 1e-3 * dt
-        fun(t, z, nz, mode, 0, 0, p, bp, coef, tab, K[0])
+        fun(t, z, nz, p, K[0])
         nlog = 0
         t_next = dt
         while nlog < logs.size and t < t_end:
@@ -75,10 +74,10 @@ def make_smooth_tle(fun):
             if t + hs >= t_next:
                 hs = t_next - t
                 land = True
-            step(t, z, nz, hs, K, ztmp, znew, mode, 0, 0, p, bp, coef, tab)
+            step(t, z, nz, hs, K, ztmp, znew, p)
             err = error_norm(z, znew, K, hs, n, rtol, atol)
             if not (err <= 1.0):
-                h = hs * max(MIN_FACTOR, SAFETY * err ** ERR_EXP)
+                h = hs * reject_factor(err)
                 continue
             h = hs * step_factor(err)
             for i in range(nz):
@@ -89,7 +88,7 @@ def make_smooth_tle(fun):
                 logs[nlog] = renormalize(z, n, nz)
                 for i in range(n, nz):
                     K[0, i] = 0.0
-                fun(t, z, nz, mode, 0, 0, p, bp, coef, tab, K[0])
+                fun(t, z, nz, p, K[0])
                 nlog += 1
                 t_next = (nlog + 1) * dt
             else:

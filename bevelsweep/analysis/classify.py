@@ -80,6 +80,29 @@ def count_in_last(times, t_end, span):
     return int(np.count_nonzero((times > t_end - span + eps) & (times <= t_end + eps)))
 
 
+def label_runs(labels, done):
+    """Runs of consecutive rows with equal label and equal ``done``, in the order given.
+
+    Parameters
+    ----------
+    labels : sequence of str
+    done : sequence of bool, the row is computed (rows not computed form runs of their own)
+
+    Returns
+    -------
+    list of (start, stop) index pairs, covering every row
+    """
+    lab = np.asarray(labels, dtype=object)
+    dn = np.asarray(done, dtype=bool)
+    if lab.size == 0:
+        return []
+    lab = np.where(dn, lab, "")
+    change = (lab[1:] != lab[:-1]) | (dn[1:] != dn[:-1])
+    starts = np.r_[0, np.flatnonzero(change) + 1]
+    stops = np.r_[starts[1:], lab.size]
+    return [(int(a), int(b)) for a, b in zip(starts, stops)]
+
+
 def label(n, p, q, motion):
     """Human-readable label: "1-1-0", or the motion class name when no period was found."""
     if n > 0:

@@ -15,8 +15,9 @@ import numpy as np
 from .. import __version__
 from ..gear.geometry import BACK, DRIVE
 from ..gear.loadshare import face_load
-from ..gear.stiffness import mesh_stiffness
+from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness
 from ..gear.tables import QUANTITIES, MeshTables
+from .files import dataset
 
 GRID_POINTS = 1001  # phases of the fine grid, 0 and 1 included
 _SIDES = {DRIVE: "drive", BACK: "back"}
@@ -24,18 +25,7 @@ _UNITS = {"k": "1 (k_mean_N_per_m)", "k1": "1 (k_mean_N_per_m)", "k2": "1 (k_mea
           "r_x": "1", "r_y": "1", "r_z": "1", "h": "1", "L1": "1", "L2": "1"}
 
 
-def _dataset(group, name, data, units, scales=(), description=None):
-    d = group.create_dataset(name, data=np.asarray(data))
-    d.attrs["units"] = units
-    if description:
-        d.attrs["description"] = description
-    for axis, scale in enumerate(scales):
-        if scale is not None:
-            d.dims[axis].attach_scale(scale)
-    return d
-
-
-def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=48, overwrite=False,
+def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRATURE_POINTS, overwrite=False,
                grid_points=GRID_POINTS):
     """Write a mesh file.  ``overwrite=False`` refuses to replace an existing file (mode 'w-')."""
     with h5py.File(path, "w" if overwrite else "w-") as f:
@@ -46,7 +36,7 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=48, ov
         _write_geometry(f.create_group("geometry"), geom)
         phase = np.linspace(0.0, 1.0, grid_points)
         grid = f.create_group("grid")
-        ph = _dataset(grid, "phase", phase, "1 (mesh cycles)", description="mesh phase phi in [0, 1]")
+        ph = dataset(grid, "phase", phase, units="1 (mesh cycles)", description="mesh phase phi in [0, 1]")
         ph.make_scale("phase")
         for side, name in _SIDES.items():
             g = f.create_group(name)
@@ -54,10 +44,10 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=48, ov
             g.attrs["pitch_phase"] = tables.pitch_phase[side]
             vals = tables.evaluate(side, phase)
             for q in QUANTITIES:
-                _dataset(g, q, vals[q], _UNITS[q], (ph,))
+                dataset(g, q, np.asarray(vals[q]), units=_UNITS[q], scales=(ph,))
         ms = mesh_stiffness(geom, phase, DRIVE, quadrature_points=quadrature_points)
-        ks = _dataset(f["drive"], "k_slice_N_per_m", np.moveaxis(ms.k_slice, 0, 1), "N/m", (ph,),
-                      "stiffness of pair (entering, leaving) in each slice; axes phase, pair, slice")
+        ks = dataset(f["drive"], "k_slice_N_per_m", np.moveaxis(ms.k_slice, 0, 1), units="N/m", scales=(ph,),
+                     description="stiffness of pair (entering, leaving) in each slice; axes phase, pair, slice")
         ks.dims[2].attach_scale(f["geometry/cone_distance_mm"])
         t = f.create_group("tables")
         t.attrs.update(
@@ -68,8 +58,8 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=48, ov
             convention="numpy.polynomial.chebyshev; on segment s, x = 2 (phi - bp[s])/(bp[s+1] - bp[s]) - 1",
             **{f"load_{p}": v for p, v in tables.load_at_points.items()},
         )
-        _dataset(t, "breakpoints", tables.breakpoints, "1 (mesh cycles)")
-        _dataset(t, "coef", tables.coef, "as the quantity", description="axes side, segment, quantity, degree")
+        dataset(t, "breakpoints", tables.breakpoints, units="1 (mesh cycles)")
+        dataset(t, "coef", tables.coef, units="as the quantity", description="axes side, segment, quantity, degree")
 
 
 def _write_geometry(g, geom):
@@ -84,16 +74,16 @@ def _write_geometry(g, geom):
         bore_radius_mm=geom.bore_radius_mm, root_flank=geom.root_flank, youngs_modulus_Pa=geom.youngs_modulus_Pa,
         poisson_ratio=geom.poisson_ratio,
     )
-    ro = _dataset(g, "cone_distance_mm", geom.cone_distance_mm, "mm", description="R_o of slice centres")
+    ro = dataset(g, "cone_distance_mm", geom.cone_distance_mm, units="mm", description="R_o of slice centres")
     ro.make_scale("slice")
     for name, data, units in (
         ("module_mm", geom.module_mm, "mm"), ("slice_width_mm", geom.slice_width_mm, "mm"),
         ("base_pitch_mm", geom.base_pitch_mm, "mm"), ("J", face_load(geom), "1"),
         ("arm_ratio", geom.arm_ratio, "1"),
     ):
-        _dataset(g, name, data, units, (ro,))
+        dataset(g, name, np.asarray(data), units=units, scales=(ro,))
     for name in ("pitch_radius_mm", "base_radius_mm", "tip_radius_mm", "root_radius_mm"):
-        d = _dataset(g, name, getattr(geom, name), "mm", description="axes (pinion, gear), slice")
+        d = dataset(g, name, getattr(geom, name), units="mm", description="axes (pinion, gear), slice")
         d.dims[1].attach_scale(ro)
 
 

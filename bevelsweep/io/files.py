@@ -1,0 +1,69 @@
+"""What every bevelsweep file writer and reader shares: atomic creation, the kind of a file, datasets with units.
+
+A file is never modified in place: it is written as ``<file>.partial`` and appears under its name
+with :func:`os.replace` once it is closed and synced (:func:`new_file`), so a reader, or a run
+killed at any moment, only ever sees complete files.
+"""
+
+import os
+from contextlib import contextmanager
+from pathlib import Path
+
+import h5py
+
+from ..errors import BevelsweepError
+
+PARTIAL_SUFFIX = ".partial"  # the file being written, next to its final name
+STR = h5py.string_dtype("utf-8")  # the dtype of text datasets
+
+
+def dataset(group, name, data=None, *, units, description=None, scales=(), **kw):
+    """Create ``group[name]`` with its ``units`` (and ``description``) attributes; attach ``scales`` per axis."""
+    d = group.create_dataset(name, data=data, **kw)
+    d.attrs["units"] = units
+    if description:
+        d.attrs["description"] = description
+    for axis, scale in enumerate(scales):
+        if scale is not None:
+            d.dims[axis].attach_scale(scale)
+    return d
+
+
+def fsync(path):
+    """Flush the file at ``path`` to disk."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def partial(path):
+    """``<path>.partial``: where a file is written before it appears."""
+    return path.with_name(path.name + PARTIAL_SUFFIX)
+
+
+@contextmanager
+def new_file(path):
+    """An h5py file that appears at ``path`` complete, or not at all (a failed session leaves ``path`` as it was)."""
+    path = Path(path)
+    tmp = partial(path)
+    try:
+        with h5py.File(tmp, "w") as f:
+            yield f
+        fsync(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def file_kind(path):
+    """The ``kind`` attribute of a bevelsweep file, None for another HDF5 file."""
+    try:
+        with h5py.File(path, "r") as f:
+            if "bevelsweep_version" not in f.attrs:
+                return None
+            return str(f.attrs.get("kind", ""))
+    except OSError as exc:
+        raise BevelsweepError(f"{path} is not a readable HDF5 file ({exc})") from None

@@ -1,0 +1,63 @@
+"""Orbit files (``kind = "orbit"``): the sweep layout with one row, plus ``/trajectory``, the dense samples."""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..config import STATE_NAMES
+from ..errors import BevelsweepError
+from ..gear.tables import pair_loads
+from .files import dataset, file_kind, new_file
+from .layout import create_layout, point_rows, put_rows
+
+
+def write_orbit(path, cfg, result, *, value, tables):
+    """Write the orbit file of one point: the sweep layout with one row, plus ``/trajectory``.
+
+    An existing orbit file is replaced; any other existing file is refused.
+
+    Parameters
+    ----------
+    path : path
+    cfg : Config, the point
+    result : PointResult, from ``simulate_point(cfg, trajectory=True)``
+    value : float, the value of ``[sweep] parameter`` at the point
+    tables : MeshTables, the tables of the point (for the load shares L1, L2)
+    """
+    path = Path(path)
+    if path.exists():
+        kind = file_kind(path)
+        if kind != "orbit":
+            what = f"a {kind} file" if kind else "not a bevelsweep orbit file"
+            raise BevelsweepError(f"{path} exists and is {what}; choose another output file")
+    with new_file(path) as f:
+        create_layout(f, kind="orbit", config_toml=cfg.to_toml(), parameter=cfg.sweep.parameter,
+                       values=[value], direction=None, chunk_start=[0], chunk_stop=[1],
+                       store_history=cfg.output.store_lyapunov_history)
+        put_rows(f, 0, point_rows(0, [result], [cfg.parameters.omega], cfg.output.store_lyapunov_history))
+        f["chunks/done"][0] = True
+        f["chunks"].attrs["complete"] = True
+        _write_trajectory(f.create_group("trajectory"), result.trajectory, cfg.parameters.omega, tables)
+
+
+def _write_trajectory(g, traj, omega, tables):
+    g.attrs["description"] = "dense samples of the recorded periods"
+    t = np.asarray(traj.get("t", np.zeros(0)), dtype=np.float64)
+    state = np.asarray(traj.get("state", np.zeros((0, len(STATE_NAMES)))), dtype=np.float64)
+    F_m = np.asarray(traj.get("F_m", np.zeros(0)), dtype=np.float64)
+    contact = np.asarray(traj.get("contact", np.zeros(0)), dtype=np.int8)
+    L1, L2 = pair_loads(tables, t, contact, omega) if t.size else (np.zeros(0), np.zeros(0))
+    ts = dataset(g, "t", t, units="1 (dimensionless time)", description="sample times, from the start of the run")
+    ts.make_scale("t")
+    st = dataset(g, "state", state, units="1", description="full state; columns in attr columns")
+    st.attrs["columns"] = list(STATE_NAMES)
+    data = [st,
+            dataset(g, "F_m", F_m, units="1", description="total normal mesh force F_m"),
+            dataset(g, "contact", contact, units="1",
+                     description="contact state: +1 drive side, -1 back side, 0 no force"),
+            dataset(g, "L1", L1, units="1", description="load share of the entering pair (tables at the phase)"),
+            dataset(g, "L2", L2, units="1", description="load share of the leaving pair"),
+            dataset(g, "F1", L1 * F_m, units="1", description="normal force of the entering pair, L1 F_m"),
+            dataset(g, "F2", L2 * F_m, units="1", description="normal force of the leaving pair, L2 F_m")]
+    for d in data:
+        d.dims[0].attach_scale(ts)

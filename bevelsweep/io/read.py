@@ -1,0 +1,169 @@
+"""Reading sweep and orbit files, with the parts of a sweep still running or interrupted merged in."""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..config import loads_config
+from ..errors import BevelsweepError, ConfigError
+from .files import STR, file_kind
+from .layout import FIELDS, KINDS, SECTIONS
+from .parts import chunks_covered, parts, read_part, rows_done, tiling
+
+
+@dataclass
+class Section:
+    """Rows of one section, grouped by point (in time order within a point)."""
+
+    state: np.ndarray  # (rows, 14), columns STATE_NAMES
+    point: np.ndarray  # (rows,) row of /sweep
+    t: np.ndarray      # (rows,) time from the start of the point
+
+    def of(self, i):
+        """(state, t) of the rows of point ``i``."""
+        mask = self.point == i
+        return self.state[mask], self.t[mask]
+
+
+@dataclass
+class SweepFile:
+    """What a sweep or orbit file holds; arrays along the sweep axis have one entry per row of /sweep."""
+
+    path: Path
+    kind: str
+    version: str
+    parameter: str
+    config_toml: str
+    config: object            # Config, or None when the stored text no longer loads (see config_error)
+    config_error: str
+    value: np.ndarray
+    direction: np.ndarray | None
+    n: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+    tle: np.ndarray
+    status: np.ndarray
+    motion: np.ndarray
+    label: np.ndarray         # str objects
+    steps: np.ndarray
+    rejected: np.ndarray
+    events: np.ndarray
+    rhs_evaluations: np.ndarray
+    wall_time: np.ndarray
+    chunk_start: np.ndarray
+    chunk_stop: np.ndarray
+    chunk_done: np.ndarray
+    complete: bool
+    row_done: np.ndarray = None                   # bool per row: the point is on disk (see `done`)
+    sections: dict = field(default_factory=dict)  # name -> Section (when read with sections=True)
+    lyapunov_history: Section | None = None       # state holds the values (1-D); t is empty
+    trajectory: dict | None = None                # orbit files: t, state, F_m, contact, L1, L2, F1, F2
+
+    @property
+    def points(self):
+        return self.value.size
+
+    @property
+    def done(self):
+        """Bool per row: the point is on disk (a chunk of a running sweep may be part-way)."""
+        if self.row_done is not None:
+            return self.row_done
+        done = np.zeros(self.points, dtype=bool)
+        for start, stop, d in zip(self.chunk_start, self.chunk_stop, self.chunk_done):
+            done[start:stop] = d
+        return done
+
+
+def read_sweep(path, *, sections=True, what=None):
+    """Read a sweep or orbit file.
+
+    Parameters
+    ----------
+    path : path
+    sections : bool, also read the section rows, the Lyapunov history and the trajectory
+    what : "sweep" or "orbit", optional, the kind required (default: either)
+
+    Returns
+    -------
+    SweepFile
+
+    Raises
+    ------
+    BevelsweepError
+        For a missing file, a file that is not HDF5, or not a bevelsweep sweep/orbit file.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BevelsweepError(f"{path}: no such file")
+    wanted = (what,) if what else KINDS
+    named = " or ".join(f"{k} file" for k in wanted)
+    kind = file_kind(path)
+    if kind not in wanted:
+        made = f"a bevelsweep {kind} file" if kind else "not a bevelsweep file"
+        raise BevelsweepError(f"{path} is {made}, not a {named}")
+    with h5py.File(path, "r") as f:
+        try:
+            return _read(path, f, kind, sections)
+        except KeyError as exc:
+            raise BevelsweepError(f"{path}: not a complete bevelsweep {kind} file ({exc})") from None
+
+
+def _read(path, f, kind, sections):
+    toml = str(f.attrs["config_toml"])
+    try:
+        cfg, error = loads_config(toml, source=str(path)), ""
+    except ConfigError as exc:
+        cfg, error = None, str(exc)
+    sw = f["sweep"]
+    arrays = {name: (sw[name].asstr()[()] if FIELDS[name][0] is STR else sw[name][()]) for name in FIELDS}
+    complete = bool(f["chunks"].attrs["complete"])
+    chunk_done = f["chunks/done"][()]
+    row_done = None
+    rows = {}  # section and history rows: from the file, then from the parts of an incomplete sweep
+    if sections:
+        for name in SECTIONS:
+            for col in ("state", "point", "t"):
+                rows[f"sections/{name}/{col}"] = [f["sections"][name][col][()]]
+        if "lyapunov" in f:
+            rows["lyapunov/history"] = [f["lyapunov/history"][()]]
+            rows["lyapunov/point"] = [f["lyapunov/point"][()]]
+    if kind == "sweep" and not complete:
+        row_done = rows_done(path, sw["value"].shape[0])
+        chunk_done = chunks_covered(row_done, f["chunks/start"][()], f["chunks/stop"][()])
+        for _, _, part_file in tiling(parts(path)):
+            start, part = read_part(part_file)
+            for key, data in part.items():
+                if key.startswith("sweep/"):
+                    arrays[key[len("sweep/"):]][start:start + len(data)] = data
+                elif key in rows:
+                    rows[key].append(data)
+    out = SweepFile(
+        path=path, kind=kind, version=str(f.attrs["bevelsweep_version"]), parameter=str(f.attrs["parameter"]),
+        config_toml=toml, config=cfg, config_error=error, value=sw["value"][()],
+        direction=sw["direction"][()] if "direction" in sw else None, **arrays,
+        chunk_start=f["chunks/start"][()], chunk_stop=f["chunks/stop"][()], chunk_done=chunk_done,
+        complete=complete, row_done=row_done,
+    )
+    if not sections:
+        return out
+    joined = {key: np.concatenate(parts) for key, parts in rows.items()}
+    for name in SECTIONS:
+        out.sections[name] = _sorted(Section(state=joined[f"sections/{name}/state"],
+                                             point=joined[f"sections/{name}/point"], t=joined[f"sections/{name}/t"]))
+    if "lyapunov" in f:
+        out.lyapunov_history = _sorted(Section(state=joined["lyapunov/history"], point=joined["lyapunov/point"],
+                                               t=np.zeros(0)))
+    if "trajectory" in f:
+        out.trajectory = {name: f["trajectory"][name][()] for name in f["trajectory"]}
+    return out
+
+
+def _sorted(section):
+    """Rows in point order (a file still being written holds them in the order chunks finished)."""
+    order = np.argsort(section.point, kind="stable")
+    if np.all(order == np.arange(order.size)):
+        return section
+    return Section(state=section.state[order], point=section.point[order],
+                   t=section.t[order] if section.t.size else section.t)

@@ -1,0 +1,114 @@
+"""Writing a sweep file: created with every point "not run", finished pieces into part files, rebuilt when complete.
+
+Each point is written once and read once, whatever the number of points or chunks.
+"""
+
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..errors import BevelsweepError
+from .files import new_file
+from .layout import APPENDED, create_layout, point_rows
+from .parts import parts, parts_dir, read_part, rows_done, tiling, write_part
+
+
+def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history):
+    """Write a new sweep file with every point not computed yet (replaces any file at ``path``)."""
+    with new_file(path) as f:
+        create_layout(f, kind="sweep", config_toml=config_toml, parameter=parameter, values=values,
+                       direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
+                       store_history=store_history)
+
+
+def write_points(path, start, points, omegas):
+    """Write consecutive points, rows ``start``.., to their part file; complete the file if all are done.
+
+    Parameters
+    ----------
+    path : path of a sweep file made by :func:`prepare_sweep`
+    start : int, row of the first point
+    points : list of PointResult, in row order
+    omegas : sequence of float, ω of each point (for the stroboscopic times)
+
+    Returns
+    -------
+    bool
+        True when every point is now on disk (the file is complete).
+    """
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        if f["chunks"].attrs["complete"]:
+            return True
+        rows = f["sweep/value"].shape[0]
+        history = "lyapunov" in f
+    if not 0 <= start <= start + len(points) <= rows:
+        raise ValueError(f"rows {start}..{start + len(points) - 1} are not rows of {path}")
+    done = rows_done(path, rows)
+    if not np.all(done[start:start + len(points)]):
+        write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points])
+        done[start:start + len(points)] = True
+    complete = bool(np.all(done))
+    if complete:
+        finish_sweep(path)
+    return complete
+
+
+def write_chunk(path, index, points, omegas):
+    """Write the points of chunk ``index`` (see :func:`write_points`); True when the file is complete."""
+    with h5py.File(path, "r") as f:
+        start, stop = int(f["chunks/start"][index]), int(f["chunks/stop"][index])
+    if len(points) != stop - start:
+        raise ValueError(f"chunk {index} has {stop - start} points, got {len(points)}")
+    return write_points(path, start, points, omegas)
+
+
+def finish_sweep(path):
+    """Rebuild a sweep file whose chunks are all in part files, with its rows in point order.
+
+    The chunks are read one at a time (memory is one chunk), in row order, so the result does not
+    depend on the order they finished in; the part files are removed once the file is complete.
+    """
+    path = Path(path)
+    with h5py.File(path, "r") as src:
+        if src["chunks"].attrs["complete"]:
+            shutil.rmtree(parts_dir(path), ignore_errors=True)
+            return
+        sw = src["sweep"]
+        layout = dict(kind=src.attrs["kind"], config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
+                      values=sw["value"][()], direction=sw["direction"][()] if "direction" in sw else None,
+                      chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
+                      store_history="lyapunov" in src, version=src.attrs["bevelsweep_version"])
+    if not np.all(rows_done(path, layout["values"].size)):
+        raise BevelsweepError(f"{path}: not every point is done")
+    cover = tiling(parts(path))
+    if [t[0] for t in cover] != [0] + [t[1] for t in cover[:-1]] or cover[-1][1] != layout["values"].size:
+        raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
+    # the appended datasets get their final length at once, and each /sweep column is written once
+    totals = {}
+    for _, _, part in cover:
+        with h5py.File(part, "r") as g:
+            for key in APPENDED:
+                if key in g:
+                    totals[key] = totals.get(key, 0) + g[key].shape[0]
+    with new_file(path) as dst:
+        create_layout(dst, **layout)
+        for key, n in totals.items():
+            dst[key].resize(n, axis=0)
+        offset = dict.fromkeys(totals, 0)
+        columns = {}
+        for _, _, part in cover:  # row order: the tiling is contiguous, so each column is its parts end to end
+            _, rows = read_part(part)
+            for key, data in rows.items():
+                if key in offset:
+                    dst[key][offset[key]:offset[key] + len(data)] = data
+                    offset[key] += len(data)
+                else:
+                    columns.setdefault(key, []).append(data)
+        for key, pieces in columns.items():
+            dst[key][...] = np.concatenate(pieces)
+        dst["chunks/done"][...] = True
+        dst["chunks"].attrs["complete"] = True
+    shutil.rmtree(parts_dir(path), ignore_errors=True)

@@ -1,0 +1,52 @@
+"""What the figure modules share: formats and resolution, axis labels, the axes to draw on, saving.
+
+Nothing here imports matplotlib at module level (pyplot only inside :func:`axes_or_current`), so the
+command line can read :data:`FORMATS` without loading it.
+"""
+
+from pathlib import Path
+
+from ..config import STATE_NAMES
+
+FORMATS = ("png", "pdf", "svg")  # the file formats written
+DPI = 120  # resolution of PNG files
+VECTOR_DPI = 200  # resolution of the rasterised point clouds in PDF and SVG files
+
+
+PARAMETER_LABELS = {
+    "omega": "mesh frequency ω", "F": "mean load F", "epsilon": "transmission-error amplitude ε",
+    "zeta": "mesh damping ratio ζ", "D": "half backlash D", "d": "bearing clearance d",
+    "zeta_p": "pinion bearing damping ζ₁", "zeta_g": "gear bearing damping ζ₂",
+    "k_p": "pinion bearing stiffness k₁", "k_g": "gear bearing stiffness k₂",
+    "mu_d": "friction coefficient μ_d (drive side)", "mu_k": "friction coefficient μ_k (back side)",
+}  # x-axis labels of the swept [parameters] keys (all dimensionless)
+
+
+def parameter_label(name):
+    """The axis label of the swept parameter ``name``."""
+    return PARAMETER_LABELS.get(name, name)
+
+
+def state_label(name):
+    """Mathtext for a state variable of :data:`STATE_NAMES`: ``x_n`` → $x_n$, ``dx_n`` → $\\dot{x}_n$."""
+    if name not in STATE_NAMES:
+        raise ValueError(f"unknown state variable {name!r}; one of {', '.join(STATE_NAMES)}")
+    base, _, sub = name.partition("_")
+    sym = rf"\dot{{{base[1:]}}}" if base.startswith("d") else base
+    return f"${sym}_{{{sub}}}$"
+
+
+def axes_or_current(ax):
+    """``ax``, or the current axes of pyplot when None (the ``ax=None`` convention of every ``plot_*``)."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.gca()
+    return ax
+
+
+def save(fig, path):
+    """Write ``fig`` to ``path`` (format from the suffix); returns the path."""
+    path = Path(path)
+    fig.savefig(path, dpi=DPI if path.suffix.lower() == ".png" else VECTOR_DPI)
+    return path

@@ -1,0 +1,153 @@
+"""The workers of a sweep: this process, a loky process pool, or a dask.distributed cluster.
+
+:func:`workers` yields a pool with one small interface, whatever runs the tasks: ``slots`` (how many
+tasks run at once), ``submit(fn, *args)`` (a future), ``wait(futures)`` (the done ones),
+``result(future)`` (raising :class:`~bevelsweep.errors.WorkerLost` for a worker that died) and
+``abort()``.
+"""
+
+from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
+from contextlib import contextmanager
+
+from ..errors import BevelsweepError, WorkerLost
+
+BACKENDS = ("loky", "dask")
+CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
+CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
+
+
+class _InProcess:
+    """jobs = 1: each task runs at once, in this process."""
+
+    slots = 1
+    overlaps = False  # a task runs inside submit: nothing runs while results are written
+
+    def submit(self, fn, *args):
+        future = Future()
+        future.set_result(fn(*args))
+        return future
+
+    def wait(self, futures):
+        return wait(futures, return_when=FIRST_COMPLETED).done
+
+    @staticmethod
+    def result(future):
+        return future.result()
+
+    def abort(self):
+        pass
+
+    def close(self):
+        pass
+
+
+class _Loky(_InProcess):
+    """A pool of worker processes: joblib's loky executor, kept for the next run."""
+
+    def __init__(self, n):
+        from joblib.externals.loky import get_reusable_executor
+
+        self.slots = n
+        self.overlaps = True
+        self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD)
+
+    def submit(self, fn, *args):
+        return self._executor.submit(fn, *args)
+
+    @staticmethod
+    def result(future):
+        try:
+            return future.result()
+        except BrokenExecutor as exc:  # a worker was killed or crashed
+            codes = [line.strip().rstrip(".") for line in str(exc).splitlines() if "exit code" in line]
+            detail = codes[-1] if codes else type(exc).__name__
+            raise WorkerLost(f"a worker process died ({detail}): killed, out of memory, or a crash") from exc
+
+    def abort(self):
+        self._executor.shutdown(wait=False, kill_workers=True)
+
+
+class _Dask:
+    """The workers of a dask.distributed cluster (``jobs`` < 0: as many tasks as worker threads)."""
+
+    def __init__(self, client, jobs):
+        self._client, self._jobs = client, jobs
+        self._futures = []
+        self.overlaps = True
+
+    @property
+    def slots(self):
+        if self._jobs > 0:
+            return self._jobs
+        return max(1, sum(self._client.nthreads().values()))  # read again as workers join or leave
+
+    def submit(self, fn, *args):
+        future = self._client.submit(fn, *args, pure=False)
+        self._futures.append(future)
+        return future
+
+    def wait(self, futures):
+        from dask.distributed import wait as dask_wait
+
+        return set(dask_wait(futures, return_when="FIRST_COMPLETED").done)
+
+    @staticmethod
+    def result(future):
+        from distributed.scheduler import KilledWorker
+
+        try:
+            return future.result()
+        except KilledWorker as exc:
+            raise WorkerLost(f"a dask worker died running a piece ({exc})") from exc
+
+    def abort(self):
+        self._client.cancel(self._futures)
+
+    def close(self):
+        self._client.close()
+
+
+_ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+WORKER_IDLE_S = 300  # an idle loky worker exits after this
+
+
+@contextmanager
+def workers(backend="loky", jobs=-1, scheduler=None):
+    """The workers of a run: this process (jobs = 1), a loky process pool, or a dask.distributed cluster.
+
+    ``backend = "dask"`` connects a ``dask.distributed.Client`` to ``scheduler`` (an address such as
+    ``tcp://scheduler-host:8786``; None starts a local cluster).  Yields a pool with ``slots`` (how
+    many tasks run at once), ``submit(fn, *args)`` (a future) and ``wait(futures)`` (the done ones).
+    An exception inside the block (Ctrl-C included) stops the tasks in flight.
+    """
+    if backend not in BACKENDS:
+        raise BevelsweepError(f"unknown backend {backend!r}: must be one of {', '.join(BACKENDS)}")
+    if jobs == 0:
+        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+    if backend == "loky":
+        if scheduler is not None:
+            raise BevelsweepError("--scheduler needs --backend dask")
+        from joblib import effective_n_jobs
+
+        n = effective_n_jobs(jobs)
+        pool = _InProcess() if n == 1 else _Loky(n)
+    else:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise BevelsweepError(f"the dask backend needs dask.distributed: {CLUSTER_HINT}") from None
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client()
+        except (OSError, TimeoutError) as exc:
+            raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
+        pool = _Dask(client, jobs)
+    try:
+        yield pool
+    except BaseException:
+        pool.abort()
+        raise
+    finally:
+        pool.close()
+
+
+__all__ = ["workers", "BACKENDS", "CLUSTER_HINT"]

@@ -1,0 +1,142 @@
+"""Helpers shared by the test modules (not a test module): configs, trajectories, the gear pair, tiny sweeps,
+file comparison, and the installed console script."""
+
+import dataclasses
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from bevelsweep.analysis.point import Trajectory, model_tables
+from bevelsweep.config import load_config
+from bevelsweep.io.layout import VOLATILE
+
+# --- configs and trajectories -------------------------------------------------------------------
+
+# a torsional / lumped setting with every optional effect off
+LINEAR = [
+    "model.dofs=torsional", "model.stiffness=constant", "model.friction=false",
+    "lyapunov.enabled=false",
+]
+
+
+def cfg_of(*sets, path=None):
+    """A Config from the defaults (or ``path``) and ``section.key=value`` overrides."""
+    flat = []
+    for s in sets:
+        flat.extend([s] if isinstance(s, str) else list(s))
+    return load_config(path, flat)
+
+
+def trajectory(cfg, state=None, tangent=None):
+    """A kernel trajectory of ``cfg`` from ``state`` (default [initial]) at t = 0."""
+    if state is None:
+        state = cfg.initial.state(cfg.parameters)
+    return Trajectory(cfg, np.asarray(state, float), model_tables(cfg), tangent=tangent)
+
+
+# --- the gear pair ------------------------------------------------------------------------------
+
+try:
+    from bevelsweep.config import GearConfig as _Gear
+except ImportError:  # the config module is optional for the gear package
+    @dataclasses.dataclass(frozen=True)
+    class _Gear:
+        module_mm: float = 4.0
+        teeth: tuple = (10, 16)
+        pressure_angle_deg: float = 25.0
+        face_width_mm: float = 10.0
+        shaft_angle_deg: float = 90.0
+        addendum_coefficient: float = 1.0
+        clearance_coefficient: float = 0.25
+        profile_shift: tuple = (0.2809, -0.2809)
+        root_fillet_coefficient: float = 0.38
+        bore_ratio: float = 2.0
+        root_flank: bool = False
+        youngs_modulus_GPa: float = 206.0
+        poisson_ratio: float = 0.3
+        density_kg_m3: float = 7850.0
+        inertia_kg_m2: object = "blank"
+        slices: int = 20
+        quadrature_points: int = 48
+        table_degree: int = 24
+
+
+def gear(**changes):
+    """The Table 1 pair (paper preset, x = +-0.2809) with ``changes``."""
+    return dataclasses.replace(_Gear(), **changes)
+
+
+# --- tiny sweeps ------------------------------------------------------------------------------
+
+FAST = ("integration.transient_periods=20", "integration.record_periods=20", "sweep.chunk_transient_periods=20")
+TORSIONAL = ("model.dofs=torsional", "model.stiffness=constant")
+TINY = ("sweep.start=0.8", "sweep.stop=2.0", "sweep.points=8", "sweep.chunks=3")
+
+
+def tiny(*overrides, model=TORSIONAL):
+    """A tiny, fast sweep config: 8 points in 3 chunks, 20 + 20 periods, torsional constant-stiffness model."""
+    return load_config(None, [*FAST, *model, *TINY, *overrides])
+
+
+# --- comparing files ---------------------------------------------------------------------------
+
+_REFERENCE_ATTRS = ("DIMENSION_LIST", "REFERENCE_LIST")  # object references: compared through the scale names
+
+
+def h5_content(path, skip=VOLATILE):
+    """Every dataset and attribute of an HDF5 file, by name (dimension scales as the names attached)."""
+    out = {}
+
+    def attrs(obj):
+        return {k: v for k, v in obj.attrs.items() if k not in _REFERENCE_ATTRS}
+
+    def visit(name, obj):
+        if name in skip:
+            return
+        if isinstance(obj, h5py.Dataset):
+            scales = [[s.name for s in obj.dims[i].values()] for i in range(obj.ndim)]
+            out[name] = (obj.dtype.str, obj[()], attrs(obj), scales)
+        else:
+            out[name] = attrs(obj)
+
+    with h5py.File(path, "r") as f:
+        out["/"] = attrs(f)
+        f.visititems(visit)
+    return out
+
+
+def _equal(a, b):
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)):
+        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind == "f":
+        return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+    return a.shape == b.shape and np.array_equal(a, b)
+
+
+def assert_same_file(p1, p2):
+    c1, c2 = h5_content(p1), h5_content(p2)
+    assert c1.keys() == c2.keys()
+    different = [k for k in c1 if not _equal(c1[k], c2[k])]
+    assert not different, f"{p1} and {p2} differ in {different}"
+
+
+# --- the console script -----------------------------------------------------------------------
+
+def _script():
+    beside = Path(sys.executable).with_name("bevelsweep")
+    found = str(beside) if beside.exists() else shutil.which("bevelsweep")
+    if found is None:
+        pytest.fail("the bevelsweep console script is not installed: pip install -e .")
+    return found
+
+
+def bevelsweep(*args):
+    return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=60)

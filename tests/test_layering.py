@@ -1,0 +1,118 @@
+"""The layers of the package: each imports only those below it, and the edges own their libraries.
+
+The layers, bottom to top (docs: README "The model in brief"):
+
+    config, errors (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
+
+A module may import bevelsweep modules of its own layer or below.  numba is for dynamics/ only;
+h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only; joblib and dask
+for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions count.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
+
+RANKS = {"config": 0, "errors": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "gear": 1, "dynamics": 2,
+         "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
+LIBRARIES = {  # third-party module -> the only places that may import it
+    "numba": ("dynamics",),
+    "h5py": ("io",),
+    "matplotlib": ("plotting",),
+    "click": ("commands", "cli"),
+    "joblib": ("sweeps.workers",),
+    "dask": ("sweeps.workers",),
+    "distributed": ("sweeps.workers",),
+    "tqdm": ("sweeps",),
+}
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).with_suffix("")
+        parts = rel.parts[:-1] if rel.name == "__init__" and len(rel.parts) > 1 else rel.parts
+        yield ".".join(parts), path
+
+
+def _rank(module):
+    """The layer of a module name relative to the package (``dynamics.model``), by its longest known prefix."""
+    parts = module.split(".")
+    for n in range(len(parts), 0, -1):
+        key = ".".join(parts[:n])
+        if key in RANKS:
+            return RANKS[key]
+    if not (PACKAGE / parts[0]).exists() and not (PACKAGE / f"{parts[0]}.py").exists():
+        return RANKS["__init__"]  # a name of the package itself (from bevelsweep import __version__)
+    raise KeyError(module)
+
+
+def _imports(module, path):
+    """(imported module, line) of every import in the file, relative imports resolved, inside functions too."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[:len(package) - node.level + 1]
+                name = ".".join(["bevelsweep", *base] + ([node.module] if node.module else []))
+                if not node.module:  # from . import x: each x is a module
+                    for alias in node.names:
+                        yield f"{name}.{alias.name}", node.lineno
+                    continue
+            else:
+                name = node.module
+            yield name, node.lineno
+
+
+def _violations():
+    found = []
+    for module, path in _modules():
+        mine = _rank(module)
+        for name, line in _imports(module, path):
+            where = f"bevelsweep/{path.relative_to(PACKAGE)}:{line} imports {name}"
+            top = name.split(".")[0]
+            if top == "bevelsweep":
+                inner = name[len("bevelsweep."):] if name != "bevelsweep" else "__init__"
+                if _rank(inner) > mine:
+                    found.append(f"{where}, a layer above")
+            elif top in LIBRARIES and not any(module == p or module.startswith(p + ".") for p in LIBRARIES[top]):
+                found.append(f"{where}, which belongs to {', '.join(LIBRARIES[top])} only")
+    return found
+
+
+def test_every_module_has_a_layer():
+    for module, _ in _modules():
+        _rank(module)
+
+
+def test_layers_import_only_downwards_and_the_edges_own_their_libraries():
+    assert _violations() == []
+
+
+def test_the_check_sees_a_violation(tmp_path, monkeypatch):
+    """The check itself: an h5py import in the dynamics layer and an upward import are both reported."""
+    fake = tmp_path / "bevelsweep"
+    (fake / "dynamics").mkdir(parents=True)
+    (fake / "dynamics" / "bad.py").write_text("import h5py\nfrom ..sweeps import run\n")
+    monkeypatch.setattr(sys.modules[__name__], "PACKAGE", fake)
+    found = _violations()
+    assert len(found) == 2 and "belongs to io only" in found[0] and "a layer above" in found[1]
+
+
+@pytest.mark.parametrize("modules", [
+    "bevelsweep.gear, bevelsweep.dynamics.integrator, bevelsweep.dynamics.kernel_tables",
+    "bevelsweep.analysis.point, bevelsweep.analysis.lyapunov, bevelsweep.analysis.classify",
+])
+def test_importing_the_numerical_layers_loads_no_io_ui_or_parallelism(modules):
+    code = (f"import sys, {modules}\n"
+            "print(','.join(m for m in ('h5py', 'matplotlib', 'click', 'tqdm', 'joblib', 'dask') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
