@@ -347,6 +347,18 @@ class IntegrationConfig(_Section):
     max_events_per_period: int = _key(1000, _int(ge=10))
     event_tolerance: float = _key(1e-13, _real(ge=1e-16, le=1e-6))
     divergence: float = _key(1e6, _real(gt=0))
+    transient_mode: str = _key("fixed", _Choice(("fixed", "converged")))
+    max_transient_periods: int = _key(2000, _int(ge=0))
+    settle_tolerance: float = _key(1e-5, _real(gt=0, le=1e-2))
+    settle_cycles: int = _key(3, _int(ge=1))
+    settle_min_periods: int = _key(10, _int(ge=0))
+    settled_record_periods: int = _key(12, _int(ge=1))
+
+    def _check_together(self):
+        if self.settle_tolerance < 10.0 * self.rtol:
+            raise ConfigError("integration.settle_tolerance", self.settle_tolerance,
+                              f"must be >= 10 rtol = {10.0 * self.rtol:g}: a state cannot repeat more closely than "
+                              "the integration resolves it")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -90,7 +90,10 @@ def test_tle_equals_the_floquet_exponent_and_needs_the_saltation_matrix():
         np.testing.assert_allclose(tr.z[14:] * math.exp(rec.lyap_log[0]), M[:, i], atol=1e-7)
     with_saltation = simulate_point(cfg)
     assert with_saltation.p == 1  # one impact per period: the saltation matrix matters
-    assert with_saltation.tle == pytest.approx(floquet, rel=0.01)
+    # the Benettin estimate over the record (its running history) and the point's exponent, which for a
+    # settled periodic orbit is the Floquet exponent of the kernel's own monodromy matrix
+    assert with_saltation.tle_history[-1] == pytest.approx(floquet, rel=0.01)
+    assert with_saltation.tle == pytest.approx(floquet, rel=1e-6)
     # without the saltation matrix the tangent map is no longer the monodromy, and the TLE moves
     off = cfg_of(PERIODIC, "integration.transient_periods=1500", "integration.record_periods=1500",
                  "lyapunov.saltation=false")
@@ -104,7 +107,7 @@ def test_tle_equals_the_floquet_exponent_and_needs_the_saltation_matrix():
     assert worst > 1e-3
     without = simulate_point(off)
     # same trajectory, same steps: the whole difference is the saltation matrix (~1 % here)
-    assert abs(without.tle - with_saltation.tle) > 2e-3 * abs(floquet)
+    assert abs(without.tle_history[-1] - with_saltation.tle_history[-1]) > 2e-3 * abs(floquet)
 
 
 def test_variational_and_two_trajectory_agree_on_a_chaotic_point():

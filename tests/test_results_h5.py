@@ -18,8 +18,9 @@ from bevelsweep.sweeps.plan import plan_sweep
 from bevelsweep.sweeps.run import run_chunk, run_sweep
 from helpers import assert_same_file, h5_content, tiny
 
-SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "status", "motion", "label", "steps", "rejected", "events",
-                  "rhs_evaluations", "wall_time")
+SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "tle_error", "status", "motion", "label", "floquet_modulus", "margin",
+                  "critical", "multiplier_real", "multiplier_imag", "orbit_residual", "transient", "start", "steps",
+                  "rejected", "events", "rhs_evaluations", "wall_time")
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +51,7 @@ def test_layout(swept):
         sw = f["sweep"]
         assert set(sw) == set(SWEEP_DATASETS) | {"direction"}
         for name in sw:
-            assert sw[name].shape == (10,) and "units" in sw[name].attrs
+            assert sw[name].shape == ((10, 14) if name.startswith("multiplier_") else (10,)) and "units" in sw[name].attrs
         assert sw["value"].is_scale
         for name in set(sw) - {"value"}:
             assert [s.name for s in sw[name].dims[0].values()] == ["/sweep/value"]
@@ -130,7 +131,8 @@ def test_writing_a_done_chunk_again_changes_nothing(tmp_path):
     write_chunk(tmp_path / "a.h5", 1, run_chunk(cfg, c.values), c.values)
     after = h5_content(tmp_path / "a.h5")
     assert before.keys() == after.keys()
-    assert all(np.array_equal(before[k][1], after[k][1]) for k in before if isinstance(before[k], tuple))
+    assert all(np.array_equal(before[k][1], after[k][1], equal_nan=before[k][1].dtype.kind == "f")
+               for k in before if isinstance(before[k], tuple))
 
 
 def test_without_lyapunov_history(tmp_path):

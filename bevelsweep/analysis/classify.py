@@ -1,28 +1,58 @@
-"""n-p-q labels and motion classes from section points (numpy only).
+"""n-p-q labels and motion classes from section points and exponents (numpy only).
 
 Description
 -----------
-The period n is the smallest n <= ``max_period`` for which every stroboscopic point of the
-recorded window repeats after n mesh periods:
+*Lag residuals.*  Over the last ``3·max_period`` stroboscopic points w_i of a record (or all of
+them if fewer), the lag-n residual is
 
-    max_i ||Γn_{i+n} − Γn_i||_∞  <=  tolerance · (1 + max_i ||Γn_i||_∞),
+    r_n = max_i ||w_{i+n} − w_i||_∞ / (1 + max_i ||w_i||_∞),
 
-the maximum taken over the last ``3·max_period`` points (or the whole window if shorter)
-and the norm over the state variables of the model (the two torsional variables in the
-torsional model).  p and q are the numbers of drive-side impacts (x_n crossing D upward) and
-back-side impacts (x_n crossing −D downward) in the last n mesh periods.  When no period is
-found, n = 0, p and q are the impact counts of the whole recorded window, and the motion is
-chaotic if the top Lyapunov exponent exceeds ``chaos_threshold``, quasi-periodic if it does
-not, aperiodic if no exponent was computed.
+the norm over the state variables of the model (the two torsional variables in the torsional
+model).  :func:`find_period` returns the smallest n <= ``max_period`` with r_n <= ``tolerance``;
+:func:`lag_residuals` all of them, the candidates a Newton refinement starts from
+(:mod:`bevelsweep.analysis.floquet`, :func:`bevelsweep.analysis.point.simulate_point`).  A small
+r_n alone is not a period: an orbit spiralling into a fixed point with a complex multiplier of
+argument near 2π/5 has a small lag-5 residual long before its lag-1 residual; the point module
+accepts a period only for a settled orbit (Newton on P^n, minimal period, multipliers inside the
+unit circle) and names the motion by :func:`motion_class`.
+
+*Exponent classes.*  Without a periodic orbit the motion is classified by its top Lyapunov
+exponent λ and the uncertainty σ of that estimate (:func:`exponent_uncertainty`: the spread of the
+running estimate over the record's second half, which a slowly converging estimate, λ(t) ≈ c/t
+on a torus, makes comparable to |λ| itself):
+
+- *chaotic* when λ > ``chaos_threshold`` and λ > 2σ (clearly positive);
+- *long period* or *not settled* when λ < −max(2σ, ZERO_FLOOR) (clearly negative: a stable
+  motion whose period exceeds ``max_period``, found in the record, or one still converging);
+- *quasi-periodic* otherwise (λ zero within its uncertainty);
+- *aperiodic* when no exponent was computed.
+
+p and q are the numbers of drive-side impacts (x_n crossing D upward) and back-side impacts
+(x_n crossing −D downward) in one period of the orbit (n mesh periods), or in the whole record when
+there is no period.
 """
 
+import math
 from enum import IntEnum
 
 import numpy as np
 
+ZERO_FLOOR = 1e-4  # |λ| below this is zero within any record's resolution (per unit dimensionless time)
+CLEARLY = 2.0      # an exponent is clearly nonzero when it exceeds this many uncertainties
+COMPLEX = 1e-7     # |Im μ| / |μ| above which a Floquet multiplier is one of a complex pair
+
+# the kind of the critical multiplier (largest modulus) of a periodic orbit, stored as a small integer
+KIND_NONE, KIND_PLUS, KIND_MINUS, KIND_COMPLEX = 0, 1, -1, 2
+KIND_NAMES = {KIND_NONE: "none", KIND_PLUS: "real +", KIND_MINUS: "real -", KIND_COMPLEX: "complex pair"}
+KIND_BIFURCATIONS = {KIND_PLUS: "fold", KIND_MINUS: "period doubling", KIND_COMPLEX: "Neimark-Sacker"}
+
+# where a point's start came from (/sweep/start)
+START_INITIAL, START_PREDECESSOR, START_RESTART = 0, 1, 2
+START_NAMES = {START_INITIAL: "initial", START_PREDECESSOR: "predecessor", START_RESTART: "restart"}
+
 
 class Motion(IntEnum):
-    """Motion class of a point (stored as ``/sweep/motion``)."""
+    """Motion class of a point (stored as ``/sweep/motion``; codes are never reused)."""
 
     PERIODIC = 0
     QUASIPERIODIC = 1
@@ -30,6 +60,8 @@ class Motion(IntEnum):
     UNBOUNDED = 3
     FAILED = 4
     APERIODIC = 5
+    LONG_PERIOD = 6
+    NOT_SETTLED = 7
 
 
 MOTION_NAMES = {
@@ -39,7 +71,33 @@ MOTION_NAMES = {
     Motion.UNBOUNDED: "unbounded",
     Motion.FAILED: "failed",
     Motion.APERIODIC: "aperiodic",
+    Motion.LONG_PERIOD: "long period",
+    Motion.NOT_SETTLED: "not settled",
 }
+
+
+def _window(strobe, max_period, columns):
+    pts = np.asarray(strobe, dtype=float)
+    if columns is not None:
+        pts = pts[:, list(columns)]
+    m = pts.shape[0]
+    if m < 2 or not np.all(np.isfinite(pts)):
+        return None
+    return pts[m - min(m, 3 * max_period):]
+
+
+def lag_residuals(strobe, max_period, columns=None):
+    """r_n for n = 1 .. max_period (inf where the window is too short for n), as an array indexed n − 1."""
+    out = np.full(max_period, math.inf)
+    w = _window(strobe, max_period, columns)
+    if w is None:
+        return out
+    scale = 1.0 + np.max(np.abs(w))
+    for n in range(1, max_period + 1):
+        if w.shape[0] - n < max(n, 1):
+            break
+        out[n - 1] = np.max(np.abs(w[n:] - w[:-n])) / scale
+    return out
 
 
 def find_period(strobe, max_period, tolerance, columns=None):
@@ -56,21 +114,28 @@ def find_period(strobe, max_period, tolerance, columns=None):
     columns : sequence of int, optional
         State variables compared (default: all).
     """
-    pts = np.asarray(strobe, dtype=float)
-    if columns is not None:
-        pts = pts[:, list(columns)]
-    m = pts.shape[0]
-    if m < 2 or not np.all(np.isfinite(pts)):
-        return 0
-    window = min(m, 3 * max_period)
-    w = pts[m - window:]
-    scale = 1.0 + np.max(np.abs(w))
-    for n in range(1, max_period + 1):
-        if window - n < max(n, 1):
-            break
-        if np.max(np.abs(w[n:] - w[:-n])) <= tolerance * scale:
-            return n
-    return 0
+    r = lag_residuals(strobe, max_period, columns)
+    hits = np.flatnonzero(r <= tolerance)
+    return int(hits[0]) + 1 if hits.size else 0
+
+
+def exponent_uncertainty(history):
+    """σ of an exponent from its running estimate: half the spread of ``history`` over its second half.
+
+    ``history`` holds the estimate after each renormalisation interval; NaN for fewer than 4 values.
+    """
+    h = np.asarray(history, dtype=float)
+    if h.size < 4 or not np.all(np.isfinite(h[h.size // 2:])):
+        return math.nan
+    late = h[h.size // 2:]
+    return 0.5 * float(late.max() - late.min())
+
+
+def multiplier_kind(mu):
+    """KIND_COMPLEX for a multiplier off the real axis, else KIND_PLUS or KIND_MINUS by the sign of its real part."""
+    if abs(mu.imag) > COMPLEX * max(abs(mu), 1e-300):
+        return KIND_COMPLEX
+    return KIND_PLUS if mu.real >= 0.0 else KIND_MINUS
 
 
 def count_in_last(times, t_end, span):
@@ -104,20 +169,34 @@ def label_runs(labels, done):
 
 
 def label(n, p, q, motion):
-    """Human-readable label: "1-1-0", or the motion class name when no period was found."""
-    if n > 0:
+    """Human-readable label: "1-1-0" for a periodic motion, else the motion class name."""
+    if n > 0 and motion == Motion.PERIODIC:
         return f"{n}-{p}-{q}"
     return MOTION_NAMES[Motion(motion)]
 
 
-def motion_class(n, tle, chaos_threshold, failed=False, unbounded=False):
-    """Motion class from the period, the TLE and the run status."""
+def motion_class(periodic, tle, tle_error, chaos_threshold, *, long_period=False, failed=False, unbounded=False):
+    """Motion class from a settled periodic orbit (``periodic``), else from the exponent and its uncertainty.
+
+    Parameters
+    ----------
+    periodic : bool, a settled, stable periodic orbit of period <= max_period was found
+    tle, tle_error : float or None, the exponent and its uncertainty (None / NaN: not computed)
+    chaos_threshold : float
+    long_period : bool, the record repeats with a period beyond max_period
+    failed, unbounded : bool, the run ended with a failure / diverged
+    """
     if unbounded:
         return Motion.UNBOUNDED
     if failed:
         return Motion.FAILED
-    if n > 0:
+    if periodic:
         return Motion.PERIODIC
     if tle is None or not np.isfinite(tle):
         return Motion.APERIODIC
-    return Motion.CHAOTIC if tle > chaos_threshold else Motion.QUASIPERIODIC
+    sigma = tle_error if tle_error is not None and np.isfinite(tle_error) else 0.0
+    if tle > chaos_threshold and tle > CLEARLY * sigma:
+        return Motion.CHAOTIC
+    if tle < -max(CLEARLY * sigma, ZERO_FLOOR):
+        return Motion.LONG_PERIOD if long_period else Motion.NOT_SETTLED
+    return Motion.QUASIPERIODIC

@@ -2,238 +2,34 @@
 
 No files, no printing: :func:`simulate_point` returns a :class:`PointResult`; the sweeps, the
 ``orbit`` command and the tests build on it.  The numerics live in the numba kernels of
-:mod:`bevelsweep.dynamics`; this module packs the config into their arrays (:func:`pack_params`,
-:func:`pack_options`), runs them through a :class:`Trajectory` and interprets what comes back.
+:mod:`bevelsweep.dynamics`, reached through :class:`~bevelsweep.analysis.trajectory.Trajectory`.
 """
 
 import math
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
 from ..dynamics import integrator as ig
 from ..dynamics import model as md
-from ..dynamics.kernel_tables import KernelTables
-from ..dynamics.status import BUFFER_FULL, MESSAGES, Status
-from ..gear.coupling import coupling_vector
-from .classify import Motion, count_in_last, find_period, label, motion_class
+from ..dynamics.status import MESSAGES, Status
+from .classify import (  # noqa: F401  (START_*: re-exported)
+    CLEARLY, START_INITIAL, START_NAMES, START_PREDECESSOR, START_RESTART, Motion, count_in_last,
+    exponent_uncertainty, find_period, label, lag_residuals, motion_class,
+)
+from .floquet import orbit_distance, periodic_orbit
 from .lyapunov import tle_from_logs, two_trajectory
+from .trajectory import (  # noqa: F401  (re-exported: the point's building blocks)
+    N_STATE, Recorded, SettleTest, Trajectory, active_columns, add_work, mesh_tables, model_tables, pack_options,
+    pack_params, unit_tangent,
+)
 
-N_STATE = md.N_STATE
-TORSIONAL_COLUMNS = (md.IX, md.IV)
-IMPACT_BLOCK = 4096  # initial rows of the impact buffer; grown on demand
-EVENT_SAMPLES = 4    # interpolant samples per step for event detection (OPTIONS.nsub)
+CANDIDATE = 1e-3      # lag residual under which a period n is worth a Newton refinement
+NEWTON_TRIES = 4      # candidate periods refined at most per point
+NEAR = 1e-3           # relative distance from the refined orbit within which a state is on it (its basin, in practice)
+LONG_PERIOD_MAX = 256  # the longest period looked for in a record when none <= max_period settled
 
-
-# --- set-up: config -> kernel arrays -----------------------------------------------------------
-
-@lru_cache(maxsize=8)
-def _tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs):
-    from ..gear import tables
-
-    if stiffness == "micro-element":
-        return tables.build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
-    return tables.lumped_tables(gear)
-
-
-def _table_key(cfg):
-    par, model = cfg.parameters, cfg.model
-    return cfg.gear, model.stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs
-
-
-def mesh_tables(cfg):
-    """The master mesh tables of the model of ``cfg`` (built once per gear pair and cached by content)."""
-    return _tables_cached(*_table_key(cfg))
-
-
-@lru_cache(maxsize=8)
-def _kernel_tables_cached(*key):
-    return KernelTables.from_mesh(_tables_cached(*key))
-
-
-def model_tables(cfg):
-    """The kernel's tables of the model of ``cfg`` (:class:`KernelTables`, cached by content)."""
-    return _kernel_tables_cached(*_table_key(cfg))
-
-
-def pack_params(cfg):
-    """The kernel's parameter vector (layout in :mod:`bevelsweep.dynamics.model`)."""
-    par = cfg.parameters
-    p = np.zeros(md.N_PARAMS)
-    p[md.P_OMEGA] = par.omega
-    p[md.P_F] = par.F
-    p[md.P_EPS] = par.epsilon
-    p[md.P_ZETA] = par.zeta
-    p[md.P_D] = par.D
-    p[md.P_DB] = par.d
-    p[md.P_ZB:md.P_ZB + md.N_BEARINGS] = tuple(par.zeta_p) + tuple(par.zeta_g)
-    p[md.P_KB:md.P_KB + md.N_BEARINGS] = tuple(par.k_p) + tuple(par.k_g)
-    p[md.P_C:md.P_C + md.N_BEARINGS] = coupling_vector(cfg.gear, cfg.model.coupling)
-    if cfg.model.stiffness == "harmonic":
-        p[md.P_KAPPA] = cfg.model.stiffness_amplitude
-    p[md.P_TORSIONAL] = 1.0 if cfg.model.dofs == "torsional" else 0.0
-    return p
-
-
-def pack_options(cfg, *, record, spp=0):
-    """The kernel's option record (:data:`bevelsweep.dynamics.integrator.OPTIONS`), one element."""
-    it = cfg.integration
-    o = np.zeros(1, dtype=ig.OPTIONS)
-    o["rtol"] = it.rtol
-    o["atol"] = it.atol
-    o["max_step"] = it.max_step
-    o["max_steps"] = it.max_steps_per_period
-    o["max_events"] = it.max_events_per_period
-    o["event_tol"] = it.event_tolerance
-    o["divergence"] = it.divergence
-    o["samples_per_period"] = spp
-    o["renormalize"] = cfg.lyapunov.renormalize_periods
-    o["saltation"] = cfg.lyapunov.saltation
-    o["record"] = record
-    o["nsub"] = EVENT_SAMPLES
-    return o
-
-
-def active_columns(cfg):
-    """State variables that move in the model of ``cfg``."""
-    if cfg.model.dofs == "torsional":
-        return TORSIONAL_COLUMNS
-    return tuple(range(N_STATE))
-
-
-def unit_tangent(cfg):
-    """The initial tangent vector: equal weights on the active state variables, unit length."""
-    v = np.zeros(N_STATE)
-    cols = list(active_columns(cfg))
-    v[cols] = 1.0 / math.sqrt(len(cols))
-    return v
-
-
-def add_work(total, more):
-    """Add the work counters of the :data:`~bevelsweep.dynamics.integrator.WORK` record ``more`` to ``total``."""
-    for name in ig.WORK.names:
-        total[name] += more[name]
-
-
-# --- the trajectory object ---------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Recorded:
-    """What one :meth:`Trajectory.advance` recorded (empty arrays for what it did not record)."""
-
-    strobe: np.ndarray           # (m, 14) the state at the end of each period
-    impacts: np.ndarray          # (r, IMPACT_COLS) t, kind (+1 drive, -1 back), state
-    samples_t: np.ndarray        # (s,) dense samples: time
-    samples_y: np.ndarray        # (s, 14) state
-    samples_F: np.ndarray        # (s,) mesh force
-    samples_contact: np.ndarray  # (s,) contact state
-    lyap_log: np.ndarray         # (l,) log growth of the tangent per renormalisation interval
-    periods: int                 # periods integrated
-
-    @classmethod
-    def empty(cls):
-        return cls(strobe=np.zeros((0, N_STATE)), impacts=np.zeros((0, ig.IMPACT_COLS)), samples_t=np.zeros(0),
-                   samples_y=np.zeros((0, N_STATE)), samples_F=np.zeros(0),
-                   samples_contact=np.zeros(0, dtype=np.int64), lyap_log=np.zeros(0), periods=0)
-
-
-class Trajectory:
-    """A state advancing in whole mesh periods with its own mode and event location.
-
-    Low-level companion of :func:`simulate_point` (ChaosTools' "low-level, loop-friendly"
-    form): the arrays are allocated once and the kernel is called for blocks of periods.
-
-    Parameters
-    ----------
-    cfg : Config
-    state : ndarray (14,), the initial state
-    tables : KernelTables, the kernel's tables of the model (:func:`model_tables`)
-    t0_period : int, mesh-period index of the initial time (t0 = 2π t0_period / ω)
-    tangent : ndarray (14,), optional, integrate this tangent vector along (variational TLE)
-    """
-
-    def __init__(self, cfg, state, tables, *, t0_period=0, tangent=None):
-        p = pack_params(cfg)
-        self.sys = md.GearSystem(p, tables.breakpoints, tables.coef, tables.kbound)
-        self.cfg = cfg
-        nz = N_STATE if tangent is None else 2 * N_STATE
-        self.z = np.zeros(nz)
-        self.z[:N_STATE] = state
-        if tangent is not None:
-            self.z[N_STATE:] = tangent
-        self.clock = np.zeros(1, dtype=ig.CLOCK)
-        self.clock["cycle"] = t0_period
-        self.clock["t"] = md.TWO_PI * t0_period / p[md.P_OMEGA]
-        self.tally = np.zeros(1, dtype=ig.TALLY)
-        self.work = np.zeros(1, dtype=ig.WORK)
-        self.mode = np.zeros(md.N_MODE, dtype=np.int64)
-        self.status = Status.OK
-        self.ws = ig.workspace(nz)
-        self.reset_mode()
-
-    @property
-    def p(self):
-        return self.sys.p
-
-    @property
-    def t(self):
-        return float(self.clock["t"][0])
-
-    @property
-    def cycle(self):
-        """The mesh-period index j of the current time, t in [2πj/ω, 2π(j+1)/ω)."""
-        return int(self.clock["cycle"][0])
-
-    @property
-    def state(self):
-        return self.z[:N_STATE].copy()
-
-    def reset_mode(self):
-        """Recompute the mode from the state (after the state was changed from outside)."""
-        args = md.field_args(self.sys, self.mode, self.cycle, int(self.clock["seg"][0]), np.zeros(md.TAB_SIZE))
-        md.mode_from_state(self.t, self.z, args, self.mode)
-
-    def advance(self, n_periods, *, record=False, spp=0):
-        """Integrate ``n_periods`` mesh periods; returns what was recorded (:class:`Recorded`)."""
-        if n_periods <= 0 or self.status != Status.OK:
-            return Recorded.empty()
-        opts = pack_options(self.cfg, record=record, spp=spp)
-        cap_strobe = n_periods if record else 1
-        # room for one period's worst case plus a block sized to the call (short calls, as the
-        # two-trajectory estimate makes every period, stay small); the kernel asks for more if needed
-        imp_rows = self.cfg.integration.max_events_per_period + 1 + min(IMPACT_BLOCK, 16 * n_periods)
-        ns = max(n_periods * spp if record else 1, 1)
-        renorm = self.cfg.lyapunov.renormalize_periods
-        out = ig.Recording(
-            strobe=np.zeros((cap_strobe, N_STATE)),
-            impacts=np.zeros((imp_rows, ig.IMPACT_COLS) if record else (1, ig.IMPACT_COLS)),
-            samples_t=np.zeros(ns), samples_y=np.zeros((ns, N_STATE)), samples_F=np.zeros(ns),
-            samples_contact=np.zeros(ns, dtype=np.int64),
-            lyap=np.zeros(n_periods // renorm + 2 if record else 1))
-        for name in ("impacts", "samples", "lyap", "strobe"):  # "periods" carries the renormalisation cadence on
-            self.tally[name] = 0
-        left = n_periods
-        while left > 0:
-            status, done = ig.run_periods(self.z, self.mode, self.clock, self.tally, self.work, opts, self.sys, out,
-                                          self.ws, left)
-            left -= done
-            if status == BUFFER_FULL:
-                out = out._replace(impacts=np.concatenate([out.impacts, np.zeros_like(out.impacts)]))
-                continue
-            if status != Status.OK:
-                self.status = Status(status)
-            break
-        tl = self.tally[0]
-        nsamp = int(tl["samples"])
-        return Recorded(
-            strobe=out.strobe[:int(tl["strobe"])].copy() if record else out.strobe[:0],
-            impacts=out.impacts[:int(tl["impacts"])].copy(),
-            samples_t=out.samples_t[:nsamp].copy(), samples_y=out.samples_y[:nsamp].copy(),
-            samples_F=out.samples_F[:nsamp].copy(), samples_contact=out.samples_contact[:nsamp].copy(),
-            lyap_log=out.lyap[:int(tl["lyap"])].copy(), periods=n_periods - left,
-        )
 
 
 # --- results -----------------------------------------------------------------------------------
@@ -254,10 +50,15 @@ class PointResult:
     q: int
     label: str
     motion: int
-    tle: float
-    tle_history: np.ndarray         # running TLE estimate after each renormalisation
+    tle: float                      # the Floquet exponent of a settled periodic orbit, else the Benettin estimate
+    tle_history: np.ndarray         # running Benettin estimate after each renormalisation (empty when not computed)
     final_state: np.ndarray         # (14,): state at the end of the recording
     final_period: int               # mesh-period index at the end
+    tle_error: float = math.nan     # uncertainty of tle (0 for a Floquet exponent)
+    multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))  # Floquet, largest first
+    orbit_residual: float = math.nan  # |P^n(x*) − x*| / (1 + |x*|) of the refined orbit
+    transient: int = 0              # transient periods integrated
+    start: int = START_INITIAL      # where the start came from (START_*), set by the sweeps
     steps: int = 0
     rejected: int = 0
     events: int = 0
@@ -265,6 +66,61 @@ class PointResult:
     wall_time: float = 0.0
     trajectory: dict = field(default_factory=dict)
 
+
+# --- periodic orbits: from a settled transient or from a record ------------------------------------------------
+
+def _stable_orbit_near(cfg, tables, x, n):
+    """The stable periodic orbit that P^n fixes near ``x`` (Newton, minimal period, multipliers), or None."""
+    orbit = periodic_orbit(cfg, tables, x, n)
+    if orbit is None or not orbit.stable:
+        return None
+    if orbit_distance(np.asarray(x, dtype=float)[None, :], orbit, list(active_columns(cfg))) > NEAR:
+        return None
+    return orbit
+
+
+def _orbit_of_record(cfg, tables, strobe, tle, tle_error):
+    """The settled periodic orbit a record ends on, refined by Newton from its last point, or None.
+
+    Candidate periods are those whose lag residual is below :data:`CANDIDATE`, smallest first; a clearly
+    chaotic record with no period at the label tolerance is not refined.
+    """
+    lab = cfg.label
+    cols = active_columns(cfg)
+    if strobe.shape[0] < 2:
+        return None
+    r = lag_residuals(strobe, lab.max_period, cols)
+    chaotic = tle is not None and math.isfinite(tle) and tle > lab.chaos_threshold and tle > CLEARLY * (
+        tle_error if math.isfinite(tle_error) else 0.0)
+    if chaotic and not np.any(r <= lab.tolerance):
+        return None
+    for n in (np.flatnonzero(r <= CANDIDATE) + 1)[:NEWTON_TRIES]:
+        orbit = _stable_orbit_near(cfg, tables, strobe[-1], int(n))
+        if orbit is not None:
+            return orbit
+    return None
+
+
+def _settled_period(strobe, cfg):
+    """A period n of the record at the label tolerance whose residual no longer shrinks (0 if none).
+
+    The fallback where Newton does not converge (a map not smooth at the orbit, such as at grazing):
+    the lag-n residual over the last window must be at least half of that over the window before it.
+    """
+    lab = cfg.label
+    cols = active_columns(cfg)
+    n = find_period(strobe, lab.max_period, lab.tolerance, cols)
+    if n == 0:
+        return 0
+    window = min(strobe.shape[0], 3 * lab.max_period)
+    if strobe.shape[0] < 2 * window:
+        return 0
+    late = lag_residuals(strobe, lab.max_period, cols)[n - 1]
+    early = lag_residuals(strobe[:-window], lab.max_period, cols)[n - 1]
+    return n if late >= 0.5 * early else 0
+
+
+# --- the point ---------------------------------------------------------------------------------------------------
 
 def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
                    trajectory=False, t0_period=0):
@@ -279,16 +135,27 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         of the previous point.
     tables : KernelTables, optional
         The kernel's tables (default: :func:`model_tables` of ``cfg``, built once and cached).
-    transient, record : int, optional
-        Mesh periods discarded and recorded (default ``[integration]``).
+    transient : int, optional
+        Mesh periods of transient: with ``transient_mode = "fixed"`` those integrated (default
+        ``transient_periods``), with ``"converged"`` the most (default ``max_transient_periods``).
+    record : int, optional
+        Mesh periods recorded after a transient that did not settle (default ``record_periods``).
     trajectory : bool
-        Also keep ``[output] trajectory_samples_per_period`` dense samples per recorded period.
+        Also keep ``[output] trajectory_samples_per_period`` dense samples per recorded period (a
+        settled orbit is then recorded for ``record`` periods, not ``settled_record_periods``).
     t0_period : int
         Mesh-period index of the initial time (t0 = 2π t0_period / ω).
 
     Returns
     -------
     PointResult
+
+    Notes
+    -----
+    The label follows docs/model.md §8: a period is accepted only for a settled orbit, refined by
+    Newton on the n-period map, of minimal period m, with every Floquet multiplier inside the unit
+    circle (its exponent ln|μ_max| / (mT) is then the TLE); otherwise the exponent and its
+    uncertainty name the motion (:func:`bevelsweep.analysis.classify.motion_class`).
     """
     wall0 = time.perf_counter()
     if tables is None:
@@ -296,25 +163,47 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     if state is None:
         state = cfg.initial.state(cfg.parameters)
     state = np.asarray(state, dtype=float)
-    it = cfg.integration
-    transient = it.transient_periods if transient is None else transient
+    it, lab, lyc = cfg.integration, cfg.label, cfg.lyapunov
+    converged = it.transient_mode == "converged"
     record = it.record_periods if record is None else record
-    lyc = cfg.lyapunov
     T = md.TWO_PI / cfg.parameters.omega
     spp = cfg.output.trajectory_samples_per_period if trajectory else 0
 
-    # --- transient ---
+    # --- transient: fixed, or until settled on a stable periodic orbit ---
     traj = Trajectory(cfg, state, tables, t0_period=t0_period)
-    traj.advance(transient)
+    orbit = None
+    if converged:
+        budget = it.max_transient_periods if transient is None else transient
+        settle = SettleTest(it.settle_tolerance, it.settle_min_periods, it.settle_cycles, lab.max_period)
+        done = 0
+        while done < budget and traj.status == Status.OK:
+            part = traj.advance(budget - done, settle=settle)
+            done += part.periods
+            if not part.settled:
+                break
+            orbit = _stable_orbit_near(cfg, tables, traj.state, part.settled)
+            if orbit is not None:
+                break
+        transient_done = done
+    else:
+        transient_done = it.transient_periods if transient is None else transient
+        traj.advance(transient_done)
     start_state = traj.state
     start_period = traj.cycle
 
     # --- recording ---
-    tle, history = math.nan, np.zeros(0)
+    tle, history, tle_error = math.nan, np.zeros(0), math.nan
     dense = None  # the dense samples, recorded by the variational (or no-TLE) run only
+    final = traj
     if traj.status != Status.OK:
         strobe, imp = Recorded.empty().strobe, Recorded.empty().impacts
-        final = traj
+    elif orbit is not None:
+        m = orbit.period
+        periods = record if trajectory else it.settled_record_periods
+        final = Trajectory(cfg, orbit.state, tables, t0_period=start_period)
+        rec = final.advance(m * -(-periods // m), record=True, spp=spp)
+        strobe, imp, dense = rec.strobe, rec.impacts, rec
+        add_work(traj.work, final.work)
     elif lyc.enabled and lyc.method == "two-trajectory":
         pert_state = start_state + lyc.perturbation * unit_tangent(cfg)
         ref = Trajectory(cfg, start_state, tables, t0_period=start_period)
@@ -332,24 +221,37 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
             tle, history = tle_from_logs(rec.lyap_log, lyc.renormalize_periods, T)
         strobe, imp, dense = rec.strobe, rec.impacts, rec
         add_work(traj.work, final.work)
-
     status = traj.status if traj.status != Status.OK else final.status
     drive = imp[imp[:, 1] > 0] if imp.size else np.zeros((0, ig.IMPACT_COLS))
     back = imp[imp[:, 1] < 0] if imp.size else np.zeros((0, ig.IMPACT_COLS))
 
     # --- label ---
-    lab = cfg.label
     failed = status != Status.OK
-    n = 0 if failed else find_period(strobe, lab.max_period, lab.tolerance, active_columns(cfg))
-    t_end = final.t
-    if n > 0:
-        p_count = count_in_last(drive[:, 0], t_end, n * T)
-        q_count = count_in_last(back[:, 0], t_end, n * T)
+    if not failed and lyc.enabled and orbit is None:
+        tle_error = exponent_uncertainty(history)
+    if not failed and orbit is None:
+        orbit = _orbit_of_record(cfg, tables, strobe, tle if lyc.enabled else None, tle_error)
+    n, long_period = 0, False
+    if orbit is not None:
+        n = orbit.period
+        p_count, q_count = orbit.impact_counts()
+        tle, tle_error = orbit.exponent, 0.0
     else:
-        p_count, q_count = int(drive.shape[0]), int(back.shape[0])
-    mot = motion_class(n, None if not lyc.enabled else tle, lab.chaos_threshold,
-                       failed=failed and status != Status.DIVERGED,
-                       unbounded=status == Status.DIVERGED)
+        n = 0 if failed else _settled_period(strobe, cfg)
+        t_end = final.t
+        if n > 0:
+            p_count = count_in_last(drive[:, 0], t_end, n * T)
+            q_count = count_in_last(back[:, 0], t_end, n * T)
+        else:
+            p_count, q_count = int(drive.shape[0]), int(back.shape[0])
+            if not failed:
+                longest = min(LONG_PERIOD_MAX, strobe.shape[0] // 3)
+                n_long = find_period(strobe, longest, lab.tolerance, active_columns(cfg)) if longest > 0 else 0
+                long_period = n_long > lab.max_period
+                n = n_long if long_period else 0
+    mot = motion_class(orbit is not None or (n > 0 and not long_period), tle if lyc.enabled or orbit else None,
+                       tle_error, lab.chaos_threshold, long_period=long_period,
+                       failed=failed and status != Status.DIVERGED, unbounded=status == Status.DIVERGED)
     w = traj.work[0]
     result = PointResult(
         status=int(status), message=MESSAGES[Status(status)],
@@ -357,6 +259,8 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         back_t=back[:, 0].copy(), back=back[:, 2:].copy(),
         n=n, p=p_count, q=q_count, label=label(n, p_count, q_count, mot), motion=int(mot),
         tle=tle, tle_history=history, final_state=final.state, final_period=final.cycle,
+        tle_error=tle_error, multipliers=orbit.multipliers if orbit is not None else np.zeros(0, dtype=complex),
+        orbit_residual=orbit.residual if orbit is not None else math.nan, transient=transient_done,
         steps=int(w["steps"]), rejected=int(w["rejected"]), events=int(w["events"]),
         rhs_evaluations=int(w["rhs"]), wall_time=time.perf_counter() - wall0,
     )
@@ -369,4 +273,5 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
 
 
 __all__ = ["PointResult", "Recorded", "Trajectory", "Motion", "simulate_point", "pack_params", "pack_options",
-           "mesh_tables", "model_tables", "active_columns", "unit_tangent"]
+           "mesh_tables", "model_tables", "active_columns", "unit_tangent", "START_INITIAL", "START_PREDECESSOR",
+           "START_RESTART", "START_NAMES"]

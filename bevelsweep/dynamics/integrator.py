@@ -20,22 +20,25 @@ finds the earliest crossing of a switching surface inside it; the step then ends
 surface, the mode is recomputed from the state there and the integration restarts: no step
 straddles a switch.  Too many switches in one period end the run with status CHATTER.
 
-*Tangent dynamics.*  With ``nz = 28`` the tangent vector v (``z[14:]``) is integrated with the
-state (same steps).  At an impact (x_n reaching ±D from the gap, where F_m jumps by 2ζẋ_n) it is
+*Tangent dynamics.*  With ``nz = 14 (m + 1)`` m tangent vectors (``z[14:]``, one after the other)
+are integrated with the state (same steps): one for the Benettin exponent, the 14 columns of the
+fundamental matrix for a monodromy matrix.  At an impact (x_n reaching ±D from the gap, where F_m jumps by 2ζẋ_n) it is
 mapped by the saltation matrix (Müller 1995)
 
     v⁺ = v + (f⁺ − f⁻) (n·v) / (n·f⁻),   n = ∇(x_n ∓ D) = e_{x_n},
 
 while at continuous switches (trial force reaching 0, bearing clearance) and at the time
-breakpoints the saltation matrix is the identity.  Every ``renormalize`` periods log|v| is
-stored and v is rescaled to unit length (Benettin et al. 1980).
+breakpoints the saltation matrix is the identity.  With one tangent vector, every ``renormalize``
+periods log|v| is stored and v is rescaled to unit length (Benettin et al. 1980).
 
 *The loop.*  :func:`run_periods` calls, per period, :func:`_period`
 (the steps of one mesh period) and :func:`_end_period` (the stroboscopic point and the
 renormalisation).  A step is :func:`_attempt` (tried until accepted), :func:`_accept` (its event,
 and the next step size), :func:`_record_samples` (dense samples inside it), :func:`_move_state`
 (to its end, or to the event) and, at an event or a breakpoint, :func:`_apply_switch` (the new
-mode, the impact record, the saltation).  The run's state lives in three records that the caller
+mode, the impact record, the saltation).  With the settle test on, :func:`_settle_check` ends the
+run early once the stroboscopic state has repeated with some period n <= ``max_period`` for
+``settle_cycles`` cycles (a converged transient).  The run's state lives in three records that the caller
 owns and that persist between calls: :data:`CLOCK` (time, step size, cycle, segment), :data:`TALLY`
 (rows written into the output buffers) and :data:`WORK` (counters); the options are the record
 :data:`OPTIONS`, the output buffers the named tuple :class:`Recording` and the scratch arrays a
@@ -63,7 +66,7 @@ from .model import (
     G_BACKLASH, G_FORCE, IX, N_GROUPS, N_MODE, N_STATE, P_DB, P_OMEGA, P_TORSIONAL, TAB_SIZE, TWO_PI,
     FieldArgs, contact_of, field_args, mode_from_state, rhs,
 )
-from .status import BUFFER_FULL, Status
+from .status import BUFFER_FULL, SETTLED, Status
 from .tangent import renormalize
 
 # --- the records of a run (numpy structured dtypes; numba reads and writes them by field name) ---
@@ -80,6 +83,7 @@ TALLY = np.dtype([
     ("lyap", np.int64),     # tangent growth factors written
     ("strobe", np.int64),   # stroboscopic points written
     ("periods", np.int64),  # recorded periods completed (the renormalisation cadence)
+    ("settled", np.int64),  # the period n of the settle test when it stopped the run (0: it did not)
 ])
 WORK = np.dtype([
     ("steps", np.int64), ("rejected", np.int64), ("events", np.int64), ("rhs", np.int64),
@@ -94,10 +98,14 @@ OPTIONS = np.dtype([
     ("event_tol", np.float64),      # event location tolerance (dimensionless time)
     ("divergence", np.float64),     # bound on |state|
     ("samples_per_period", np.int64),  # dense samples per period (0: none)
-    ("renormalize", np.int64),      # periods between renormalisations of the tangent vector
+    ("renormalize", np.int64),      # periods between renormalisations of a single tangent vector (0: never)
     ("saltation", np.bool_),        # apply the saltation matrix at impacts
     ("record", np.bool_),           # record sections, samples and the tangent growth
     ("nsub", np.int64),             # interpolant samples per step for event detection
+    ("settle_tol", np.float64),     # settle test (0: off): stop when the state repeats to this relative tolerance,
+    ("settle_min", np.int64),       #   after at least this many periods of the call,
+    ("settle_cycles", np.int64),    #   for this many consecutive cycles of the period n,
+    ("max_period", np.int64),       #   for some n <= max_period (<= MAX_SETTLE_PERIOD)
 ])
 
 Recording = namedtuple("Recording", ["strobe", "impacts", "samples_t", "samples_y", "samples_F",
@@ -110,9 +118,10 @@ samples_t, samples_y, samples_F, samples_contact : the dense samples (time, stat
 lyap : float64 (l,), log growth of the tangent between renormalisations
 """
 
-Workspace = namedtuple("Workspace", ["K", "ztmp", "znew", "Q", "tab", "fm", "fp", "newmode"])
+Workspace = namedtuple("Workspace", ["K", "ztmp", "znew", "Q", "tab", "fm", "fp", "newmode", "ring", "runs"])
 
 IMPACT_COLS = 2 + N_STATE  # t, kind (+1 drive-side, -1 back-side), state
+MAX_SETTLE_PERIOD = 64     # the largest period the settle test looks for (the ring holds one more state)
 
 _gear_step = make_dp5_step(rhs)  # the Dormand–Prince step of the gear field
 
@@ -254,17 +263,18 @@ def _check_state(z, bound):
 def _saltation(z, t, a, newmode, w, ws):
     """Map the tangent vector by the saltation matrix of an impact or release at x_n = ±D.
 
-    v⁺ = v + (f⁺ − f⁻) v_x / ẋ_n with f⁻, f⁺ the fields of the old mode (``a.mode``) and of
-    ``newmode`` at the state, v_x the tangent's x_n component (n = e_{x_n}, n·f⁻ = ẋ_n).
+    v⁺ = v + (f⁺ − f⁻) v_x / ẋ_n for every tangent vector v, with f⁻, f⁺ the fields of the old mode
+    (``a.mode``) and of ``newmode`` at the state, v_x the tangent's x_n component (n = e_{x_n}, n·f⁻ = ẋ_n).
     """
     rhs(t, z, N_STATE, a, ws.fm)
     rhs(t, z, N_STATE, FieldArgs(a.p, a.bp, a.coef, newmode, a.cycle, a.seg, a.tab), ws.fp)
     w.rhs += 2
     vel = ws.fm[IX]
     if vel != 0.0:
-        s = z[N_STATE + IX] / vel
-        for i in range(N_STATE):
-            z[N_STATE + i] += (ws.fp[i] - ws.fm[i]) * s
+        for off in range(N_STATE, z.size, N_STATE):  # every tangent vector
+            s = z[off + IX] / vel
+            for i in range(N_STATE):
+                z[off + i] += (ws.fp[i] - ws.fm[i]) * s
 
 
 @piece
@@ -376,7 +386,7 @@ def _end_period(z, tl, o, out):
         out.strobe[n, i] = z[i]
     tl.strobe = n + 1
     tl.periods += 1
-    if z.size > N_STATE and tl.periods % o.renormalize == 0:
+    if o.renormalize > 0 and z.size == 2 * N_STATE and tl.periods % o.renormalize == 0:
         lg = renormalize(z, N_STATE, z.size)
         if lg != lg:
             return Status.NONFINITE, False
@@ -386,12 +396,47 @@ def _end_period(z, tl, o, out):
     return Status.OK, False
 
 
+@piece
+def _settle_check(z, ws, o, done):
+    """The settle test after ``done`` periods of the call: the smallest n whose lag-n residual has stayed small.
+
+    The stroboscopic state enters a ring of the last ``max_period + 1`` ones; for every n <= max_period,
+    ``runs[n]`` counts the consecutive periods with max_i |y_i(j) − y_i(j − n)| <= settle_tol (1 + max_i |y_i(j)|).
+    Returns the smallest n with ``runs[n] >= settle_cycles · n`` once ``done >= settle_min``, else 0.
+    """
+    ring = ws.ring
+    size = o.max_period + 1
+    row = done % size
+    scale = 0.0
+    for i in range(N_STATE):
+        ring[row, i] = z[i]
+        if abs(z[i]) > scale:
+            scale = abs(z[i])
+    bound = o.settle_tol * (1.0 + scale)
+    found = 0
+    for n in range(1, min(o.max_period, done) + 1):
+        back = (done - n) % size
+        dist = 0.0
+        for i in range(N_STATE):
+            d = abs(z[i] - ring[back, i])
+            if d > dist:
+                dist = d
+        if dist <= bound:
+            ws.runs[n] += 1
+        else:
+            ws.runs[n] = 0
+        if found == 0 and done >= o.settle_min and ws.runs[n] >= o.settle_cycles * n:
+            found = n
+    return found
+
+
 # --- the driver -----------------------------------------------------------------------------
 
 def workspace(nz):
     """The scratch arrays of :func:`run_periods` for a state of ``nz`` components (allocated once per trajectory)."""
     return Workspace(K=np.empty((N_STAGES + 1, nz)), ztmp=np.empty(nz), znew=np.empty(nz), Q=np.empty((nz, 4)),
-                     tab=np.empty(TAB_SIZE), fm=np.empty(nz), fp=np.empty(nz), newmode=np.empty(N_MODE, dtype=np.int64))
+                     tab=np.empty(TAB_SIZE), fm=np.empty(nz), fp=np.empty(nz), newmode=np.empty(N_MODE, dtype=np.int64),
+                     ring=np.empty((MAX_SETTLE_PERIOD + 1, N_STATE)), runs=np.zeros(MAX_SETTLE_PERIOD + 1, dtype=np.int64))
 
 
 @leaf
@@ -401,7 +446,7 @@ def run_periods(z, mode, clock, tally, work, options, sys, out, ws, n_periods):
     Parameters
     ----------
     z : ndarray, shape (nz,)
-        State (14) or state and tangent vector (28); updated in place.
+        State (14), or state and m tangent vectors (14 (m + 1)); updated in place.
     mode : int64 ndarray, shape (N_MODE,)
         Mode consistent with the state (:func:`~bevelsweep.dynamics.model.mode_from_state`); updated in place.
     clock : ndarray of one :data:`CLOCK` record
@@ -418,7 +463,8 @@ def run_periods(z, mode, clock, tally, work, options, sys, out, ws, n_periods):
     Returns
     -------
     status : int
-        ``Status.OK`` or a failure code; ``BUFFER_FULL`` when ``out.impacts`` cannot hold one more period.
+        ``Status.OK`` or a failure code; ``BUFFER_FULL`` when ``out.impacts`` cannot hold one more period;
+        ``SETTLED`` when the settle test (``options.settle_tol > 0``) stopped the run (its period in ``tally.settled``).
     periods_done : int
         Whole periods completed by this call.
     """
@@ -435,6 +481,11 @@ def run_periods(z, mode, clock, tally, work, options, sys, out, ws, n_periods):
         c.h = INITIAL_STEP * (TWO_PI / p[P_OMEGA])
     fm0 = rhs(c.t, z, nz, field_args(sys, mode, c.cycle, c.seg, ws.tab), ws.K[0])  # the mesh force with K[0]
     w.rhs += 1
+    settle = o.settle_tol > 0.0
+    tl.settled = 0
+    if settle:
+        ws.runs[:] = 0
+        _settle_check(z, ws, o, 0)  # the starting state
     for k in range(n_periods):
         if o.record and out.impacts.shape[0] - tl.impacts < o.max_events + 1:
             return BUFFER_FULL, k
@@ -447,6 +498,11 @@ def run_periods(z, mode, clock, tally, work, options, sys, out, ws, n_periods):
         if renormalized:
             fm0 = rhs(c.t, z, nz, field_args(sys, mode, c.cycle, c.seg, ws.tab), ws.K[0])
             w.rhs += 1
+        if settle:
+            n = _settle_check(z, ws, o, k + 1)
+            if n > 0:
+                tl.settled = n
+                return SETTLED, k + 1
     return Status.OK, n_periods
 
 

@@ -38,7 +38,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ._jit import leaf
+from ._jit import leaf, piece
 
 # --- parameter vector layout (float64 array ``p``) ---
 P_OMEGA = 0      # dimensionless mesh frequency ω
@@ -228,12 +228,47 @@ def mode_from_state(t, y, a, mode):
             mode[G_BEARING + j] = region(q, d)
 
 
+@piece
+def _tangent_rhs(z, off, out, a, K, hh, contact, torsional):
+    """``out[off:off+14] = J v`` for the tangent vector ``v = z[off:off+14]`` in the mode of ``a``.
+
+    J is the Jacobian of the field of the mode at the state (K the stiffness, hh the table's h at
+    the time, ``contact`` the contact state); f2 has slope 1 outside the clearance, 0 inside.
+    """
+    p = a.p
+    tab = a.tab
+    mode = a.mode
+    dF = 0.0
+    if contact != 0:
+        dF = K * z[off + IX] + 2.0 * p[P_ZETA] * z[off + IV]
+    dacc = 0.0
+    for j in range(N_BEARINGS):
+        i = 2 * j
+        if torsional:
+            out[off + i] = 0.0
+            out[off + i + 1] = 0.0
+            continue
+        kj = p[P_KB + j]
+        zj = p[P_ZB + j]
+        vq = z[off + i]
+        vqd = z[off + i + 1]
+        da = -2.0 * zj * vqd - (kj * vq if mode[G_BEARING + j] != 0 else 0.0)
+        if contact != 0:
+            da += FORCE_SIGN[j] * tab[1 + j % 3] * dF
+        out[off + i] = vqd
+        out[off + i + 1] = da
+        dacc += p[P_C + j] * da
+    out[off + IX] = z[off + IV]
+    out[off + IV] = -hh * dF + dacc
+
+
 @leaf
 def rhs(t, z, nz, a, out):
-    """Vector field in the fixed mode ``a.mode``; with ``nz == 28`` also the tangent dynamics.
+    """Vector field in the fixed mode ``a.mode``; with ``nz > 14`` also the tangent dynamics.
 
-    ``z[:14]`` is the state; when ``nz == 28``, ``z[14:]`` is a tangent vector v and
-    ``out[14:] = J v`` with J the Jacobian of the vector field of this mode.
+    ``z[:14]`` is the state; ``z[14(c+1):14(c+2)]`` for c = 0 .. nz/14 − 2 are tangent vectors v_c,
+    and ``out`` receives J v_c there, with J the Jacobian of the vector field of this mode (one
+    vector for the Benettin exponent, the 14 columns of the fundamental matrix for a monodromy).
     Returns the mesh force F_m.
     """
     p = a.p
@@ -243,7 +278,6 @@ def rhs(t, z, nz, a, out):
     zeta = p[P_ZETA]
     contact = contact_of(mode)
     Fm = 0.0
-    dF = 0.0
     K = 0.0
     hh = 0.0
     if contact != 0:
@@ -256,10 +290,7 @@ def rhs(t, z, nz, a, out):
             delta = z[IX] + p[P_D]
         Fm = K * delta + 2.0 * zeta * z[IV]
         hh = tab[4]
-        if nz > N_STATE:
-            dF = K * z[N_STATE + IX] + 2.0 * zeta * z[N_STATE + IV]
     acc = 0.0
-    dacc = 0.0
     torsional = p[P_TORSIONAL] != 0.0
     d = p[P_DB]
     for j in range(N_BEARINGS):
@@ -267,12 +298,8 @@ def rhs(t, z, nz, a, out):
         if torsional:
             out[i] = 0.0
             out[i + 1] = 0.0
-            if nz > N_STATE:
-                out[N_STATE + i] = 0.0
-                out[N_STATE + i + 1] = 0.0
             continue
         q = z[i]
-        qd = z[i + 1]
         reg = mode[G_BEARING + j]
         if reg > 0:
             f2 = q - d
@@ -280,26 +307,14 @@ def rhs(t, z, nz, a, out):
             f2 = q + d
         else:
             f2 = 0.0
-        kj = p[P_KB + j]
-        zj = p[P_ZB + j]
-        acc_j = -2.0 * zj * qd - kj * f2
+        acc_j = -2.0 * p[P_ZB + j] * z[i + 1] - p[P_KB + j] * f2
         if contact != 0:
             acc_j += FORCE_SIGN[j] * tab[1 + j % 3] * Fm
-        out[i] = qd
+        out[i] = z[i + 1]
         out[i + 1] = acc_j
         acc += p[P_C + j] * acc_j
-        if nz > N_STATE:
-            vq = z[N_STATE + i]
-            vqd = z[N_STATE + i + 1]
-            da = -2.0 * zj * vqd - (kj * vq if reg != 0 else 0.0)
-            if contact != 0:
-                da += FORCE_SIGN[j] * tab[1 + j % 3] * dF
-            out[N_STATE + i] = vqd
-            out[N_STATE + i + 1] = da
-            dacc += p[P_C + j] * da
     out[IX] = z[IV]
     out[IV] = p[P_F] + p[P_EPS] * omega * omega * math.cos(omega * t) - hh * Fm + acc
-    if nz > N_STATE:
-        out[N_STATE + IX] = z[N_STATE + IV]
-        out[N_STATE + IV] = -hh * dF + dacc
+    for off in range(N_STATE, nz, N_STATE):
+        _tangent_rhs(z, off, out, a, K, hh, contact, torsional)
     return Fm

@@ -31,3 +31,4 @@ MESSAGES = {
 }
 
 BUFFER_FULL = 100  # internal to the driver: the impact buffer cannot hold one more period; grow it and call again
+SETTLED = 101      # internal to the driver: the settle test stopped the run (a converged transient)

@@ -14,10 +14,12 @@
 :func:`point_rows` turns finished points into the rows they add; :func:`put_rows` writes them.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import __version__
-from ..analysis.classify import MOTION_NAMES, Motion
+from ..analysis.classify import KIND_NONE, MOTION_NAMES, START_NAMES, Motion, multiplier_kind
 from ..config import STATE_NAMES
 from ..errors import MESSAGES, Status
 from .files import STR, dataset
@@ -28,21 +30,84 @@ SECTION_ROWS = 4096  # HDF5 chunk length of the growing section datasets
 VOLATILE = ("sweep/wall_time",)  # datasets that differ between two runs of the same sweep
 NOT_COMPUTED = -1  # fill of the integer /sweep fields of a point not on disk yet
 
+MULTIPLIERS = len(STATE_NAMES)  # columns of the Floquet multiplier datasets (NaN beyond the model's own)
+
+
+@dataclass(frozen=True)
+class Field:
+    """One /sweep dataset: its dtype, the fill of points not computed, units, description, and its value per point."""
+
+    dtype: object
+    fill: object
+    units: str
+    description: str
+    value: object = None   # PointResult -> value (default: the attribute of the field's name)
+    width: int = 0         # columns of a 2-D field (0: one value per point)
+
+
+def _modulus(r):
+    return float(np.abs(r.multipliers[0])) if r.multipliers.size else np.nan
+
+
+def _kind(r):
+    return multiplier_kind(r.multipliers[0]) if r.multipliers.size else KIND_NONE
+
+
+def _padded(values):
+    out = np.full(MULTIPLIERS, np.nan)
+    out[:values.size] = values
+    return out
+
+
 # /sweep fields: dtype, fill value for points not computed, units, description
 FIELDS = {
-    "n": (np.int32, NOT_COMPUTED, "1", "period n: distinct stroboscopic points (0: no period found)"),
-    "p": (np.int32, NOT_COMPUTED, "1", "drive-side impacts in the last n periods (whole record if n = 0)"),
-    "q": (np.int32, NOT_COMPUTED, "1", "back-side impacts in the last n periods (whole record if n = 0)"),
-    "tle": (np.float64, np.nan, "1 / dimensionless time", "top Lyapunov exponent (NaN: not computed)"),
-    "status": (np.int8, int(Status.NOT_RUN), "1", "Status code of the point; attrs names, messages"),
-    "motion": (np.int8, NOT_COMPUTED, "1", "Motion class of the point; attr names (-1: not computed)"),
-    "label": (STR, "", "", "n-p-q label, or the motion class when no period was found"),
-    "steps": (np.int64, NOT_COMPUTED, "1", "accepted integration steps"),
-    "rejected": (np.int64, NOT_COMPUTED, "1", "rejected integration steps"),
-    "events": (np.int64, NOT_COMPUTED, "1", "located events (contact and clearance switches)"),
-    "rhs_evaluations": (np.int64, NOT_COMPUTED, "1", "right-hand-side evaluations"),
-    "wall_time": (np.float64, np.nan, "s", "wall time of the point (differs between runs)"),
+    "n": Field(np.int32, NOT_COMPUTED, "1", "period n: distinct stroboscopic points (0: no period found)"),
+    "p": Field(np.int32, NOT_COMPUTED, "1", "drive-side impacts in the last n periods (whole record if n = 0)"),
+    "q": Field(np.int32, NOT_COMPUTED, "1", "back-side impacts in the last n periods (whole record if n = 0)"),
+    "tle": Field(np.float64, np.nan, "1 / dimensionless time",
+                 "top Lyapunov exponent: the Floquet exponent ln|mu_max| / (n T) of a settled periodic orbit, "
+                 "else the Benettin estimate (NaN: not computed)"),
+    "tle_error": Field(np.float64, np.nan, "1 / dimensionless time",
+                       "uncertainty of tle: 0 for a Floquet exponent, else half the spread of the running estimate "
+                       "over the record's second half"),
+    "status": Field(np.int8, int(Status.NOT_RUN), "1", "Status code of the point; attrs names, messages"),
+    "motion": Field(np.int8, NOT_COMPUTED, "1", "Motion class of the point; attr names (-1: not computed)"),
+    "label": Field(STR, "", "", "n-p-q label, or the motion class when no period was found"),
+    "floquet_modulus": Field(np.float64, np.nan, "1", "|mu_max|, the largest Floquet multiplier modulus of the "
+                             "periodic orbit (NaN: no settled orbit)", _modulus),
+    "margin": Field(np.float64, np.nan, "1", "stability margin 1 - |mu_max| of the periodic orbit",
+                    lambda r: 1.0 - _modulus(r)),
+    "critical": Field(np.int8, 0, "1", "kind of the critical multiplier: 1 real positive (toward a fold), -1 real "
+                      "negative (period doubling), 2 complex pair (Neimark-Sacker), 0 no orbit", _kind),
+    "multiplier_real": Field(np.float64, np.nan, "1", "real parts of the Floquet multipliers, largest modulus "
+                             "first (NaN beyond the model's active variables or without an orbit)",
+                             lambda r: _padded(r.multipliers.real), MULTIPLIERS),
+    "multiplier_imag": Field(np.float64, np.nan, "1", "imaginary parts of the Floquet multipliers",
+                             lambda r: _padded(r.multipliers.imag), MULTIPLIERS),
+    "orbit_residual": Field(np.float64, np.nan, "1", "|P^n(x*) - x*| / (1 + |x*|) of the Newton-refined orbit"),
+    "transient": Field(np.int64, NOT_COMPUTED, "1", "transient mesh periods integrated"),
+    "start": Field(np.int8, NOT_COMPUTED, "1", "where the point's start came from; attr names"),
+    "steps": Field(np.int64, NOT_COMPUTED, "1", "accepted integration steps"),
+    "rejected": Field(np.int64, NOT_COMPUTED, "1", "rejected integration steps"),
+    "events": Field(np.int64, NOT_COMPUTED, "1", "located events (contact and clearance switches)"),
+    "rhs_evaluations": Field(np.int64, NOT_COMPUTED, "1", "right-hand-side evaluations"),
+    "wall_time": Field(np.float64, np.nan, "s", "wall time of the point (differs between runs)"),
 }
+
+
+def field_value(name, result):
+    """The value of /sweep field ``name`` for the PointResult ``result``."""
+    f = FIELDS[name]
+    return f.value(result) if f.value is not None else getattr(result, name)
+
+
+def empty_field(name, rows):
+    """The rows of field ``name`` for points not computed."""
+    f = FIELDS[name]
+    shape = (rows, f.width) if f.width else (rows,)
+    return np.full(shape, f.fill, dtype=object if f.dtype is STR else f.dtype)
+
+
 _SECTION_DESCRIPTION = {
     "time": "stroboscopic section Γn: the state at t = 2πj/ω, one row per recorded mesh period",
     "drive": "impact section Γp: the state when x_n crosses D upward (drive-side impact)",
@@ -63,11 +128,12 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     if direction is not None:
         scaled.append(dataset(sw, "direction", np.asarray(direction, dtype=np.int8), units="1",
                                description="+1: the up sweep (grid order), -1: the down sweep (reversed)"))
-    for name, (dtype, fill, units, description) in FIELDS.items():
-        data = np.full(rows, fill, dtype=object if dtype is STR else dtype)
-        scaled.append(dataset(sw, name, data, units=units, description=description, dtype=dtype))
+    for name, fd in FIELDS.items():
+        scaled.append(dataset(sw, name, empty_field(name, rows), units=fd.units, description=fd.description,
+                              dtype=fd.dtype))
     sw["status"].attrs.update(names=[s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
     sw["motion"].attrs["names"] = [MOTION_NAMES[m] for m in Motion]
+    sw["start"].attrs["names"] = [START_NAMES[k] for k in sorted(START_NAMES)]
     for d in scaled:
         d.dims[0].attach_scale(v)
     sec = f.create_group("sections")
@@ -128,8 +194,8 @@ def point_rows(start, points, omegas, history):
     appended in point order, their ``point`` column giving the row of /sweep.
     """
     out = {}
-    for name, (dtype, _, _, _) in FIELDS.items():
-        out[f"sweep/{name}"] = np.array([getattr(r, name) for r in points], dtype=object if dtype is STR else dtype)
+    for name, fd in FIELDS.items():
+        out[f"sweep/{name}"] = np.array([field_value(name, r) for r in points], dtype=object if fd.dtype is STR else fd.dtype)
     rows = range(start, start + len(points))
     per_point = [_section_rows(r, omega) for r, omega in zip(points, omegas)]
     for name in SECTIONS:

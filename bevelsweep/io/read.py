@@ -9,7 +9,7 @@ import numpy as np
 from ..config import loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, file_kind
-from .layout import FIELDS, KINDS, SECTIONS
+from .layout import FIELDS, KINDS, SECTIONS, empty_field
 from .parts import chunks_covered, parts, read_part, rows_done, tiling
 
 
@@ -47,6 +47,15 @@ class SweepFile:
     status: np.ndarray
     motion: np.ndarray
     label: np.ndarray         # str objects
+    tle_error: np.ndarray
+    floquet_modulus: np.ndarray
+    margin: np.ndarray
+    critical: np.ndarray
+    multiplier_real: np.ndarray  # (rows, 14)
+    multiplier_imag: np.ndarray  # (rows, 14)
+    orbit_residual: np.ndarray
+    transient: np.ndarray
+    start: np.ndarray
     steps: np.ndarray
     rejected: np.ndarray
     events: np.ndarray
@@ -64,6 +73,11 @@ class SweepFile:
     @property
     def points(self):
         return self.value.size
+
+    @property
+    def multipliers(self):
+        """(rows, 14) complex Floquet multipliers, largest modulus first (NaN where none)."""
+        return self.multiplier_real + 1j * self.multiplier_imag
 
     @property
     def done(self):
@@ -117,7 +131,10 @@ def _read(path, f, kind, sections):
     except ConfigError as exc:
         cfg, error = None, str(exc)
     sw = f["sweep"]
-    arrays = {name: (sw[name].asstr()[()] if FIELDS[name][0] is STR else sw[name][()]) for name in FIELDS}
+    n_rows = sw["value"].shape[0]
+    arrays = {name: ((sw[name].asstr()[()] if FIELDS[name].dtype is STR else sw[name][()]) if name in sw
+                     else empty_field(name, n_rows))  # a file from before the field: "not computed"
+              for name in FIELDS}
     complete = bool(f["chunks"].attrs["complete"])
     chunk_done = f["chunks/done"][()]
     row_done = None
