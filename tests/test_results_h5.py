@@ -68,11 +68,27 @@ def test_layout(swept):
         assert list(f["chunks/start"][()]) == [0, 3, 5, 8]
 
 
+def _expected(cfg, plan):
+    """The points of the sweep, done directly: each chunk speculatively, then each repaired in chain order."""
+    from bevelsweep.sweeps.continuation import after, repair, signature
+
+    final = []
+    for c in plan.chunks:
+        speculative = run_chunk(cfg, c.values)
+        if c.index == 0:
+            final += speculative
+            continue
+        state, code = after(final, None, 0)
+        repaired = repair(cfg, c.values, state, code, [signature(r, cfg) for r in speculative])
+        final += repaired + speculative[len(repaired):]
+    return final
+
+
 def test_round_trip_matches_the_points(swept):
     cfg, path = swept
     f = read_sweep(path)
     plan = plan_sweep(cfg.sweep)
-    points = [r for c in plan.chunks for r in run_chunk(cfg, c.values)]
+    points = _expected(cfg, plan)
     assert f.config == cfg and f.parameter == "omega" and f.complete
     assert np.array_equal(f.value, plan.values)
     for i, r in enumerate(points):

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
-from bevelsweep.analysis.classify import Motion
+from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from bevelsweep.config import load_config
 from bevelsweep.errors import BevelsweepError, Status, WorkerLost
 from bevelsweep.io.read import read_sweep
@@ -64,12 +64,19 @@ def test_continuation_starts_from_the_previous_final_state():
     assert np.array_equal(off[1].strobe, alone.strobe)
 
 
-def test_a_failed_point_restarts_the_chunk_from_initial():
+def test_a_failed_point_is_followed_by_a_restart_from_the_last_good_state():
+    """After a failed point the chain goes on from the last point that succeeded, not from [initial]
+    (a restart from [initial] makes a fake bifurcation), and the file says so (start = restart)."""
     cfg = tiny("sweep.parameter=epsilon", "integration.divergence=50", "sweep.values=[0.1, 1000.0, 0.2]")
     got = run_chunk(cfg, np.array([0.1, 1000.0, 0.2]))
     assert [r.status for r in got] == [Status.OK, Status.DIVERGED, Status.OK]
-    fresh = simulate_point(cfg.replace_parameter("epsilon", 0.2), transient=cfg.sweep.chunk_transient_periods)
-    assert np.array_equal(got[2].strobe, fresh.strobe)
+    assert [r.start for r in got] == [START_INITIAL, START_PREDECESSOR, START_RESTART]
+    restarted = simulate_point(cfg.replace_parameter("epsilon", 0.2), got[0].final_state,
+                               transient=cfg.integration.transient_periods)
+    assert np.array_equal(got[2].strobe, restarted.strobe)
+    # a chain whose first point fails has no good state: the next one starts from [initial]
+    first_fails = run_chunk(cfg, np.array([1000.0, 0.2]))
+    assert [r.start for r in first_fails] == [START_INITIAL, START_INITIAL]
 
 
 # --- determinism: jobs, continuation, backends -------------------------------------------------
@@ -96,7 +103,8 @@ def test_full_model_sweep_jobs_1_and_2(tmp_path):
 
 
 def test_friction_sweep_rebuilds_the_tables(tmp_path):
-    cfg = tiny("sweep.parameter=mu_d", "sweep.values=[0.0, 0.1]", "parameters.omega=1.0", model=())
+    cfg = tiny("sweep.parameter=mu_d", "sweep.values=[0.0, 0.1]", "parameters.omega=1.0", "sweep.continuation=false",
+               model=())
     run_sweep(cfg, path=tmp_path / "mu.h5", jobs=1, progress=False)
     f = read_sweep(tmp_path / "mu.h5")
     for i, mu in enumerate((0.0, 0.1)):
@@ -110,10 +118,13 @@ def test_direction_both_in_one_file(tmp_path):
     f = read_sweep(tmp_path / "both.h5")
     assert f.points == 16 and list(f.direction) == [1] * 8 + [-1] * 8
     assert np.array_equal(f.value[8:], f.value[:8][::-1])
-    # the first row of each direction starts from [initial], with the chunk transient
-    for row in (0, 8):
-        alone = simulate_point(cfg.replace_parameter("omega", f.value[row]), transient=20)
-        assert np.array_equal(f.sections["time"].of(row)[0], alone.strobe)
+    # the chain starts once, from [initial]; the down sweep continues from where the up sweep ended
+    alone = simulate_point(cfg.replace_parameter("omega", f.value[0]), transient=20)
+    assert np.array_equal(f.sections["time"].of(0)[0], alone.strobe)
+    assert f.start[0] == START_INITIAL and np.all(f.start[1:] == START_PREDECESSOR)
+    end_of_up = f.sections["time"].of(7)[0][-1]  # the final state of the last up point
+    first_down = simulate_point(cfg.replace_parameter("omega", f.value[8]), end_of_up, transient=20)
+    assert np.array_equal(f.sections["time"].of(8)[0], first_down.strobe)
 
 
 def test_explicit_values_sweep(tmp_path):

@@ -116,7 +116,7 @@ _SECTION_DESCRIPTION = {
 
 
 def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_start, chunk_stop,
-                   store_history, version=__version__):
+                  store_history, version=__version__, validate=False):
     """Root attributes and every group and dataset, with the rows of points not yet computed."""
     rows = len(values)
     f.attrs.update(bevelsweep_version=version, kind=kind, config_toml=config_toml, parameter=parameter)
@@ -160,6 +160,7 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     dataset(ch, "done", np.zeros(len(chunk_start), dtype=bool), units="",
              description="chunk computed and written")
     ch.attrs["complete"] = False
+    ch.attrs["validate"] = bool(validate)  # every chunk after the first needs a repair (continuation across chunks)
 
 
 def append(ds, data):

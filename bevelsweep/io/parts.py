@@ -1,11 +1,15 @@
-"""The part files of a sweep being computed: ``<file>.parts/rows_S_E.h5``, one per finished piece.
+"""The part files of a sweep being computed, in ``<file>.parts/``: one per finished piece, and one per repair.
 
-Each finished piece of a chunk is written to its own part file (rows S to E − 1, with their final
-states for resuming); when the last piece lands the sweep file is rebuilt from the parts
-(:func:`bevelsweep.io.sweep.finish_sweep`) and the parts are removed.  Readers merge the parts of a
-sweep still running or interrupted.
+``rows_S_E.h5`` holds rows S to E − 1 as a chunk computed them (a chunk after the first starts from
+``[initial]``, speculatively: docs/model.md §10); ``repair_S_E.h5`` the rows S to E − 1 of a chunk
+recomputed from its predecessor's final state, which replace the speculative ones: the chunk that
+starts at S is then *validated*.  Every part file holds its rows' final states and statuses for
+resuming.  When every row is in a part file and every chunk that needs it is validated the sweep file
+is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts are removed; readers
+merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
@@ -15,6 +19,7 @@ from ..config import STATE_NAMES
 from .files import STR, new_file
 
 PARTS_SUFFIX = ".parts"  # the folder of the finished chunks of a sweep not yet complete
+KINDS = ("rows", "repair")  # part files: speculative (or final) rows of a chunk, and the repairs that validate chunks
 
 
 def parts_dir(path):
@@ -22,17 +27,25 @@ def parts_dir(path):
     return path.with_name(path.name + PARTS_SUFFIX)
 
 
-def part_path(path, start, stop):
-    """The part file holding rows ``start`` to ``stop - 1`` of the sweep file ``path``."""
-    return parts_dir(path) / f"rows_{start:09d}_{stop:09d}.h5"
+def part_path(path, start, stop, kind="rows"):
+    """The part file of kind ``kind`` holding rows ``start`` to ``stop - 1`` of the sweep file ``path``."""
+    return parts_dir(path) / f"{kind}_{start:09d}_{stop:09d}.h5"
 
 
-def parts(path):
-    """The part files of ``path``: {(start, stop): file}, from their names."""
+@dataclass(frozen=True)
+class Part:
+    start: int
+    stop: int
+    file: Path
+    kind: str   # "rows" or "repair"
+
+
+def parts(path, kind="rows"):
+    """The part files of ``path`` of kind ``kind``: {(start, stop): file}, from their names."""
     found = {}
     folder = parts_dir(path)
     if folder.is_dir():
-        for part in folder.glob("rows_*_*.h5"):
+        for part in folder.glob(f"{kind}_*_*.h5"):
             try:
                 start, stop = (int(x) for x in part.stem.split("_")[1:])
             except ValueError:
@@ -41,41 +54,54 @@ def parts(path):
     return found
 
 
-def tiling(parts):
+def tiling(found):
     """Non-overlapping part files in row order, [(start, stop, file)], the longest first at a start."""
     out, covered = [], 0
-    for (start, stop), part in sorted(parts.items(), key=lambda item: (item[0][0], -item[0][1])):
+    for (start, stop), part in sorted(found.items(), key=lambda item: (item[0][0], -item[0][1])):
         if start >= covered:
             out.append((start, stop, part))
             covered = stop
     return out
 
 
-def rows_done(path, rows):
-    """Which of the ``rows`` rows of the sweep file ``path`` are in part files (a sweep not complete)."""
+def sources(path):
+    """Where each done row of ``path`` is read from, in row order: [(file, first row, row after)].
+
+    A repair replaces the speculative rows it covers; the rest of a speculative part stays.
+    """
+    repairs = tiling(parts(path, "repair"))
+    repaired = np.zeros(max([b for _, b, _ in repairs], default=0), dtype=bool)
+    for a, b, _ in repairs:
+        repaired[a:b] = True
+    out = [(f, a, b) for a, b, f in repairs]
+    for a, b, f in tiling(parts(path, "rows")):
+        keep = ~repaired[a:min(b, repaired.size)] if a < repaired.size else np.ones(0, dtype=bool)
+        keep = np.r_[keep, np.ones(b - a - keep.size, dtype=bool)]
+        # the runs of rows of this part that no repair replaces
+        edges = np.flatnonzero(np.diff(np.r_[False, keep, False].astype(np.int8)))
+        out += [(f, a + int(lo), a + int(hi)) for lo, hi in zip(edges[::2], edges[1::2])]
+    return sorted(out, key=lambda s: s[1])
+
+
+def rows_done(path, rows, kind=None):
+    """Which of the ``rows`` rows of the sweep file ``path`` are in part files (of ``kind``, default any)."""
     done = np.zeros(rows, dtype=bool)
-    for start, stop in parts(path):
-        done[start:stop] = True
+    for k in (KINDS if kind is None else (kind,)):
+        for start, stop in parts(path, k):
+            done[start:stop] = True
     return done
 
 
-def final_state(path, row):
-    """(status, final state) of point ``row`` of a sweep still running, from the part file ending at it.
-
-    A sweep with continuation starts the point after ``row`` from this state; returns None if no part
-    file ends at ``row``.
-    """
-    for (start, stop), part in parts(path).items():
-        if stop == row + 1:
-            with h5py.File(part, "r") as g:
-                return int(g["sweep/status"][-1]), g["resume/final_state"][-1]
-    return None
+def validated(path, chunk_start):
+    """Which chunks (by their first rows ``chunk_start``) have a repair file starting at their first row."""
+    starts = {start for start, _ in parts(path, "repair")}
+    return np.array([int(s) in starts for s in chunk_start], dtype=bool)
 
 
-def write_part(path, start, rows, states):
+def write_part(path, start, rows, states, kind="rows"):
     """The part file of finished consecutive points: their rows and final states, written atomically."""
     stop = start + len(states)
-    part = part_path(path, start, stop)
+    part = part_path(path, start, stop, kind)
     part.parent.mkdir(exist_ok=True)
     with new_file(part) as g:
         g.attrs["start"] = start
@@ -84,14 +110,62 @@ def write_part(path, start, rows, states):
         g.create_dataset("resume/final_state", data=np.asarray(states, dtype=np.float64).reshape(-1, len(STATE_NAMES)))
 
 
-def read_part(part):
-    """(first row, {dataset path: rows}) of a part file (the rows that go into the sweep file)."""
+def read_part(part, lo=None, hi=None):
+    """(first row, {dataset path: rows}) of a part file (the rows that go into the sweep file).
+
+    With ``lo``/``hi`` only the rows of points ``lo`` <= row < ``hi`` (and their section and history rows).
+    """
     with h5py.File(part, "r") as g:
+        start = int(g.attrs["start"])
         rows = {}
         g.visititems(lambda key, obj: rows.__setitem__(
             key, obj.asstr()[()] if h5py.check_string_dtype(obj.dtype) else obj[()])
             if isinstance(obj, h5py.Dataset) and not key.startswith("resume/") else None)
-        return int(g.attrs["start"]), rows
+    if lo is None:
+        return start, rows
+    n = len(rows["sweep/status"])
+    lo, hi = max(lo, start), min(hi, start + n)
+    if (lo, hi) == (start, start + n):
+        return start, rows
+    out = {}
+    for key, data in rows.items():
+        if key.startswith("sweep/"):
+            out[key] = data[lo - start:hi - start]
+        else:
+            group = key.rsplit("/", 1)[0]
+            point = rows[f"{group}/point"]
+            out[key] = data[(point >= lo) & (point < hi)]
+    return lo, out
+
+
+@dataclass
+class RowRecords:
+    """What resuming needs of the rows in part files of one kind: status, final state, label, motion, n, Γn points."""
+
+    status: np.ndarray       # (rows,) int, NOT_RUN (-1 here) where absent
+    final_state: np.ndarray  # (rows, 14)
+    label: np.ndarray        # (rows,) str
+    motion: np.ndarray       # (rows,) int
+    n: np.ndarray            # (rows,) int
+    strobe: dict             # row -> (m, 14) stroboscopic points
+
+
+def row_records(path, rows, kind):
+    """The :class:`RowRecords` of the part files of ``kind`` (speculative rows, or repairs)."""
+    out = RowRecords(status=np.full(rows, -1, dtype=np.int64), final_state=np.full((rows, len(STATE_NAMES)), np.nan),
+                     label=np.full(rows, "", dtype=object), motion=np.full(rows, -1, dtype=np.int64),
+                     n=np.zeros(rows, dtype=np.int64), strobe={})
+    for start, stop, part in tiling(parts(path, kind)):
+        with h5py.File(part, "r") as g:
+            out.status[start:stop] = g["sweep/status"][()]
+            out.final_state[start:stop] = g["resume/final_state"][()]
+            out.label[start:stop] = g["sweep/label"].asstr()[()]
+            out.motion[start:stop] = g["sweep/motion"][()]
+            out.n[start:stop] = g["sweep/n"][()]
+            point, state = g["sections/time/point"][()], g["sections/time/state"][()]
+        for row in range(start, stop):
+            out.strobe[row] = state[point == row]
+    return out
 
 
 def chunks_covered(row_done, chunk_start, chunk_stop):

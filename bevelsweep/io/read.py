@@ -10,7 +10,7 @@ from ..config import loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, file_kind
 from .layout import FIELDS, KINDS, SECTIONS, empty_field
-from .parts import chunks_covered, parts, read_part, rows_done, tiling
+from .parts import chunks_covered, read_part, rows_done, sources, validated
 
 
 @dataclass
@@ -149,8 +149,10 @@ def _read(path, f, kind, sections):
     if kind == "sweep" and not complete:
         row_done = rows_done(path, sw["value"].shape[0])
         chunk_done = chunks_covered(row_done, f["chunks/start"][()], f["chunks/stop"][()])
-        for _, _, part_file in tiling(parts(path)):
-            start, part = read_part(part_file)
+        if f["chunks"].attrs.get("validate", False):
+            chunk_done[1:] &= validated(path, f["chunks/start"][()])[1:]
+        for part_file, lo, hi in sources(path):
+            start, part = read_part(part_file, lo, hi)
             for key, data in part.items():
                 if key.startswith("sweep/"):
                     arrays[key[len("sweep/"):]][start:start + len(data)] = data
@@ -165,7 +167,7 @@ def _read(path, f, kind, sections):
     )
     if not sections:
         return out
-    joined = {key: np.concatenate(parts) for key, parts in rows.items()}
+    joined = {key: np.concatenate(pieces) for key, pieces in rows.items()}
     for name in SECTIONS:
         out.sections[name] = _sorted(Section(state=joined[f"sections/{name}/state"],
                                              point=joined[f"sections/{name}/point"], t=joined[f"sections/{name}/t"]))

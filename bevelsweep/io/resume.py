@@ -28,7 +28,7 @@ def _keys_added(stored_toml, config):
     return [f"{s}.{k}" for s, keys in now.items() if isinstance(keys, dict) for k in keys if k not in stored.get(s, {})]
 
 
-def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, overwrite=False):
+def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, overwrite=False, validate=False):
     """Open the sweep file of ``cfg`` for a run: a new file, or the one to resume.
 
     Returns
@@ -61,7 +61,7 @@ def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, over
     shutil.rmtree(parts_dir(path), ignore_errors=True)  # parts of an older sweep at this path
     create_sweep(path, config_toml=cfg.to_toml(), parameter=cfg.sweep.parameter, values=values,
                  direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
-                 store_history=cfg.output.store_lyapunov_history)
+                 store_history=cfg.output.store_lyapunov_history, validate=validate)
     return np.zeros(len(chunk_start), dtype=bool)
 
 

@@ -12,18 +12,31 @@ import numpy as np
 from ..errors import BevelsweepError
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import parts, parts_dir, read_part, rows_done, tiling, write_part
+from .parts import parts_dir, read_part, rows_done, sources, validated, write_part
 
 
-def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history):
-    """Write a new sweep file with every point not computed yet (replaces any file at ``path``)."""
+def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history,
+                 validate=False):
+    """Write a new sweep file with every point not computed yet (replaces any file at ``path``).
+
+    ``validate``: every chunk after the first is complete only when validated by a repair part file.
+    """
     with new_file(path) as f:
         create_layout(f, kind="sweep", config_toml=config_toml, parameter=parameter, values=values,
                        direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
-                       store_history=store_history)
+                       store_history=store_history, validate=validate)
 
 
-def write_points(path, start, points, omegas):
+def _progress(path, rows, chunk_start, validate):
+    """(row done, chunk done, complete) of a sweep still being computed, from its part files."""
+    done = rows_done(path, rows)
+    chunk_ok = np.array([bool(np.all(done[a:b])) for a, b in zip(chunk_start, np.r_[chunk_start[1:], rows])])
+    if validate:
+        chunk_ok[1:] &= validated(path, chunk_start)[1:]
+    return done, chunk_ok, bool(np.all(done) and np.all(chunk_ok))
+
+
+def write_points(path, start, points, omegas, *, repair=False):
     """Write consecutive points, rows ``start``.., to their part file; complete the file if all are done.
 
     Parameters
@@ -32,6 +45,8 @@ def write_points(path, start, points, omegas):
     start : int, row of the first point
     points : list of PointResult, in row order
     omegas : sequence of float, ω of each point (for the stroboscopic times)
+    repair : bool, the points recompute the first rows of a chunk from its predecessor's state and
+        validate it (a ``repair`` part file, which replaces the speculative rows it covers)
 
     Returns
     -------
@@ -44,13 +59,14 @@ def write_points(path, start, points, omegas):
             return True
         rows = f["sweep/value"].shape[0]
         history = "lyapunov" in f
+        chunk_start = f["chunks/start"][()]
+        validate = bool(f["chunks"].attrs.get("validate", False))
     if not 0 <= start <= start + len(points) <= rows:
         raise ValueError(f"rows {start}..{start + len(points) - 1} are not rows of {path}")
-    done = rows_done(path, rows)
-    if not np.all(done[start:start + len(points)]):
-        write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points])
-        done[start:start + len(points)] = True
-    complete = bool(np.all(done))
+    kind = "repair" if repair else "rows"
+    if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
+        write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points], kind)
+    complete = _progress(path, rows, chunk_start, validate)[2]
     if complete:
         finish_sweep(path)
     return complete
@@ -66,10 +82,11 @@ def write_chunk(path, index, points, omegas):
 
 
 def finish_sweep(path):
-    """Rebuild a sweep file whose chunks are all in part files, with its rows in point order.
+    """Rebuild a sweep file whose rows are all in part files (and whose chunks are validated), in row order.
 
-    The chunks are read one at a time (memory is one chunk), in row order, so the result does not
-    depend on the order they finished in; the part files are removed once the file is complete.
+    The sources of the rows (:func:`bevelsweep.io.parts.sources`: a repair before the speculative rows
+    it replaces) are read one at a time, in row order, so the result does not depend on the order they
+    finished in; the part files are removed once the file is complete.
     """
     path = Path(path)
     with h5py.File(path, "r") as src:
@@ -80,28 +97,33 @@ def finish_sweep(path):
         layout = dict(kind=src.attrs["kind"], config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
                       values=sw["value"][()], direction=sw["direction"][()] if "direction" in sw else None,
                       chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
-                      store_history="lyapunov" in src, version=src.attrs["bevelsweep_version"])
-    if not np.all(rows_done(path, layout["values"].size)):
-        raise BevelsweepError(f"{path}: not every point is done")
-    cover = tiling(parts(path))
-    if [t[0] for t in cover] != [0] + [t[1] for t in cover[:-1]] or cover[-1][1] != layout["values"].size:
+                      store_history="lyapunov" in src, version=src.attrs["bevelsweep_version"],
+                      validate=bool(src["chunks"].attrs.get("validate", False)))
+    rows = layout["values"].size
+    done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["validate"])
+    if not complete:
+        raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
+                              f"{path}: not every chunk is validated")
+    cover = sources(path)
+    if [c[1] for c in cover] != [0] + [c[2] for c in cover[:-1]] or cover[-1][2] != rows:
         raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
     # the appended datasets get their final length at once, and each /sweep column is written once
     totals = {}
-    for _, _, part in cover:
+    for part, lo, hi in cover:
         with h5py.File(part, "r") as g:
             for key in APPENDED:
                 if key in g:
-                    totals[key] = totals.get(key, 0) + g[key].shape[0]
+                    point = g[key.rsplit("/", 1)[0] + "/point"][()]
+                    totals[key] = totals.get(key, 0) + int(np.count_nonzero((point >= lo) & (point < hi)))
     with new_file(path) as dst:
         create_layout(dst, **layout)
         for key, n in totals.items():
             dst[key].resize(n, axis=0)
         offset = dict.fromkeys(totals, 0)
         columns = {}
-        for _, _, part in cover:  # row order: the tiling is contiguous, so each column is its parts end to end
-            _, rows = read_part(part)
-            for key, data in rows.items():
+        for part, lo, hi in cover:  # row order: the sources are contiguous, so each column is their rows end to end
+            _, data_rows = read_part(part, lo, hi)
+            for key, data in data_rows.items():
                 if key in offset:
                     dst[key][offset[key]:offset[key] + len(data)] = data
                     offset[key] += len(data)

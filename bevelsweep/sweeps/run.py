@@ -1,22 +1,21 @@
-"""Parameter sweeps: continuation along a chunk, and the run that puts plan, schedule, workers and file together.
+"""Parameter sweeps: the run that puts plan, continuation, schedule, workers and file together.
 
-:func:`run_sweep` is the one place where the plan (:mod:`.plan`), the schedule (:mod:`.schedule`),
-the workers (:mod:`.workers`), the result file (:mod:`bevelsweep.io`) and the progress bar meet;
-:func:`run_chunk` is the piece of work a task does (a pure function of the config and its values).
+:func:`run_sweep` is the one place where the plan (:mod:`.plan`), the chain of points and its repairs
+(:mod:`.continuation`), the schedule (:mod:`.schedule`), the workers (:mod:`.workers`), the result file
+(:mod:`bevelsweep.io`) and the progress bar meet.
 
 Description
 -----------
-Inside a chunk, with ``continuation = true``, point i+1 starts from the final state of point i
-(at t = 0: the excitation is 2π/ω-periodic and a point ends on a period boundary) and integrates
-``[integration] transient_periods`` before recording.  The first point of a chunk, and a point
-after a failed one, start from ``[initial]`` (at their own parameter values) with
-``[sweep] chunk_transient_periods``.  With ``continuation = false`` every point starts from
-``[initial]`` with ``transient_periods``.
+Every chunk runs as consecutive pieces, each continuing from the one before.  With continuation on
+and several chunks, chunk k > 0 runs speculatively from ``[initial]``; when chunk k − 1 is final
+(validated) and chunk k's speculative run complete, a repair task re-runs chunk k from chunk k − 1's
+final state until it rejoins the speculative run (:func:`bevelsweep.sweeps.continuation.repair`),
+which validates chunk k.  Repairs go first: they are on the critical path.
 
-Each finished piece of a chunk is written to disk at once, so memory holds one piece per worker
-whatever the number of points, and a stopped run loses only the pieces in flight: the same call
-again continues every chunk from the state stored with its last finished piece and ends with the
-same file as an uninterrupted run.
+Each finished piece and each repair is written to disk at once (a part file), so memory holds one
+piece per worker whatever the number of points, and a stopped run loses only the tasks in flight:
+the same call again continues every chunk from its stored final states, repairs what is left to
+repair, and ends with the same file as an uninterrupted run.
 """
 
 import sys
@@ -26,68 +25,85 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.classify import MOTION_NAMES, Motion
-from ..analysis.point import model_tables, simulate_point
+from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
+from ..analysis.point import active_columns, model_tables
 from ..errors import Status, WorkerLost
+from .continuation import TABLE_PARAMETERS, repair, run_points, signature, signature_of
 from .plan import plan_sweep, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
 from .workers import workers
 
 
-# --- one chunk ---------------------------------------------------------------------------------
-
-TABLE_PARAMETERS = ("mu_d", "mu_k")  # swept parameters that change the mesh tables
-
-
-def run_chunk(cfg, values, state=None, *, first=True, tables=None):
-    """Simulate consecutive points of the sweep of ``cfg`` with continuation.
-
-    Parameters
-    ----------
-    cfg : Config
-    values : ndarray, the values of ``[sweep] parameter`` in run order
-    state : ndarray (14,), optional
-        The state to continue from (the final state of the point before ``values[0]``); None
-        starts from ``[initial]``.
-    first : bool
-        ``values[0]`` is the first point of its chunk (or follows a failed point): it starts from
-        ``[initial]`` with ``[sweep] chunk_transient_periods`` when continuation is on.
-    tables : KernelTables, optional
-        The kernel's tables of every point (when the swept parameter does not change them); default:
-        ``model_tables`` of each point.
-
-    Returns
-    -------
-    list of PointResult, one per value
-
-    Notes
-    -----
-    The mesh tables are built once per process (``model_tables`` caches them); they depend on the
-    swept value only for mu_d and mu_k, and are then rebuilt at every point.  Running a chunk in
-    pieces, each continuing from the final state of the one before, gives the same results as
-    running it whole.
-    """
-    it, sw = cfg.integration, cfg.sweep
-    fresh = sw.chunk_transient_periods if sw.continuation else it.transient_periods
-    results = []
-    if first or not sw.continuation:
-        state = None
-    for value in values:
-        point = cfg.replace_parameter(sw.parameter, float(value))
-        transient = it.transient_periods if state is not None else fresh
-        r = simulate_point(point, state, tables=tables if tables is not None else model_tables(point),
-                           transient=transient, t0_period=0)
-        results.append(r)
-        state = r.final_state if (sw.continuation and r.status == Status.OK) else None
-    return results
+def run_chunk(cfg, values, state=None, *, code=START_INITIAL, tables=None):
+    """Consecutive points of the sweep of ``cfg`` (see :func:`bevelsweep.sweeps.continuation.run_points`)."""
+    return run_points(cfg, values, state, code, tables=tables)
 
 
-def _task(cfg, values, state, first, tables):
+def _task(cfg, values, state, code, tables):
     """What a worker returns for consecutive points of a chunk: their results, and ω per point."""
-    return run_chunk(cfg, values, state, first=first, tables=tables), swept_omegas(cfg, values)
+    return run_points(cfg, values, state, code, tables=tables), swept_omegas(cfg, values)
 
 
-# --- the sweep ---------------------------------------------------------------------------------
+def _repair_task(cfg, values, state, code, signatures, tables):
+    """What a worker returns for a repair: the re-run points (up to the one that rejoins), and ω per point."""
+    results = repair(cfg, values, state, code, signatures, tables=tables)
+    return results, swept_omegas(cfg, values[:len(results)])
+
+
+def _last_good(status, states, stop, floor=0):
+    """(state, code) after rows floor .. stop − 1 of a chain: the last successful row's final state."""
+    for row in range(stop - 1, floor - 1, -1):
+        if status[row] == Status.OK:
+            code = START_PREDECESSOR if row == stop - 1 else START_RESTART
+            return states[row], code
+    return None, START_INITIAL
+
+
+class _Rows:
+    """What the run knows of every row: speculative and final status and final state, speculative signatures."""
+
+    def __init__(self, rows):
+        self.spec_status = np.full(rows, -1, dtype=np.int64)
+        self.spec_state = np.full((rows, 14), np.nan)
+        self.final_status = np.full(rows, -1, dtype=np.int64)
+        self.final_state = np.full((rows, 14), np.nan)
+        self.signatures = {}
+
+    def speculative(self, start, results, cfg, chunk_validated):
+        for row, r in enumerate(results, start):
+            self.spec_status[row], self.spec_state[row] = r.status, r.final_state
+            if chunk_validated:
+                self.final_status[row], self.final_state[row] = r.status, r.final_state
+            else:
+                self.signatures[row] = signature(r, cfg)
+
+    def repaired(self, chunk, results):
+        for row, r in enumerate(results, chunk.start):
+            self.final_status[row], self.final_state[row] = r.status, r.final_state
+        rest = slice(chunk.start + len(results), chunk.stop)
+        self.final_status[rest], self.final_state[rest] = self.spec_status[rest], self.spec_state[rest]
+
+    @classmethod
+    def from_disk(cls, path, plan, cfg, valid):
+        from ..io.parts import row_records
+
+        out = cls(plan.rows)
+        spec, rep = row_records(path, plan.rows, "rows"), row_records(path, plan.rows, "repair")
+        out.spec_status[:], out.spec_state[:] = spec.status, spec.final_state
+        cols = active_columns(cfg)
+        for c in plan.chunks:
+            rows = slice(c.start, c.stop)
+            if valid[c.index]:
+                repaired = rep.status[rows] >= 0
+                out.final_status[rows] = np.where(repaired, rep.status[rows], spec.status[rows])
+                out.final_state[rows] = np.where(repaired[:, None], rep.final_state[rows], spec.final_state[rows])
+            else:
+                for row in range(c.start, c.stop):
+                    if spec.status[row] >= 0:
+                        out.signatures[row] = signature_of(spec.status[row], spec.motion[row], spec.label[row],
+                                                           spec.n[row], spec.strobe[row], cols)
+        return out
+
 
 @dataclass(frozen=True)
 class SweepReport:
@@ -157,75 +173,115 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
     """
     from tqdm import tqdm
 
-    from ..io.parts import final_state, rows_done
+    from ..io.parts import rows_done, validated
     from ..io.resume import prepare_sweep
     from ..io.sweep import finish_sweep, write_points
 
     path = Path(path)
     plan = plan_sweep(cfg.sweep)
+    chunks = plan.chunks
+    validate = cfg.sweep.continuation and len(chunks) > 1
 
     # --- set-up: the workers, and a new file or the one to resume ---
     with workers(backend, jobs, scheduler) as pool:
         done = prepare_sweep(path, cfg, values=plan.values, direction=plan.direction if plan.both else None,
-                             chunk_start=plan.chunk_start, chunk_stop=plan.chunk_stop, overwrite=overwrite)
-        todo = [c for c in plan.chunks if not done[c.index]]
-        skipped = len(plan.chunks) - len(todo)
-        if not todo:
+                             chunk_start=plan.chunk_start, chunk_stop=plan.chunk_stop, overwrite=overwrite,
+                             validate=validate)
+        skipped = int(done.sum())
+        if done.all():
             finish_sweep(path)  # a run stopped between its last chunk and the final sort
             return _report(path, plan, 0, skipped)
-        row_done = rows_done(path, plan.rows)
+        spec_done = rows_done(path, plan.rows, "rows")
+        valid = validated(path, plan.chunk_start) if validate else np.ones(len(chunks), dtype=bool)
+        valid[0] = True  # the first chunk starts the chain: it has no predecessor to agree with
+        rows = _Rows.from_disk(path, plan, cfg, valid)
 
-        # where each chunk stands: its first row not on disk, and the state that row continues from
+        # where each chunk's speculative run stands: its first row not on disk, and the state that row continues from
         cursors = []
-        for c in todo:
-            row = c.start + int(np.argmin(np.append(row_done[c.start:c.stop], False)))
-            if row == c.stop:
-                continue  # every row on disk already
-            state = None if row == c.start else final_state(path, row - 1)
-            ok = state is not None and state[0] == Status.OK  # after a failed point: afresh, as run_chunk does
-            cursors.append(Cursor(chunk=c, row=row, first=not ok, state=state[1] if ok else None))
+        for c in chunks:
+            row = c.start + int(np.argmin(np.append(spec_done[c.start:c.stop], False)))
+            if row < c.stop:
+                state, code = _last_good(rows.spec_status, rows.spec_state, row, c.start)
+                cursors.append(Cursor(chunk=c, row=row, first=state is None, state=state, code=code))
+        spec_complete = {c.index for c in chunks if np.all(spec_done[c.start:c.stop])}
         schedule = Schedule(cursors, point_weights(cfg, plan), pool.slots)
-        if note is not None and not skipped and pool.slots > len(cursors) and len(plan.chunks) < plan.rows:
+        if note is not None and not skipped and pool.slots > len(cursors) and len(chunks) < plan.rows:
             n = len(cursors)
             note(f"{n} chunk{'s' * (n != 1)} keep{'s' * (n == 1)} at most {n} of {pool.slots} workers busy (a chunk "
                  f"runs point after point); a larger [sweep] chunks would use them all")
 
-        # --- the pieces: a chunk's pieces run in order, each continuing from the one before; a piece
-        # starts as soon as a worker is free, and goes to disk as soon as it is done ---
-        bar = tqdm(total=plan.rows, initial=int(row_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
+        bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)
         # the tables travel with the tasks (built once here, not once per worker) unless the sweep changes them
         tables = None if cfg.sweep.parameter in TABLE_PARAMETERS else model_tables(cfg)
-        running = {}  # future -> (cursor, start row, stop row)
+        running = {}  # future -> ("piece", cursor, start, stop) or ("repair", chunk)
+        repairing = set()
 
-        def start_pieces():
+        def chunk_final(c):
+            return valid[c.index] and c.index in spec_complete
+
+        reported = {c.index for c in chunks if chunk_final(c)}
+
+        def start_tasks():
+            # repairs first: each is on the chain's critical path
+            for c in chunks:
+                if len(running) >= pool.slots:
+                    return
+                if (not valid[c.index] and c.index not in repairing and c.index in spec_complete
+                        and chunk_final(chunks[c.index - 1])):
+                    state, code = _last_good(rows.final_status, rows.final_state, c.start)
+                    sigs = [rows.signatures[r] for r in range(c.start, c.stop)]
+                    future = pool.submit(_repair_task, cfg, c.values, state, code, sigs, tables)
+                    running[future] = ("repair", c)
+                    repairing.add(c.index)
             while len(running) < pool.slots and (piece := schedule.next()) is not None:
                 cursor, start, stop = piece
-                future = pool.submit(_task, cfg, plan.values[start:stop], cursor.state, cursor.first, tables)
-                running[future] = piece
+                future = pool.submit(_task, cfg, plan.values[start:stop], cursor.state, cursor.code, tables)
+                running[future] = ("piece", cursor, start, stop)
 
         with bar:
-            while schedule:
-                start_pieces()
+            while schedule or not all(valid):
+                start_tasks()
+                if not running:
+                    raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
                 finished, lost = [], None
                 for future in pool.wait(list(running)):
-                    piece = running.pop(future)
+                    task = running.pop(future)
                     try:
-                        finished.append((piece, pool.result(future)))
+                        finished.append((task, pool.result(future)))
                     except WorkerLost as exc:
-                        lost = exc  # the pieces that did finish are written first
-                ended = [schedule.finished(cursor, stop, results)
-                         for (cursor, _, stop), (results, _) in finished]
+                        lost = exc  # the tasks that did finish are written first
+                for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
+                    if task[0] == "piece":
+                        _, cursor, start, stop = task
+                        schedule.finished(cursor, stop, results)
+                        rows.speculative(start, results, cfg, valid[cursor.chunk.index])
+                        if stop == cursor.chunk.stop:
+                            spec_complete.add(cursor.chunk.index)
+                    else:
+                        c = task[1]
+                        rows.repaired(c, results)
+                        valid[c.index] = True
+                        repairing.discard(c.index)
                 if pool.overlaps and lost is None:
-                    start_pieces()  # the workers go on while this process writes
-                for ((cursor, start, _), (results, omegas)), end in zip(finished, ended):
-                    write_points(path, start, results, omegas)
-                    bar.update(len(results))
-                    if end and on_chunk is not None:
-                        on_chunk(cursor.chunk.index)
+                    start_tasks()  # the workers go on while this process writes
+                for task, (results, omegas) in finished:
+                    if task[0] == "piece":
+                        _, cursor, start, _ = task
+                        write_points(path, start, results, omegas)
+                        bar.update(len(results))
+                        c = cursor.chunk
+                    else:
+                        c = task[1]
+                        write_points(path, c.start, results, omegas, repair=True)
+                    if on_chunk is not None:
+                        for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
+                            if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
+                                reported.add(k)
+                                on_chunk(k)
                 if lost is not None:
                     raise lost
-    return _report(path, plan, len(todo), skipped)
+    return _report(path, plan, len(chunks) - skipped, skipped)
 
 
 __all__ = ["SweepReport", "run_chunk", "run_sweep"]

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import Status
+from .continuation import after
 from .plan import Chunk, swept_omegas
 
 PIECE_POINTS = 64  # most points in one task (a chunk runs as consecutive pieces; never changes the results)
@@ -43,8 +43,9 @@ class Cursor:
 
     chunk: Chunk
     row: int
-    first: bool               # the next row starts from [initial] (the chunk's first, or after a failure)
-    state: np.ndarray = None  # final state of the row before (None: start afresh)
+    first: bool               # the next row starts from [initial] (no row of the chunk has succeeded yet)
+    state: np.ndarray = None  # final state of the last successful row before (None: start afresh)
+    code: int = 0             # where that state came from (START_* of bevelsweep.analysis.classify)
     rate: float = None        # seconds per unit of weight, measured on the chunk's last piece
     busy: bool = False        # a piece of it is running
 
@@ -107,9 +108,8 @@ class Schedule:
         self._seconds += seconds
         self._weight += weight
         cursor.rate = seconds / weight if seconds > 0 else None
-        ok = results[-1].status == Status.OK
-        cursor.row, cursor.first, cursor.busy = stop, not ok, False
-        cursor.state = results[-1].final_state if ok else None
+        cursor.state, cursor.code = after(results, cursor.state, cursor.code)
+        cursor.row, cursor.first, cursor.busy = stop, cursor.state is None, False
         if stop == cursor.chunk.stop:
             del self.cursors[cursor.chunk.index]
             return True
