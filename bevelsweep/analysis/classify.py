@@ -19,7 +19,7 @@ unit circle) and names the motion by :func:`motion_class`.
 *Exponent classes.*  Without a periodic orbit the motion is classified by its top Lyapunov
 exponent λ and the uncertainty σ of that estimate (:func:`exponent_uncertainty`: the spread of the
 running estimate over the record's second half, which a slowly converging estimate, λ(t) ≈ c/t
-on a torus, makes comparable to |λ| itself):
+on a torus, makes equal to |λ| itself):
 
 - *chaotic* when λ > ``chaos_threshold`` and λ > 2σ (clearly positive);
 - *long period* or *not settled* when λ < −max(2σ, ZERO_FLOOR) (clearly negative: a stable
@@ -120,15 +120,17 @@ def find_period(strobe, max_period, tolerance, columns=None):
 
 
 def exponent_uncertainty(history):
-    """σ of an exponent from its running estimate: half the spread of ``history`` over its second half.
+    """σ of an exponent from its running estimate: the spread (max − min) of ``history`` over its second half.
 
     ``history`` holds the estimate after each renormalisation interval; NaN for fewer than 4 values.
+    An estimate converging like c/t, as on a torus, has spread c/t over the second half: |λ| = σ, zero
+    within its uncertainty; a converged one (a stable orbit, chaos) has a spread well below |λ|.
     """
     h = np.asarray(history, dtype=float)
     if h.size < 4 or not np.all(np.isfinite(h[h.size // 2:])):
         return math.nan
     late = h[h.size // 2:]
-    return 0.5 * float(late.max() - late.min())
+    return float(late.max() - late.min())
 
 
 def multiplier_kind(mu):

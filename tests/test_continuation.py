@@ -1,0 +1,85 @@
+"""Continuation that means what it says: every point starts from its predecessor, whatever the chunks.
+
+The reproductions of the labels-and-continuation issue, each against a reference that does not use
+the chunked machinery: a one-chunk run, and for the single-DOF backlash oscillator its fold, located
+independently by continuation of the exact piecewise-linear solution (tests/oracles: the resonant
+impacting branch of F = 0.1, ε = 0.06, ζ = 0.05, D = 1 ends in a fold at ω = 0.53714575, the
+non-impacting one at 0.80386598).
+"""
+
+import numpy as np
+import pytest
+
+from bevelsweep.analysis import point as point_module
+from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
+from bevelsweep.errors import Status
+from bevelsweep.io.read import read_sweep
+from bevelsweep.sweeps import continuation
+from bevelsweep.sweeps.run import run_sweep
+
+from helpers import cfg_of
+
+OSCILLATOR = ["model.dofs=torsional", "model.stiffness=constant", "parameters.F=0.1", "parameters.epsilon=0.06",
+              "parameters.zeta=0.05", "parameters.D=1"]
+DOWN = [*OSCILLATOR, "sweep.start=0.4", "sweep.stop=1.6", "sweep.points=241", "sweep.direction=down",
+        "integration.transient_periods=300", "integration.record_periods=50", "sweep.chunk_transient_periods=300"]
+FOLD = 0.53714575  # the lower fold of the impacting branch (exact piecewise-linear solution, to 1e-8)
+
+
+@pytest.fixture(scope="module")
+def down_sweeps(tmp_path_factory):
+    """The oscillator's down sweep through its primary resonance with 1, 8 and 16 chunks."""
+    tmp = tmp_path_factory.mktemp("down")
+    out = {}
+    for chunks in (1, 8, 16):
+        run_sweep(cfg_of(DOWN, f"sweep.chunks={chunks}"), path=tmp / f"c{chunks}.h5", jobs=2, progress=False)
+        out[chunks] = read_sweep(tmp / f"c{chunks}.h5", sections=False)
+    return out
+
+
+def test_the_resonant_branch_persists_to_its_fold_whatever_the_chunks(down_sweeps):
+    """Before: the impacting 1-1-0 branch was lost at ω = 0.70 with 8 chunks and 0.775 with 16 (block
+    starts from [initial]); it persists to 0.54 with one chunk.  The lowest 1-1-0 point is the last grid
+    value above the fold of the exact solution, for every chunking."""
+    step = 1.2 / 240
+    for chunks, f in down_sweeps.items():
+        impacting = f.value[f.label == "1-1-0"]
+        assert FOLD < impacting.min() < FOLD + step, chunks
+        assert np.array_equal(f.label, down_sweeps[1].label), chunks
+        assert f.start[0] == START_INITIAL and np.all(f.start[1:] == START_PREDECESSOR)
+
+
+def test_the_down_sweep_of_both_continues_from_the_up_sweep_s_end(tmp_path):
+    """Before: all 40 down rows of ω 1.15-1.20 differed from the up rows (the down run started from
+    [initial]); continued from the up run's end, it matches them."""
+    cfg = cfg_of("sweep.start=1.15", "sweep.stop=1.20", "sweep.points=40", "sweep.direction=both", "sweep.chunks=1")
+    run_sweep(cfg, path=tmp_path / "both.h5", jobs=1, progress=False)
+    f = read_sweep(tmp_path / "both.h5", sections=False)
+    up, down = f.label[:40], f.label[40:][::-1]
+    assert set(up) == {"1-0-0", "1-1-0"}
+    assert np.array_equal(up, down)
+    assert f.start[40] == START_PREDECESSOR
+
+
+def test_after_a_failed_point_the_chain_restarts_from_the_last_good_point(tmp_path, monkeypatch):
+    """Before: one diverged point at ω = 1.1923 made the next six chaotic or quasi-periodic instead of
+    1-1-0, the chain restarting from [initial].  Now the point after it restarts from the last good
+    state (and the file says so), and the labels after it are those of the run without the failure."""
+    values = [1.1850, 1.1873, 1.1896, 1.1923, 1.1946, 1.1969, 1.1992, 1.2015, 1.2038]
+    cfg = cfg_of(f"sweep.values={values}", "sweep.chunks=1")
+    run_sweep(cfg, path=tmp_path / "clean.h5", jobs=1, progress=False)
+    real = point_module.simulate_point
+
+    def fails_at_1_1923(point, *args, **kw):
+        if point.parameters.omega == 1.1923:  # a point that diverges: a tiny bound on the state
+            point = point.replace_parameter("omega", 1.1923)
+            import dataclasses
+            point = dataclasses.replace(point, integration=dataclasses.replace(point.integration, divergence=0.5))
+        return real(point, *args, **kw)
+
+    monkeypatch.setattr(continuation, "simulate_point", fails_at_1_1923)
+    run_sweep(cfg, path=tmp_path / "forced.h5", jobs=1, progress=False)
+    clean, forced = (read_sweep(tmp_path / name, sections=False) for name in ("clean.h5", "forced.h5"))
+    assert forced.status[3] == Status.DIVERGED and forced.start[4] == START_RESTART
+    assert list(forced.label[4:]) == list(clean.label[4:])
+    assert set(clean.label[4:]) == {"1-1-0"}
