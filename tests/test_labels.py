@@ -67,18 +67,29 @@ def test_the_floquet_exponent_replaces_the_biased_benettin_average():
     assert abs(r.tle_history[-1] - floquet) > 1e-3 * abs(floquet)  # the average over the record, biased
 
 
+def _running(logs):
+    """The running estimate after each interval from per-interval log growths (unit interval)."""
+    return np.cumsum(logs) / np.arange(1, len(logs) + 1)
+
+
 def test_exponent_classes_use_the_uncertainty():
-    # a running estimate that converges like c/t (a torus) is zero within its uncertainty
-    t = np.arange(1, 301)
-    torus = 0.3 / t - 1e-5
+    k = np.arange(301)
+    # a torus: the tangent's length stays bounded, ln|v| = A sin(0.37 k) + B sin(0.1 k)
+    torus = _running(np.diff(0.8 * np.sin(0.37 * k) + 0.5 * np.sin(0.1 * k)))
     sigma = exponent_uncertainty(torus)
     assert abs(torus[-1]) < 2 * sigma
     assert motion_class(False, torus[-1], sigma, 1e-3) == Motion.QUASIPERIODIC
-    # a stable motion whose estimate has converged is clearly negative: long period or not settled
-    stable = -4e-3 + 0.01 * np.sin(t) / t
+    # a stable orbit of period 17 that has settled: a steady decay with a periodic wobble
+    stable = _running(-4e-3 + 0.05 * np.diff(np.sin(2 * np.pi * k / 17)))
     sigma = exponent_uncertainty(stable)
+    assert sigma < 1e-3 * 4e-3 * 300 and stable[-1] < 0
     assert motion_class(False, stable[-1], sigma, 1e-3) == Motion.NOT_SETTLED
     assert motion_class(False, stable[-1], sigma, 1e-3, long_period=True) == Motion.LONG_PERIOD
+    # chaos: log growths scattered about a positive mean
+    rng = np.random.default_rng(3)
+    chaos = _running(0.01 + 0.05 * rng.standard_normal(300))
+    sigma = exponent_uncertainty(chaos)
+    assert motion_class(False, chaos[-1], sigma, 1e-3) == Motion.CHAOTIC
     # chaos only when the exponent clearly exceeds both the threshold and its uncertainty
     assert motion_class(False, 1.7e-3, 1e-3, 1e-3) == Motion.QUASIPERIODIC
     assert motion_class(False, 5e-3, 1e-3, 1e-3) == Motion.CHAOTIC

@@ -17,9 +17,9 @@ accepts a period only for a settled orbit (Newton on P^n, minimal period, multip
 unit circle) and names the motion by :func:`motion_class`.
 
 *Exponent classes.*  Without a periodic orbit the motion is classified by its top Lyapunov
-exponent λ and the uncertainty σ of that estimate (:func:`exponent_uncertainty`: the spread of the
-running estimate over the record's second half, which a slowly converging estimate, λ(t) ≈ c/t
-on a torus, makes equal to |λ| itself):
+exponent λ and the uncertainty σ of that estimate (:func:`exponent_uncertainty`: the standard error of
+the exponents of 10 blocks of the record, which on a torus, where the tangent's length stays bounded,
+exceeds the estimate itself):
 
 - *chaotic* when λ > ``chaos_threshold`` and λ > 2σ (clearly positive);
 - *long period* or *not settled* when λ < −max(2σ, ZERO_FLOOR) (clearly negative: a stable
@@ -39,6 +39,7 @@ import numpy as np
 
 ZERO_FLOOR = 1e-4  # |λ| below this is zero within any record's resolution (per unit dimensionless time)
 CLEARLY = 2.0      # an exponent is clearly nonzero when it exceeds this many uncertainties
+UNCERTAINTY_BLOCKS = 10  # blocks of the record whose exponents give the uncertainty of the Benettin estimate
 COMPLEX = 1e-7     # |Im μ| / |μ| above which a Floquet multiplier is one of a complex pair
 
 # the kind of the critical multiplier (largest modulus) of a periodic orbit, stored as a small integer
@@ -119,18 +120,24 @@ def find_period(strobe, max_period, tolerance, columns=None):
     return int(hits[0]) + 1 if hits.size else 0
 
 
-def exponent_uncertainty(history):
-    """σ of an exponent from its running estimate: the spread (max − min) of ``history`` over its second half.
+def exponent_uncertainty(history, blocks=UNCERTAINTY_BLOCKS):
+    """σ of an exponent from its running estimate: the standard error of its mean over ``blocks`` blocks.
 
-    ``history`` holds the estimate after each renormalisation interval; NaN for fewer than 4 values.
-    An estimate converging like c/t, as on a torus, has spread c/t over the second half: |λ| = σ, zero
-    within its uncertainty; a converged one (a stable orbit, chaos) has a spread well below |λ|.
+    ``history`` holds the running estimate λ_k = S_k / (k Δ) after each of the K renormalisation
+    intervals (S_k the sum of the first k log growths); the exponent of the block of intervals a < k <= b is
+    (λ_b b − λ_a a) / (b − a), and σ is the standard deviation of the block exponents over √blocks.
+    A converged estimate (a stable orbit, chaos) has block exponents that scatter about λ, so σ ≪ |λ|
+    on a long enough record; on a torus the tangent's length stays bounded and the block exponents
+    scatter about 0 by more than their mean λ ~ 1/(KΔ): |λ| < σ.  NaN for fewer than 2 intervals per block.
     """
     h = np.asarray(history, dtype=float)
-    if h.size < 4 or not np.all(np.isfinite(h[h.size // 2:])):
+    if h.size < 2 * blocks or not np.all(np.isfinite(h)):
         return math.nan
-    late = h[h.size // 2:]
-    return float(late.max() - late.min())
+    k = np.arange(1, h.size + 1)
+    cum = np.r_[0.0, h * k]  # S_k / Δ
+    edges = np.linspace(0, h.size, blocks + 1).round().astype(int)
+    block = (cum[edges[1:]] - cum[edges[:-1]]) / np.diff(edges)
+    return float(np.std(block, ddof=1) / math.sqrt(blocks))
 
 
 def multiplier_kind(mu):

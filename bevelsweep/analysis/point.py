@@ -29,6 +29,8 @@ CANDIDATE = 1e-3      # lag residual under which a period n is worth a Newton re
 NEWTON_TRIES = 4      # candidate periods refined at most per point
 NEAR = 1e-3           # relative distance from the refined orbit within which a state is on it (its basin, in practice)
 LONG_PERIOD_MAX = 256  # the longest period looked for in a record when none <= max_period settled
+LONG_SETTLE_PERIOD = 64  # the longest period the settle test of a converged transient looks for (beyond max_period:
+                         # a stable orbit of long period, refined by Newton like the others)
 
 
 
@@ -82,8 +84,9 @@ def _stable_orbit_near(cfg, tables, x, n):
 def _orbit_of_record(cfg, tables, strobe, tle, tle_error):
     """The settled periodic orbit a record ends on, refined by Newton from its last point, or None.
 
-    Candidate periods are those whose lag residual is below :data:`CANDIDATE`, smallest first; a clearly
-    chaotic record with no period at the label tolerance is not refined.
+    Candidate periods are those whose lag residual is below :data:`CANDIDATE`, smallest first (up to
+    max_period, then up to :data:`LONG_SETTLE_PERIOD` when the record is long enough); a clearly chaotic
+    record with no period at the label tolerance is not refined.
     """
     lab = cfg.label
     cols = active_columns(cfg)
@@ -94,7 +97,11 @@ def _orbit_of_record(cfg, tables, strobe, tle, tle_error):
         tle_error if math.isfinite(tle_error) else 0.0)
     if chaotic and not np.any(r <= lab.tolerance):
         return None
-    for n in (np.flatnonzero(r <= CANDIDATE) + 1)[:NEWTON_TRIES]:
+    candidates = list(np.flatnonzero(r <= CANDIDATE) + 1)
+    if strobe.shape[0] >= 3 * LONG_SETTLE_PERIOD:  # then the periods beyond max_period
+        long = lag_residuals(strobe, LONG_SETTLE_PERIOD, cols)[lab.max_period:]
+        candidates += list(np.flatnonzero(long <= CANDIDATE) + lab.max_period + 1)
+    for n in candidates[:NEWTON_TRIES]:
         orbit = _stable_orbit_near(cfg, tables, strobe[-1], int(n))
         if orbit is not None:
             return orbit
@@ -174,7 +181,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     orbit = None
     if converged:
         budget = it.max_transient_periods if transient is None else transient
-        settle = SettleTest(it.settle_tolerance, it.settle_min_periods, it.settle_cycles, lab.max_period)
+        settle = SettleTest(it.settle_tolerance, it.settle_min_periods, it.settle_cycles, LONG_SETTLE_PERIOD)
         done = 0
         while done < budget and traj.status == Status.OK:
             part = traj.advance(budget - done, settle=settle)
@@ -236,6 +243,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         n = orbit.period
         p_count, q_count = orbit.impact_counts()
         tle, tle_error = orbit.exponent, 0.0
+        long_period = n > lab.max_period
     else:
         n = 0 if failed else _settled_period(strobe, cfg)
         t_end = final.t
@@ -249,9 +257,12 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
                 n_long = find_period(strobe, longest, lab.tolerance, active_columns(cfg)) if longest > 0 else 0
                 long_period = n_long > lab.max_period
                 n = n_long if long_period else 0
-    mot = motion_class(orbit is not None or (n > 0 and not long_period), tle if lyc.enabled or orbit else None,
-                       tle_error, lab.chaos_threshold, long_period=long_period,
-                       failed=failed and status != Status.DIVERGED, unbounded=status == Status.DIVERGED)
+    if orbit is not None and long_period:
+        mot = Motion.LONG_PERIOD  # a stable orbit, refined, of a period beyond max_period
+    else:
+        mot = motion_class(orbit is not None or (n > 0 and not long_period), tle if lyc.enabled or orbit else None,
+                           tle_error, lab.chaos_threshold, long_period=long_period,
+                           failed=failed and status != Status.DIVERGED, unbounded=status == Status.DIVERGED)
     w = traj.work[0]
     result = PointResult(
         status=int(status), message=MESSAGES[Status(status)],

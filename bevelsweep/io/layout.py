@@ -68,8 +68,8 @@ FIELDS = {
                  "top Lyapunov exponent: the Floquet exponent ln|mu_max| / (n T) of a settled periodic orbit, "
                  "else the Benettin estimate (NaN: not computed)"),
     "tle_error": Field(np.float64, np.nan, "1 / dimensionless time",
-                       "uncertainty of tle: 0 for a Floquet exponent, else the spread (max - min) of the running "
-                       "estimate over the record's second half"),
+                       "uncertainty of tle: 0 for a Floquet exponent, else the standard error of the exponents of "
+                       "10 blocks of the record"),
     "status": Field(np.int8, int(Status.NOT_RUN), "1", "Status code of the point; attrs names, messages"),
     "motion": Field(np.int8, NOT_COMPUTED, "1", "Motion class of the point; attr names (-1: not computed)"),
     "label": Field(STR, "", "", "n-p-q label, or the motion class when no period was found"),
