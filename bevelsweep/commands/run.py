@@ -32,6 +32,7 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     SweepReport
     """
     from ..sweeps.run import run_sweep
+    from ..sweeps.workers import release
 
     path = Path(output) if output is not None else cfg.output_path()
     try:
@@ -43,6 +44,8 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     except WorkerLost as exc:
         raise WorkerLost(f"{exc}; the points finished so far are in {path}: run the same command again to "
                          "resume") from exc
+    finally:
+        release()
     echo(report.summary())
     return report
 

@@ -16,6 +16,15 @@ CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
 CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
 
 
+def warm_up():
+    """Import the kernels and load their compiled code (a one-period run of the lumped model): a worker's first task."""
+    from ..analysis.point import simulate_point
+    from ..config import load_config
+
+    simulate_point(load_config(None, ["model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled=false",
+                                      "integration.transient_periods=0", "integration.record_periods=1"]))
+
+
 class _InProcess:
     """jobs = 1: each task runs at once, in this process."""
 
@@ -50,6 +59,8 @@ class _Loky(_InProcess):
         self.slots = n
         self.overlaps = True
         self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD)
+        # start the workers now, each loading the kernels, while this process prepares the run
+        self._warm = [self._executor.submit(warm_up) for _ in range(n)]
 
     def submit(self, fn, *args):
         return self._executor.submit(fn, *args)
@@ -107,6 +118,22 @@ class _Dask:
         self._client.close()
 
 
+def release():
+    """Stop the reusable loky workers now (a command ends here; a library caller keeps them for its next run).
+
+    Without it the interpreter's exit joins the executor's threads and stops the workers itself, which
+    takes about half a second.
+    """
+    import sys
+
+    if "joblib.externals.loky" not in sys.modules:
+        return
+    from joblib.externals.loky.reusable_executor import _executor
+
+    if _executor is not None:
+        _executor.shutdown(wait=True, kill_workers=True)
+
+
 _ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
 
@@ -150,4 +177,4 @@ def workers(backend="loky", jobs=-1, scheduler=None):
         pool.close()
 
 
-__all__ = ["workers", "BACKENDS", "CLUSTER_HINT"]
+__all__ = ["workers", "release", "warm_up", "BACKENDS", "CLUSTER_HINT"]
