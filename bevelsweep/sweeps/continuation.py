@@ -10,18 +10,21 @@ first point of the chain starts from ``[initial]`` (:data:`START_INITIAL`).
 To run the chain in parallel it is cut into chunks that start *speculatively*: chunk k > 0 first
 runs from ``[initial]``, as if it had no predecessor.  Once chunk k − 1 is final, chunk k is
 *repaired* (:func:`repair`): its points are re-run from the final state of chunk k − 1, one after
-the other, until a point reaches the same attractor as its speculative twin (:func:`same_attractor`);
-the re-run points replace the speculative ones, and the rest of the chunk, continued from a state on
-that attractor, stands.  Where the chain crosses a chunk boundary on the attractor the speculative
-run found (almost everywhere), the repair is one point; in a region of coexisting attractors it
-re-runs the chunk until the two runs meet again.
+the other, until a point reaches the same settled periodic orbit as its speculative twin
+(:func:`rejoins`); the re-run points replace the speculative ones, and the rest of the chunk,
+continued from a state on that orbit, stands.  Where the chain crosses a chunk boundary on a periodic
+orbit the speculative run found (almost everywhere), the repair is one point; through chaotic or
+quasi-periodic stretches, and where attractors coexist, it re-runs the chunk until the two runs meet
+on a periodic orbit again (on a chaotic attractor the two runs are in different states, and the
+next points may settle differently where a periodic orbit coexists with the chaos).
 
 What the results then depend on: the chunks decide which of the points after a repair were continued
-from the true predecessor and which from its speculative twin on the same attractor.  Periodic points
-agree with the one-chain run in their label and in their stroboscopic points to :data:`SAME_ORBIT`
-(relative; the Newton-refined orbits of both runs are the same orbit); quasi-periodic and chaotic
-points in their class and impact signature, not their individual section points.  For a given
-``chunks`` the results are bit-identical whatever the number of jobs or the backend.
+from the true predecessor and which from its speculative twin on the same periodic orbit, whose
+states agree to :data:`SAME_ORBIT` (relative).  So the points agree with the one-chain run in their
+label (but where that 1e-4 decides a basin), periodic points in their stroboscopic points (to the
+Newton tolerance of their refined orbits), chaotic and quasi-periodic ones in their class, not their
+individual section points.  For a given ``chunks`` the results are bit-identical whatever the number
+of jobs or the backend.
 """
 
 from dataclasses import dataclass
@@ -87,6 +90,16 @@ def same_attractor(a, b):
     return bool(np.all(hi - lo >= BOX_OVERLAP * width - 1e-12 * (1.0 + np.abs(hi))))
 
 
+def rejoins(a, b):
+    """Whether a repaired point has rejoined the speculative run: the same *settled periodic* attractor.
+
+    A match on a chaotic or quasi-periodic attractor is not enough: the two runs then continue from
+    different states on it, and where a periodic orbit coexists with the chaos the next points can
+    settle on either; only on a periodic orbit are the two states the same (to :data:`SAME_ORBIT`).
+    """
+    return a.motion == Motion.PERIODIC and same_attractor(a, b)
+
+
 def after(results, state, code):
     """The (state, start code) the point after ``results`` starts from, given the (state, code) they started from.
 
@@ -149,7 +162,8 @@ def repair(cfg, values, state, code, signatures, *, tables=None):
     """Re-run the points of a speculative chunk from its predecessor's state until one rejoins the chunk.
 
     Runs ``values`` in order from (``state``, ``code``), as :func:`run_points` does, and stops after the
-    first point that reaches the same attractor as its speculative twin (``signatures``, one per value).
+    first point that reaches the same settled periodic orbit as its speculative twin (:func:`rejoins`;
+    ``signatures``, one per value).
 
     Returns
     -------
@@ -160,10 +174,10 @@ def repair(cfg, values, state, code, signatures, *, tables=None):
         r = _point(cfg, value, state, code, tables)
         results.append(r)
         state, code = after([r], state, code)
-        if same_attractor(signature(r, cfg), twin):
+        if rejoins(signature(r, cfg), twin):
             break
     return results
 
 
-__all__ = ["Signature", "signature", "signature_of", "same_attractor", "after", "run_points", "repair",
+__all__ = ["Signature", "signature", "signature_of", "same_attractor", "rejoins", "after", "run_points", "repair",
            "SAME_ORBIT", "TABLE_PARAMETERS", "START_INITIAL", "START_PREDECESSOR", "START_RESTART"]
