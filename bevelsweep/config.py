@@ -347,7 +347,7 @@ class IntegrationConfig(_Section):
     max_events_per_period: int = _key(1000, _int(ge=10))
     event_tolerance: float = _key(1e-13, _real(ge=1e-16, le=1e-6))
     divergence: float = _key(1e6, _real(gt=0))
-    transient_mode: str = _key("fixed", _Choice(("fixed", "converged")))
+    transient_mode: str = _key("converged", _Choice(("fixed", "converged")))
     max_transient_periods: int = _key(2000, _int(ge=0))
     settle_tolerance: float = _key(1e-5, _real(gt=0, le=1e-2))
     settle_cycles: int = _key(3, _int(ge=1))

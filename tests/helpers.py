@@ -22,6 +22,7 @@ LINEAR = [
     "model.dofs=torsional", "model.stiffness=constant", "model.friction=false",
     "lyapunov.enabled=false",
 ]
+FIXED = "integration.transient_mode=fixed"  # the transients the tests state (the default mode stops them when settled)
 
 
 def cfg_of(*sets, path=None):
@@ -73,7 +74,7 @@ def gear(**changes):
 
 # --- tiny sweeps ------------------------------------------------------------------------------
 
-FAST = ("integration.transient_periods=20", "integration.record_periods=20", "sweep.chunk_transient_periods=20")
+FAST = (FIXED, "integration.transient_periods=20", "integration.record_periods=20", "sweep.chunk_transient_periods=20")
 TORSIONAL = ("model.dofs=torsional", "model.stiffness=constant")
 TINY = ("sweep.start=0.8", "sweep.stop=2.0", "sweep.points=8", "sweep.chunks=3")
 

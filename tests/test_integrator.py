@@ -15,7 +15,7 @@ from bevelsweep.dynamics.model import G_BEARING
 from bevelsweep.errors import Status
 from bevelsweep.analysis.point import simulate_point
 
-from helpers import LINEAR, cfg_of, trajectory
+from helpers import FIXED, LINEAR, cfg_of, trajectory
 
 
 def _steady(omega, F, eps, zeta, D, t):
@@ -56,7 +56,7 @@ def test_linear_limit_matches_the_damped_forced_oscillator(omega):
 @pytest.mark.parametrize("dofs", ["torsional", "torsional-bending-axial"])
 def test_free_flight_is_the_double_integral_of_the_excitation(dofs):
     omega, F, eps = 1.7, 0.02, 0.3
-    cfg = cfg_of(f"model.dofs={dofs}", "parameters.D=1e5", f"parameters.omega={omega}",
+    cfg = cfg_of(FIXED, f"model.dofs={dofs}", "parameters.D=1e5", f"parameters.omega={omega}",
                  f"parameters.F={F}", f"parameters.epsilon={eps}", "initial.x_n=0.5",
                  "initial.dx_n=-0.1", "integration.rtol=1e-11", "integration.atol=1e-13",
                  "integration.transient_periods=0", "integration.record_periods=40",
@@ -78,13 +78,13 @@ def test_free_flight_is_the_double_integral_of_the_excitation(dofs):
 
 
 def test_recorded_impacts_sit_on_the_backlash_boundary():
-    cfg = cfg_of("parameters.omega=1.3", "integration.transient_periods=100",
+    cfg = cfg_of(FIXED, "parameters.omega=1.3", "integration.transient_periods=100",
                  "integration.record_periods=100", "lyapunov.enabled=false")
     res = simulate_point(cfg)
     assert res.status == Status.OK and res.drive.shape[0] > 50
     assert np.max(np.abs(res.drive[:, 12] - cfg.parameters.D)) < 1e-10
     assert np.all(res.drive[:, 13] > 0)
-    cfg = cfg_of("model.dofs=torsional", "parameters.omega=1.2", "parameters.F=0.1",
+    cfg = cfg_of(FIXED, "model.dofs=torsional", "parameters.omega=1.2", "parameters.F=0.1",
                  "integration.transient_periods=100", "integration.record_periods=100",
                  "lyapunov.enabled=false")
     res = simulate_point(cfg)  # a 2-1-1 motion: one drive-side and one back-side impact

@@ -16,19 +16,23 @@ from bevelsweep.analysis.classify import (
 )
 from bevelsweep.analysis.point import simulate_point
 
-from helpers import cfg_of
+from helpers import FIXED, cfg_of
 
 
 def _point(omega, *sets):
     return simulate_point(cfg_of(f"parameters.omega={omega}", *sets))
 
 
+MODES = [FIXED, "integration.transient_mode=converged"]
+
+
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("omega, fake, true", [(1.35303, 5, "1-1-0"), (2.4005, 8, "2-1-0")])
-def test_an_orbit_that_has_not_settled_gets_its_true_period(omega, fake, true):
+def test_an_orbit_that_has_not_settled_gets_its_true_period(omega, fake, true, mode):
     """1.35303 spirals in with |μ| = 0.98 at an argument near 2π/5: its lag-5 residual passes the label
     tolerance while its lag-1 residual does not.  The record alone reads a false period; the Newton
     refinement finds the fixed point (of period 1, or 2 at 2.4005)."""
-    r = _point(omega)
+    r = _point(omega, mode)
     assert r.label == true and r.motion == Motion.PERIODIC
     assert np.max(np.abs(r.multipliers)) < 1 and r.orbit_residual < 1e-9
     # a lower period than the record's own, taken at face value, would read
@@ -36,20 +40,22 @@ def test_an_orbit_that_has_not_settled_gets_its_true_period(omega, fake, true):
     assert record_period == 0 or record_period >= r.n
 
 
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("omega", [2.178, 2.1795])
-def test_next_to_the_period_doubling_the_orbit_is_still_period_one(omega):
+def test_next_to_the_period_doubling_the_orbit_is_still_period_one(omega, mode):
     """Before the doubling the period-1 orbit converges slowly (multiplier −0.99...): its lag-2 residual
     is the smaller one, and the record read 2-2-0, shifting the bifurcation."""
-    r = _point(omega)
+    r = _point(omega, mode)
     assert r.label == "1-1-0"
     mu = r.multipliers[0]
     assert multiplier_kind(mu) == KIND_MINUS and -1.0 < mu.real < -0.99
 
 
-def test_a_chaotic_looking_transient_that_settles_is_not_chaotic():
+@pytest.mark.parametrize("mode", MODES)
+def test_a_chaotic_looking_transient_that_settles_is_not_chaotic(mode):
     """2.1848 read chaotic (TLE +1.7e-3) after 500 + 300 periods, but settles to 2-2-0 (Floquet exponent
     −5.23e-3); its point now carries the exact exponent of the orbit it settles on."""
-    r = _point(2.1848)
+    r = _point(2.1848, mode)
     assert r.label == "2-2-0"
     T = 2 * math.pi / 2.1848
     assert r.tle == pytest.approx(math.log(abs(r.multipliers[0])) / (2 * T), rel=1e-12)
@@ -60,7 +66,7 @@ def test_a_chaotic_looking_transient_that_settles_is_not_chaotic():
 def test_the_floquet_exponent_replaces_the_biased_benettin_average():
     """At ω = 1.8 (1-1-0) the 300-period Benettin estimate is several percent off the exponent of the
     orbit; the point's TLE is the exponent of its Floquet multiplier."""
-    r = _point(1.8)
+    r = _point(1.8, FIXED)
     T = 2 * math.pi / 1.8
     floquet = math.log(abs(r.multipliers[0])) / T
     assert r.tle == floquet

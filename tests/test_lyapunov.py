@@ -19,7 +19,7 @@ from numba import njit
 from bevelsweep.dynamics.tangent import make_smooth_tle
 from bevelsweep.analysis.point import Trajectory, model_tables, simulate_point
 
-from helpers import cfg_of
+from helpers import FIXED, cfg_of
 
 
 @njit
@@ -49,7 +49,7 @@ def test_lorenz_top_exponent():
 
 
 # a period-1 motion of the full model with one drive-side impact per mesh period
-PERIODIC = ["parameters.omega=1.8", "integration.rtol=1e-12", "integration.atol=1e-14"]
+PERIODIC = ["parameters.omega=1.8", "integration.rtol=1e-12", "integration.atol=1e-14", FIXED]
 
 
 def _stroboscopic_map(cfg, tables, y):

@@ -27,6 +27,7 @@ PERIODS = 50
 TOL = 1e-7
 
 COMMON = [
+    "integration.transient_mode=fixed",
     "integration.rtol=1e-11",
     "integration.atol=1e-13",
     "integration.transient_periods=0",

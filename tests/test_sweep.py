@@ -81,9 +81,10 @@ def test_a_failed_point_is_followed_by_a_restart_from_the_last_good_state():
 
 # --- determinism: jobs, continuation, backends -------------------------------------------------
 
+@pytest.mark.parametrize("mode", ["fixed", "converged"])
 @pytest.mark.parametrize("continuation", ["true", "false"])
-def test_jobs_1_and_2_give_the_same_file(tmp_path, continuation):
-    cfg = tiny(f"sweep.continuation={continuation}")
+def test_jobs_1_and_2_give_the_same_file(tmp_path, continuation, mode):
+    cfg = tiny(f"sweep.continuation={continuation}", f"integration.transient_mode={mode}")
     run_sweep(cfg, path=tmp_path / "j1.h5", jobs=1, progress=False)
     run_sweep(cfg, path=tmp_path / "j2.h5", jobs=2, progress=False)
     assert_same_file(tmp_path / "j1.h5", tmp_path / "j2.h5")
@@ -181,8 +182,9 @@ class Stop(Exception):
     pass
 
 
-def test_resume_after_an_interruption_gives_the_uninterrupted_file(tmp_path):
-    cfg = tiny("sweep.direction=both")
+@pytest.mark.parametrize("mode", ["fixed", "converged"])
+def test_resume_after_an_interruption_gives_the_uninterrupted_file(tmp_path, mode):
+    cfg = tiny("sweep.direction=both", f"integration.transient_mode={mode}")
     run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
     seen = []
 
