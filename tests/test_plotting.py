@@ -184,7 +184,8 @@ def test_up_and_down_sweeps_in_two_colours(files):
 
 def test_sweep_file_writes_the_combined_figure_and_each_panel(files, tmp_path):
     paths = plot_file(files["up"], tmp_path, warn=pytest.fail)
-    assert [p.name for p in paths] == ["sweep.png", "strip.png", "bifurcation.png", "impacts.png", "tle.png"]
+    assert [p.name for p in paths] == ["sweep.png", "strip.png", "bifurcation.png", "impacts.png", "tle.png",
+                                       "floquet.png"]
     assert all(p.stat().st_size > 5000 for p in paths)
     svg = plot_file(files["up"], tmp_path, fmt="svg", var="dx_n", warn=pytest.fail)
     assert svg[0].suffix == ".svg" and "<image" in svg[0].read_text()  # the clouds are rasterised
@@ -206,7 +207,7 @@ def test_an_interrupted_sweep_draws_what_is_complete(files, tmp_path):
     assert sum(b.count for b in missing) == f.points - done.sum()
     warnings = []
     paths = plot_file(files["partial"], tmp_path, warn=warnings.append)
-    assert len(paths) == 5 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
+    assert len(paths) == 6 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
 
 
 def test_dense_sweep_is_one_artist_per_cloud(up, tmp_path):
@@ -278,7 +279,7 @@ def test_cli_plot(files, tmp_path):
     done = runner.invoke(main, ["plot", str(files["partial"]), "-o", str(tmp_path / "p"), "--format", "pdf"])
     assert done.exit_code == 0, done.output
     assert done.stdout.splitlines() == [f"wrote {tmp_path / 'p' / n}.pdf" for n in
-                                        ("sweep", "strip", "bifurcation", "impacts", "tle")]
+                                        ("sweep", "strip", "bifurcation", "impacts", "tle", "floquet")]
     assert "points computed" in done.stderr
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1

@@ -40,13 +40,15 @@ IMPACT_COLOUR = {("drive", 1): "tab:blue", ("back", 1): "tab:green",  # the pape
 SECTION_NAMES = {"time": "Γn", "drive": "Γp", "back": "Γq"}
 # band colours of the non-periodic motion classes (pale, so that black text reads on them)
 MOTION_COLOUR = {Motion.PERIODIC: "#c6dbef", Motion.QUASIPERIODIC: "#fdd0a2", Motion.CHAOTIC: "#f4a6a6",
-                 Motion.UNBOUNDED: "#969696", Motion.FAILED: "#969696", Motion.APERIODIC: "#d9d9d9"}
+                 Motion.UNBOUNDED: "#969696", Motion.FAILED: "#969696", Motion.APERIODIC: "#d9d9d9",
+                 Motion.LONG_PERIOD: "#d4b9da", Motion.NOT_SETTLED: "#e5e5e5"}
 # pale colours for the periodic labels, one per label while there are few of them
 PERIODIC_COLOURS = ("#9ecae1", "#a1d99b", "#bcbddc", "#fff59d", "#80cdc1", "#dfc27d", "#d9ef8b", "#6baed6",
                     "#cab2d6", "#e0f3f8")  # no reds or oranges: those are chaos and quasi-periodic
 MISSING_COLOUR = "white"  # band of rows not computed yet (hatched)
 BAND_TEXT = {"chaotic": ("chaos",), "quasi-periodic": ("quasi-periodic", "QP"), "aperiodic": ("aperiodic", "AP"),
-             "unbounded": ("unbounded", "∞"), "failed": ("failed", "×")}  # band text, longest first
+             "unbounded": ("unbounded", "∞"), "failed": ("failed", "×"), "long period": ("long period", "LP"),
+             "not settled": ("not settled", "NS")}  # band text, longest first
 BAND_FONTSIZE = 7.0  # points
 VALUE_FONTSIZE = 6.0  # points, the transition values above the strip
 CHAR_WIDTH = 0.62  # width of a character of the band text, in units of the font size (hyphens: NARROW_WIDTH)
@@ -179,6 +181,39 @@ def plot_tle(f, *, ax=None):
     if len(lines) > 1:
         ax.legend(loc="upper right", fontsize=7)
     return TleArtists(lines, zero)
+
+
+class FloquetArtists(NamedTuple):
+    points: list  # one Line2D per kind of critical multiplier (and direction) drawn
+    unit: object  # the line |μ| = 1
+
+
+KIND_STYLE = {1: ("^", "tab:blue", "real +: toward a fold"), -1: ("v", "tab:red", "real −: toward period doubling"),
+              2: ("o", "tab:green", "complex pair: toward Neimark–Sacker")}  # critical-multiplier kinds
+
+
+def plot_floquet(f, *, ax=None):
+    """|μ_max| of every settled periodic orbit along the sweep, marked by the kind of its critical multiplier.
+
+    The stability margin is 1 − |μ_max|: a point near the line |μ| = 1 is near a bifurcation, whose kind
+    the marker names (real +: fold, real −: period doubling, complex pair: Neimark–Sacker).
+    """
+    ax = axes_or_current(ax)
+    points = []
+    size = marker_size(f.points)
+    for sign in _directions(f):
+        rows = _row_mask(f, sign) & np.isfinite(f.floquet_modulus)
+        for kind, (marker, colour, text) in KIND_STYLE.items():
+            sel = rows & (f.critical == kind)
+            if np.any(sel):
+                (line,) = ax.plot(f.value[sel], f.floquet_modulus[sel], ls="none", marker=marker, ms=size + 0.8,
+                                  mew=0.0, color=colour, label=f"{text}{_tag(sign)}")
+                points.append(line)
+    unit = ax.axhline(1.0, color="0.3", lw=0.8, ls="--")
+    ax.set_ylabel("|μ_max|")
+    if points:
+        ax.legend(loc="lower left", fontsize=7, ncol=len(points))
+    return FloquetArtists(points, unit)
 
 
 # --- the n-p-q strip ---------------------------------------------------------------------------------------------
@@ -426,14 +461,16 @@ def _transition_lines(ax, strip):
                   zorder=0)
 
 
-def sweep_figure(f, *, var="x_n", figsize=(10.0, 10.5)):
-    """The combined figure: strip, bifurcation diagram, impact sections and TLE on one parameter axis."""
+def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5)):
+    """The combined figure: strip, bifurcation diagram, impact sections, TLE and |μ_max| on one parameter axis."""
     fig = Figure(figsize=figsize, layout="constrained")
-    axes = fig.subplots(4, 1, sharex=True, gridspec_kw={"height_ratios": [0.55 * len(_directions(f)), 3.0, 2.2, 1.6]})
+    axes = fig.subplots(5, 1, sharex=True,
+                        gridspec_kw={"height_ratios": [0.55 * len(_directions(f)), 3.0, 2.2, 1.6, 1.3]})
     strip = plot_strip(f, ax=axes[0])
     plot_bifurcation(f, var=var, ax=axes[1])
     plot_impacts(f, ax=axes[2])
     plot_tle(f, ax=axes[3])
+    plot_floquet(f, ax=axes[4])
     strip_key(fig, strip)
     for ax in axes[1:]:
         _transition_lines(ax, strip)
@@ -458,6 +495,7 @@ PANELS = {  # file stem: (drawing function, height in inches)
     "bifurcation": (lambda f, ax, var: plot_bifurcation(f, var=var, ax=ax), 4.5),
     "impacts": (lambda f, ax, var: plot_impacts(f, ax=ax), 4.0),
     "tle": (lambda f, ax, var: plot_tle(f, ax=ax), 3.2),
+    "floquet": (lambda f, ax, var: plot_floquet(f, ax=ax), 3.0),
 }
 
 
@@ -490,7 +528,7 @@ def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):
     Returns
     -------
     list of Path
-        ``sweep``, ``strip``, ``bifurcation``, ``impacts``, ``tle``, in that order.
+        ``sweep``, ``strip``, ``bifurcation``, ``impacts``, ``tle``, ``floquet``, in that order.
     """
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
@@ -503,6 +541,6 @@ def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):
     return paths
 
 
-__all__ = ["Band", "StripArtists", "TleArtists", "label_bands", "band_colours", "plot_bifurcation", "plot_impacts",
+__all__ = ["Band", "StripArtists", "TleArtists", "FloquetArtists", "plot_floquet", "label_bands", "band_colours", "plot_bifurcation", "plot_impacts",
            "plot_strip", "plot_tle", "section_points", "sweep_figure", "panel_figure", "write_sweep_plots",
            "missing_caption"]
