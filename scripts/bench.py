@@ -1,16 +1,21 @@
-"""Benchmark: the paper's Fig. 13 sweep, a scipy baseline, scaling and start-up, in one run.
+"""Benchmark: the paper's Fig. 13 sweep in both transient modes, a scipy baseline, scaling and start-up, in one run.
 
 Prints one line per figure and a final summary line
 
-    bench: sweep_s=… per_point_ms=… speedup_vs_scipy=… parallel_efficiency=… cold_start_s=… warm_start_s=… peak_rss_mb=…
+    bench: converged_sweep_s=… sweep_s=… label_agreement=… per_point_ms=… speedup_vs_scipy=…
+           parallel_efficiency=… parallel_efficiency_fixed=… cold_start_s=… warm_start_s=… peak_rss_mb=…
+           plane_s=… basins_s=…
 
 It asserts nothing about time: the figures are ratios and rates measured in the same run, to be
-read, not gated on.  ``parallel_efficiency`` is that of the sweep of (a), the same command with
-``--jobs 1`` against ``--jobs N``; (c) prints it also for a short sweep (256 points, about 3 s),
-where the fixed costs of a run (the final merge of the file, 0.1 s) weigh more.  ``--quick`` runs
-a smaller version in under a minute.
+read, not gated on.  (a) is the Fig. 13 sweep in the default, converged transient mode and in the
+fixed one (500 + 300 periods); (e) the label agreement of the converged sweep with a 2000 + 600-period
+reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jobs 1`` against
+``--jobs N``, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
+prints it also for a short sweep (256 points), where the fixed costs of a run weigh more.  On a
+machine shared with other work every wall time varies by 10 % or more from run to run.  ``--quick``
+runs a smaller version in about a minute.
 
-    python scripts/bench.py            # (a)-(d) at full size
+    python scripts/bench.py            # (a)-(e) at full size
     python scripts/bench.py --quick
 """
 
@@ -33,9 +38,11 @@ from bevelsweep.io.read import read_sweep  # noqa: E402
 from bevelsweep.analysis.point import mesh_tables, model_tables, simulate_point  # noqa: E402
 
 
-def sweep_sets(points, transient, record):
-    return ["--set", f"sweep.points={points}", "--set", f"integration.transient_periods={transient}",
-            "--set", f"integration.record_periods={record}", "--set", "integration.rtol=1e-8"]
+def sweep_sets(points, transient, record, mode="fixed"):
+    sets = ["--set", f"sweep.points={points}", "--set", f"integration.transient_periods={transient}",
+            "--set", f"integration.record_periods={record}", "--set", "integration.rtol=1e-8",
+            "--set", f"integration.transient_mode={mode}"]
+    return sets
 
 
 def run_cli(args, env=None):
@@ -45,10 +52,10 @@ def run_cli(args, env=None):
     return time.perf_counter() - t0
 
 
-def sweep_command(out, jobs, points, transient, record):
+def sweep_command(out, jobs, points, transient, record, mode="fixed"):
     """``bevelsweep run`` of the Fig. 13 config into ``out`` at the given size."""
     return ["run", str(ROOT / "configs/omega.toml"), "-o", str(out), "--jobs", str(jobs), "--no-progress",
-            "--overwrite", *sweep_sets(points, transient, record)]
+            "--overwrite", *sweep_sets(points, transient, record, mode)]
 
 
 def run_measured(args):
@@ -63,33 +70,57 @@ def run_measured(args):
     return float(wall), float(rss)
 
 
-def part_a(tmp, points, transient, record, jobs):
-    out = tmp / "omega.h5"
-    wall, rss_mb = run_measured(sweep_command(out, jobs, points, transient, record))
+def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
+    """(a) the Fig. 13 sweep in one transient mode: the faster of ``repeats`` runs, its work and its memory."""
+    out = tmp / f"omega_{mode}.h5"
+    runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode)) for _ in range(repeats)]
+    wall, rss_mb = min(r[0] for r in runs), max(r[1] for r in runs)
     sf = read_sweep(out, sections=False)
-    cfg = sf.config
-    periods = points * (transient + record) + cfg.sweep.chunks * max(0, cfg.sweep.chunk_transient_periods - transient)
+    periods = float(np.sum(sf.transient)) + points * record if mode == "fixed" else None
     cpu = float(np.nansum(sf.wall_time))
     steps = int(np.sum(sf.steps))
     rhs = int(np.sum(sf.rhs_evaluations))
-    print(f"(a) Fig. 13 sweep, {points} points x ({transient}+{record}) periods, TLE on, jobs={jobs}: "
-          f"wall {wall:.1f} s (start-up and file included)")
-    print(f"(a) time per point {1e3 * wall / points:.1f} ms wall, {1e3 * cpu / points:.1f} ms in the kernel")
-    print(f"(a) mesh periods per second {periods / wall:.0f} (wall), {periods / cpu:.0f} per core")
-    print(f"(a) steps per mesh period {steps / periods:.1f}; rhs evaluations per second {rhs / cpu:.3g}; "
-          f"{1e9 * cpu / rhs:.0f} ns per evaluation (whole kernel time / evaluations)")
-    print(f"(a) peak RSS of the run {rss_mb:.0f} MB (largest process)")
-    return wall, 1e3 * wall / points, rss_mb
+    best = f" (the faster of {repeats})" if repeats > 1 else ""
+    what = f"({transient}+{record}) periods" if mode == "fixed" else "converged transients"
+    print(f"(a) Fig. 13 sweep, {mode} mode, {points} points x {what}, TLE on, jobs={jobs}: "
+          f"wall {wall:.1f} s{best} (start-up and file included)")
+    print(f"(a)   time per point {1e3 * wall / points:.1f} ms wall, {1e3 * cpu / points:.1f} ms in the kernel; "
+          f"{1e9 * cpu / rhs:.0f} ns per right-hand side (whole kernel time / evaluations)")
+    if periods is not None:
+        print(f"(a)   mesh periods per second {periods / wall:.0f} (wall), {periods / cpu:.0f} per core; "
+              f"steps per mesh period {steps / periods:.1f}")
+    else:
+        print(f"(a)   transient periods: median {np.median(sf.transient):.0f}, mean {np.mean(sf.transient):.0f}, "
+              f"at the maximum {int(np.sum(sf.transient >= sf.config.integration.max_transient_periods))} points")
+    print(f"(a)   peak RSS of the run {rss_mb:.0f} MB (largest process)")
+    return wall, 1e3 * wall / points, rss_mb, out
 
 
-def sweep_jobs_1(tmp, points, transient, record, wall_jobs, jobs):
+def sweep_jobs_1(tmp, points, transient, record, wall_jobs, jobs, mode, repeats=1):
     """(c) on the sweep of (a) itself: the same command with --jobs 1 against the run of (a)."""
-    wall1, _ = run_measured(sweep_command(tmp / "omega1.h5", 1, points, transient, record))
+    wall1 = min(run_measured(sweep_command(tmp / f"omega1_{mode}.h5", 1, points, transient, record, mode))[0]
+                for _ in range(repeats))
     eff = wall1 / (jobs * wall_jobs)
-    short = "; too short a sweep to show scaling: the start of the workers dominates" if wall_jobs < 10 else ""
-    print(f"(c) the sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}, "
+    short = "; a short sweep: the start of the workers and the file weigh" if wall_jobs < 10 else ""
+    print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}, "
           f"parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
     return eff
+
+
+def part_e(tmp, converged, points, jobs):
+    """(e) the converged sweep's labels against a 2000 + 600-period fixed-mode reference of the same grid."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from compare_labels import compare
+
+    ref = tmp / "omega_long.h5"
+    wall, _ = run_measured(sweep_command(ref, jobs, points, 2000, 600, "fixed")
+                           + ["--set", "sweep.chunk_transient_periods=2000"])
+    _, _, diffs, worst = compare(ref, converged)
+    agree = 1.0 - len(diffs) / points
+    print(f"(e) labels of the converged sweep against a 2000 + 600-period reference ({wall:.0f} s): the same at "
+          f"{points - len(diffs)} of {points} points ({100 * agree:.1f} %); periodic orbits of the same label within "
+          f"{worst:.1g} (relative)")
+    return agree
 
 
 def peak_rss_small(tmp, jobs):
@@ -102,12 +133,18 @@ REPEATS = 21  # runs of the same point by bevelsweep in (b), whose median is com
 
 def part_b(omegas, periods):
     """Time per mesh period of the baseline and of bevelsweep over the same periods from the same state."""
+    try:
+        import scipy  # noqa: F401  (the baseline integrates with scipy.integrate.solve_ivp)
+    except ImportError:
+        print("(b) skipped: the scipy baseline needs the test extra (pip install '.[test]')")
+        return float("nan")
     from reference_model import ReferenceModel
 
     ratios = []
     for om in omegas:
         cfg = load_config(ROOT / "configs/omega.toml",
                           [f"parameters.omega={om}", "integration.rtol=1e-8", "integration.atol=1e-10",
+                           "integration.transient_mode=fixed",
                            "integration.transient_periods=0", f"integration.record_periods={periods}",
                            "lyapunov.enabled=false"])
         tables = model_tables(cfg)
@@ -147,7 +184,7 @@ def part_c(tmp, quick):
         cfg = load_config(ROOT / "configs/omega.toml",
                           [f"sweep.points={points}", "integration.transient_periods=100",
                            f"integration.record_periods={record}", "integration.rtol=1e-8",
-                           "sweep.chunk_transient_periods=100"])
+                           "sweep.chunk_transient_periods=100", "integration.transient_mode=fixed"])
         path = tmp / f"{name}.h5"
         t0 = time.perf_counter()
         run_sweep(cfg, path=path, jobs=jobs, progress=False, overwrite=True)
@@ -189,21 +226,28 @@ def part_d(tmp):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="a smaller version, under a minute")
+    ap.add_argument("--quick", action="store_true", help="a smaller version, about a minute")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
+    repeats = 1 if args.quick else 2
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         cold, warm = part_d(tmp)
         size = (50, 100, 60) if args.quick else (1000, 500, 300)
-        wall, per_point, rss = part_a(tmp, *size, args.jobs)
+        conv_wall, per_point, rss, conv_file = part_a(tmp, *size, args.jobs, "converged", repeats)
+        fixed_wall, _, _, _ = part_a(tmp, *size, args.jobs, "fixed")
         speed = part_b([1.8], 20) if args.quick else part_b([1.0, 1.8, 2.5], 50)
         small = peak_rss_small(tmp, args.jobs)
         print(f"(a) peak RSS of a 20-point run {small:.0f} MB (results go to disk piece by piece)")
         part_c(tmp, args.quick)
-        eff = sweep_jobs_1(tmp, *size, wall, args.jobs)
-    print(f"bench: sweep_s={wall:.1f} per_point_ms={per_point:.1f} speedup_vs_scipy={speed:.0f} "
-          f"parallel_efficiency={eff:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} peak_rss_mb={rss:.0f}")
+        eff = sweep_jobs_1(tmp, *size, conv_wall, args.jobs, "converged", repeats)
+        eff_fixed = sweep_jobs_1(tmp, *size, fixed_wall, args.jobs, "fixed")
+        agree = part_e(tmp, conv_file, size[0], args.jobs)
+    plane = basins = "not-available"  # planes and basin maps: not yet in this version
+    print(f"bench: converged_sweep_s={conv_wall:.1f} sweep_s={fixed_wall:.1f} label_agreement={agree:.3f} "
+          f"per_point_ms={per_point:.1f} speedup_vs_scipy={speed:.0f} parallel_efficiency={eff:.2f} "
+          f"parallel_efficiency_fixed={eff_fixed:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} "
+          f"peak_rss_mb={rss:.0f} plane_s={plane} basins_s={basins}")
 
 
 if __name__ == "__main__":
