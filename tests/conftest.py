@@ -1,6 +1,11 @@
-"""Fixtures shared by the test modules."""
+"""Fixtures shared by the test modules; ``tests/oracles`` (independent reference solutions) on the import path."""
+
+import sys
+from pathlib import Path
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "oracles"))
 
 
 @pytest.fixture

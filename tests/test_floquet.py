@@ -120,3 +120,31 @@ def state_of(cfg, omega, tables):
     """A settled state of the point ω of cfg (from [initial], converged transient)."""
     r = simulate_point(cfg.replace_parameter("omega", float(omega)), tables=tables)
     return r.final_state
+
+
+OSCILLATOR = ["model.dofs=torsional", "model.stiffness=constant", "parameters.F=0.1", "parameters.epsilon=0.06",
+              "parameters.zeta=0.05", "parameters.D=1", *TIGHT]
+
+
+@pytest.mark.parametrize("omega, start, impacts", [
+    (0.7, (1.15658, 0.00544), 0),   # the non-impacting orbit of the coexistence interval
+    (0.7, (0.61616, 0.09506), 1),   # the resonant impacting orbit beside it
+    (1.2, (0.9, 0.5), 1),           # the resonant branch well inside its range
+])
+def test_orbits_and_multipliers_agree_with_the_exact_piecewise_linear_solution(omega, start, impacts):
+    """The single-DOF backlash oscillator against tests/oracles/pwl_oscillator.py: the regime-by-regime
+    closed-form solution, its own event location, and the analytic Jacobian of the map with the saltation
+    matrix [[1, 0], [-2ζ, 1]] at impacts; nothing shared with the kernel."""
+    import pwl_oscillator as exact
+
+    p = exact.Params(F=0.1, eps=0.06, zeta=0.05, D=1.0, omega=omega)
+    x_exact, _, ok = exact.find_periodic_orbit(np.array(start, dtype=float), p)
+    assert ok
+    mu_exact = exact.floquet_multipliers(x_exact, p)
+    cfg = cfg_of(OSCILLATOR, f"parameters.omega={omega}")
+    state = cfg.initial.state(cfg.parameters)
+    state[12:] = x_exact
+    orbit = periodic_orbit(cfg, model_tables(cfg), state, 1)
+    assert orbit.period == 1 and orbit.impact_counts() == (impacts, 0)
+    np.testing.assert_allclose(orbit.state[12:], x_exact, atol=1e-9)
+    np.testing.assert_allclose(np.sort_complex(orbit.multipliers), np.sort_complex(mu_exact), atol=1e-8)
