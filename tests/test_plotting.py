@@ -24,7 +24,9 @@ from bevelsweep.errors import BevelsweepError  # noqa: E402
 from bevelsweep.io.read import Section, read_sweep  # noqa: E402
 from bevelsweep.plotting import plot_file  # noqa: E402
 from bevelsweep.plotting import sweep as sp  # noqa: E402
-from bevelsweep.plotting.orbit import plot_force, plot_pair_forces, plot_phase  # noqa: E402
+from bevelsweep.plotting.orbit import (  # noqa: E402
+    amplitude_spectrum, plot_force, plot_pair_forces, plot_phase, plot_poincare,
+)
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SHORT = ("sweep.points=12", "integration.transient_periods=30", "integration.record_periods=20",
@@ -237,16 +239,32 @@ def test_orbit_file(tmp_path):
     orbit(cfg, output=tmp_path / "drive.h5", echo=_quiet)
     paths = plot_file(tmp_path / "drive.h5", warn=pytest.fail)
     assert paths[0] == tmp_path / "drive_plots" / "orbit.png"
-    assert [p.name for p in paths] == ["orbit.png", "phase.png", "force.png", "pair_forces.png"]
+    assert [p.name for p in paths] == ["orbit.png", "phase.png", "poincare.png", "history.png", "spectrum.png",
+                                       "force.png", "pair_forces.png"]
     f = read_sweep(tmp_path / "drive.h5")
     ph = plot_phase(f, ax=_ax())
-    np.testing.assert_array_equal(ph.poincare.get_xdata(), f.sections["time"].state[:, X_N])
+    poincare = plot_poincare(f, ax=_ax())
+    np.testing.assert_array_equal(poincare.points.get_xdata(), f.sections["time"].state[:, X_N])
     assert ph.trajectory.get_xdata().size == f.trajectory["t"].size
     assert [line.get_xdata()[0] for line in ph.bounds] == [cfg.parameters.D]  # -D is far from this orbit
     force = plot_force(f, ax=_ax())
     assert force.line.get_ydata().size == round(20 * cfg.output.trajectory_samples_per_period)
     pairs = plot_pair_forces(f, ax=_ax())
     np.testing.assert_allclose(pairs.F1.get_ydata() + pairs.F2.get_ydata(), pairs.F_m.get_ydata(), atol=1e-12)
+
+
+def test_the_spectrum_finds_a_known_harmonic():
+    """x_n = 1 + 0.3 cos(ωt) + 0.01 cos(2ωt) sampled 64 times a period over 50 periods: peaks of 0.3 at 1
+    and 0.01 at 2 multiples of the mesh frequency."""
+    omega, spp, periods = 1.7, 64, 50
+    t = 2 * np.pi / omega * np.arange(1, spp * periods + 1) / spp
+    state = np.zeros((t.size, 14))
+    state[:, X_N] = 1 + 0.3 * np.cos(omega * t) + 0.01 * np.cos(2 * omega * t)
+    f = SimpleNamespace(trajectory={"t": t, "state": state}, config=load_config(None, [f"parameters.omega={omega}"]))
+    order, amp = amplitude_spectrum(f)
+    for k, a in ((1, 0.3), (2, 0.01)):
+        i = int(np.argmin(np.abs(order - k)))
+        assert order[i] == pytest.approx(k, abs=1e-9) and amp[i] == pytest.approx(a, rel=1e-3)
 
 
 def test_mesh_file(tmp_path):

@@ -1,9 +1,10 @@
-"""Orbit plots in the manner of the paper's Figs. 10–12.
+"""Orbit plots in the manner of the paper's Figs. 10–12, and the time and frequency views that go with them.
 
-(a) the phase portrait (x_n, ẋ_n) of the recorded periods with its Poincaré (stroboscopic) points and the
-contact boundaries x_n = ±D; (b) the time history of the total normal mesh force F_m; (c) the normal forces of
-the two tooth pairs, F1 = L1 F_m and F2 = L2 F_m, with the load shares L1, L2 over a few mesh periods, where the
-tooth switching shows.
+(a) the phase portrait (x_n, ẋ_n) of the recorded periods with the contact boundaries x_n = ±D; (b) the
+Poincaré map: the stroboscopic points Γn; (c) x_n(t) over the last mesh periods; (d) the amplitude spectrum of
+x_n, in multiples of the mesh frequency; (e) the total normal mesh force F_m; (f) the normal forces of the two
+tooth pairs, F1 = L1 F_m and F2 = L2 F_m, with the load shares L1, L2 over a few mesh periods, where the tooth
+switching shows.  Time is counted in mesh periods, t ω / 2π.
 
 Each ``plot_*`` function draws on ``ax`` (the current axes of pyplot when None) and returns its
 artists; :func:`plot_orbit_file` writes the combined figure and each panel on its own.
@@ -21,8 +22,10 @@ from ..config import STATE_NAMES
 from .common import FORMATS, axes_or_current, parameter_label, save
 
 X_N, DX_N = STATE_NAMES.index("x_n"), STATE_NAMES.index("dx_n")
-FORCE_PERIODS = 20  # mesh periods of the F_m time history (b): the last ones recorded
-ZOOM_PERIODS = 3  # mesh periods of the pair forces (c): the last ones recorded
+FORCE_PERIODS = 20  # mesh periods of the F_m time history (e): the last ones recorded
+ZOOM_PERIODS = 3  # mesh periods of the pair forces (f): the last ones recorded
+HISTORY_PERIODS = 10  # mesh periods of x_n(t) (c)
+SPECTRUM_ORDERS = 6  # the spectrum (d) up to this multiple of the mesh frequency
 POINCARE_COLOUR = "tab:red"  # the paper's "●"
 TRAJECTORY_COLOUR = "tab:blue"
 PAIR_COLOURS = ("tab:blue", "tab:orange")  # entering pair, leaving pair
@@ -44,12 +47,11 @@ def _last_periods(f, periods):
 
 class PhaseArtists(NamedTuple):
     trajectory: object  # Line2D (x_n, ẋ_n) of the recorded periods
-    poincare: object    # Line2D of the stroboscopic points (markers)
     bounds: list        # the lines x_n = D and x_n = -D
 
 
 def plot_phase(f, *, ax=None):
-    """Phase portrait (x_n, ẋ_n) with the Poincaré points (red) and the lines x_n = ±D (Figs. 10a–12a).
+    """Phase portrait (x_n, ẋ_n) of the recorded periods with the lines x_n = ±D (Figs. 10a–12a).
 
     Parameters
     ----------
@@ -64,16 +66,135 @@ def plot_phase(f, *, ax=None):
     state = f.trajectory["state"]
     (traj,) = ax.plot(state[:, X_N], state[:, DX_N], "-", lw=0.5, color=TRAJECTORY_COLOUR, label="trajectory",
                       rasterized=state.shape[0] > 50_000)
-    strobe = f.sections["time"].state
-    (poincare,) = ax.plot(strobe[:, X_N], strobe[:, DX_N], ls="none", marker="o", ms=4.5, mew=0.0,
-                          color=POINCARE_COLOUR, label="Poincaré map (Γn)", zorder=3)
     bounds = []
     if f.config is not None:
         bounds = _boundaries(ax, state[:, X_N], f.config.parameters.D)
     ax.set_xlabel("relative displacement $x_n$")
     ax.set_ylabel(r"relative velocity $\dot{x}_n$")
-    ax.legend(loc="upper left", fontsize=8)
-    return PhaseArtists(traj, poincare, bounds)
+    if bounds:
+        ax.legend(loc="upper left", fontsize=8)
+    return PhaseArtists(traj, bounds)
+
+
+class PoincareArtists(NamedTuple):
+    points: object  # Line2D of the stroboscopic points (markers)
+
+
+def plot_poincare(f, *, ax=None):
+    """The Poincaré map: the stroboscopic points Γn in (x_n, ẋ_n), one per recorded mesh period (the paper's "●").
+
+    A periodic motion of period n shows n points, a quasi-periodic one a closed curve, a chaotic one a
+    cloud; the axes are those of the points themselves.
+    """
+    ax = axes_or_current(ax)
+    strobe = f.sections["time"].state
+    many = strobe.shape[0] > 50
+    (points,) = ax.plot(strobe[:, X_N], strobe[:, DX_N], ls="none", marker="o", ms=2.0 if many else 5.0, mew=0.0,
+                        color=POINCARE_COLOUR, label="Γn", zorder=3)
+    ax.set_xlabel("relative displacement $x_n$")
+    ax.set_ylabel(r"relative velocity $\dot{x}_n$")
+    n = int(f.n[0])
+    if 0 < n and strobe.shape[0]:
+        ax.text(0.02, 0.97, f"{n} point{'s' if n != 1 else ''} (period {n})", transform=ax.transAxes, ha="left",
+                va="top", fontsize=8, color="0.3")
+    _poincare_limits(ax, strobe, f.trajectory["state"] if f.trajectory else strobe)
+    ax.ticklabel_format(useOffset=False)
+    return PoincareArtists(points)
+
+
+def _poincare_limits(ax, strobe, state):
+    """Axes that show the points' spread, but never magnify it beyond 1/20 of the orbit's own extent.
+
+    The points of a periodic orbit coincide to the integration error (1e-8); drawn on their own scale
+    that noise would look like a cloud.
+    """
+    for col, setter in ((X_N, ax.set_xlim), (DX_N, ax.set_ylim)):
+        if strobe.shape[0] == 0:
+            continue
+        lo, hi = float(strobe[:, col].min()), float(strobe[:, col].max())
+        extent = float(np.ptp(state[:, col])) if state.shape[0] else 0.0
+        half = max(0.575 * (hi - lo), 0.05 * extent, 1e-6)
+        mid = 0.5 * (lo + hi)
+        setter(mid - half, mid + half)
+
+
+def _periods(f, t):
+    """Times in mesh periods t ω / 2π (dimensionless time when ω is unknown)."""
+    omega = _omega(f)
+    return t * omega / (2.0 * math.pi) if omega is not None else t
+
+
+def _time_label(f):
+    return "time in mesh periods tω/2π" if _omega(f) is not None else "dimensionless time t"
+
+
+class HistoryArtists(NamedTuple):
+    line: object    # Line2D (t, x_n)
+    bounds: list    # the lines x_n = ±D drawn
+
+
+def plot_history(f, *, periods=HISTORY_PERIODS, ax=None):
+    """x_n(t) over the last ``periods`` mesh periods, with the contact boundaries x_n = ±D when near."""
+    ax = axes_or_current(ax)
+    tr = f.trajectory
+    rows = _last_periods(f, periods)
+    x = tr["state"][rows, X_N]
+    (line,) = ax.plot(_periods(f, tr["t"][rows]), x, "-", lw=0.8, color=TRAJECTORY_COLOUR, label="$x_n$")
+    bounds = []
+    if f.config is not None and x.size:
+        D = f.config.parameters.D
+        lo, hi = float(x.min()), float(x.max())
+        span = max(hi - lo, 1e-3)
+        for b in (D, -D):
+            if lo - span <= b <= hi + span:
+                bounds.append(ax.axhline(b, color="0.3", ls="--", lw=0.8))
+    ax.set_xlabel(_time_label(f))
+    ax.set_ylabel("relative displacement $x_n$")
+    return HistoryArtists(line, bounds)
+
+
+class SpectrumArtists(NamedTuple):
+    line: object   # Line2D (order, amplitude)
+    peaks: list    # the labels of the largest peaks
+
+
+def amplitude_spectrum(f):
+    """(orders, amplitudes): the one-sided amplitude spectrum of x_n − mean over the recorded samples.
+
+    The samples are uniform in time (``[output] trajectory_samples_per_period`` per mesh period), so bin
+    k lies at k / (periods recorded) in multiples of the mesh frequency ω/2π; a Hann window, amplitudes
+    scaled so that a sinusoid of amplitude a on a bin shows as a.
+    """
+    tr = f.trajectory
+    x = tr["state"][:, X_N]
+    t = tr["t"]
+    if x.size < 8 or _omega(f) is None:
+        return np.zeros(0), np.zeros(0)
+    periods = (t[-1] - t[0]) * _omega(f) / (2.0 * math.pi) * x.size / (x.size - 1)
+    window = np.hanning(x.size)
+    amp = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
+    return np.arange(amp.size) / periods, amp
+
+
+def plot_spectrum(f, *, orders=SPECTRUM_ORDERS, ax=None):
+    """Amplitude spectrum of x_n against frequency in multiples of the mesh frequency (log scale)."""
+    ax = axes_or_current(ax)
+    order, amp = amplitude_spectrum(f)
+    keep = (order > 0) & (order <= orders)
+    (line,) = ax.semilogy(order[keep], amp[keep], "-", lw=0.8, color="k")
+    peaks = []
+    if np.count_nonzero(keep) > 2:
+        o, a = order[keep], amp[keep]
+        local = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1  # local maxima: one per peak
+        for i in local[np.argsort(a[local])[::-1][:3]]:
+            if a[i] > 1e-3 * a.max():
+                peaks.append(ax.annotate(f"{o[i]:.3g}", (o[i], a[i]), textcoords="offset points", xytext=(3, 2),
+                                         fontsize=7, color="0.3"))
+        ax.set_ylim(max(a.min(), 1e-8 * a.max()), 3.0 * a.max())
+    ax.set_xlim(0.0, orders)
+    ax.set_xlabel("frequency / mesh frequency ω/2π")
+    ax.set_ylabel("amplitude of $x_n$")
+    return SpectrumArtists(line, peaks)
 
 
 def _boundaries(ax, x, D):
@@ -107,21 +228,20 @@ class ForceArtists(NamedTuple):
 def plot_force(f, *, periods=FORCE_PERIODS, zoom_periods=ZOOM_PERIODS, ax=None):
     """Time history of the total normal mesh force F_m over the last ``periods`` mesh periods (Figs. 10b–12b).
 
-    The last ``zoom_periods`` periods, enlarged in :func:`plot_pair_forces`, are shaded and marked "c"
+    The last ``zoom_periods`` periods, enlarged in :func:`plot_pair_forces`, are shaded
     (``zoom_periods=0``: no shading).
     """
     ax = axes_or_current(ax)
     tr = f.trajectory
     rows = _last_periods(f, periods)
-    (line,) = ax.plot(tr["t"][rows], tr["F_m"][rows], "-", lw=0.7, color="k", label="$F_m$")
+    (line,) = ax.plot(_periods(f, tr["t"][rows]), tr["F_m"][rows], "-", lw=0.7, color="k", label="$F_m$")
     zero = ax.axhline(0.0, color="0.5", lw=0.6)
     window = None
     if zoom_periods and tr["t"].size:
         z = _last_periods(f, zoom_periods)
-        t0, t1 = tr["t"][z][0], tr["t"][z][-1]
-        window = ax.axvspan(t0, t1, color="tab:orange", alpha=0.15, lw=0)
-        ax.text(0.5 * (t0 + t1), 0.97, "c", transform=ax.get_xaxis_transform(), ha="center", va="top", fontsize=9)
-    ax.set_xlabel("dimensionless time t")
+        t0, t1 = _periods(f, tr["t"][z][0]), _periods(f, tr["t"][z][-1])
+        window = ax.axvspan(t0, t1, color="tab:orange", alpha=0.15, lw=0, label="enlarged in (f)")
+    ax.set_xlabel(_time_label(f))
     ax.set_ylabel("total normal force $F_m$")
     return ForceArtists(line, zero, window)
 
@@ -144,12 +264,12 @@ def plot_pair_forces(f, *, periods=ZOOM_PERIODS, ax=None):
     ax = axes_or_current(ax)
     tr = f.trajectory
     rows = _last_periods(f, periods)
-    t = tr["t"][rows]
+    t = _periods(f, tr["t"][rows])
     F_m = ax.plot(t, tr["F_m"][rows], "-", lw=1.4, color="k", label="$F_m$")[0]
     F1 = ax.plot(t, tr["F1"][rows], "-", lw=1.0, color=PAIR_COLOURS[0], label="$F_1 = L_1 F_m$ (entering pair)")[0]
     F2 = ax.plot(t, tr["F2"][rows], "-", lw=1.0, color=PAIR_COLOURS[1], label="$F_2 = L_2 F_m$ (leaving pair)")[0]
     ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_xlabel("dimensionless time t")
+    ax.set_xlabel(_time_label(f))
     ax.set_ylabel("normal force")
     twin = ax.twinx()
     L1 = twin.plot(t, tr["L1"][rows], ":", lw=1.0, color=PAIR_COLOURS[0], label="$L_1$")[0]
@@ -173,27 +293,27 @@ def orbit_title(f):
     return f"{Path(f.path).name}: {parameter_label(f.parameter)} = {f.value[0]:g}, {label}, TLE {tle}"
 
 
-def orbit_figure(f):
-    """(a) the phase portrait on the left, (b) F_m and (c) the pair forces on the right."""
-    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
-    grid = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.25])
-    a = fig.add_subplot(grid[:, 0])
-    b = fig.add_subplot(grid[0, 1])
-    c = fig.add_subplot(grid[1, 1])
-    plot_phase(f, ax=a)
-    plot_force(f, ax=b)
-    plot_pair_forces(f, ax=c)
-    for ax, tag in ((a, "(a) phase portrait and Poincaré map"), (b, f"(b) total normal force, last {FORCE_PERIODS} "
-                                                                     "mesh periods"),
-                    (c, f"(c) pair forces and load shares, last {ZOOM_PERIODS} mesh periods")):
+PANELS = {  # file stem: (drawing function, figure size, title in the combined figure)
+    "phase": (plot_phase, (6.0, 5.0), "(a) phase portrait"),
+    "poincare": (plot_poincare, (6.0, 5.0), "(b) Poincaré map Γn"),
+    "history": (plot_history, (8.0, 3.5), f"(c) $x_n$, last {HISTORY_PERIODS} mesh periods"),
+    "spectrum": (plot_spectrum, (8.0, 3.5), "(d) amplitude spectrum of $x_n$"),
+    "force": (plot_force, (8.0, 3.5), f"(e) total normal force, last {FORCE_PERIODS} mesh periods"),
+    "pair_forces": (plot_pair_forces, (8.0, 4.0), f"(f) pair forces and load shares, last {ZOOM_PERIODS} mesh periods"),
+}
+
+
+def orbit_figure(f, *, title=True):
+    """The six panels: phase portrait and Poincaré map, x_n(t) and its spectrum, F_m and the pair forces."""
+    fig = Figure(figsize=(13.0, 11.0), layout="constrained")
+    axes = fig.subplots(3, 2, gridspec_kw={"height_ratios": [1.3, 1.0, 1.0]})
+    for ax, (draw, _, tag) in zip(axes.ravel(), PANELS.values()):
+        draw(f, ax=ax)
         ax.set_title(tag, fontsize=9, loc="left")
         ax.grid(alpha=0.25, lw=0.5)
-    fig.suptitle(orbit_title(f), fontsize=11)
+    if title:
+        fig.suptitle(orbit_title(f), fontsize=11)
     return fig
-
-
-PANELS = {"phase": (plot_phase, (6.0, 5.0)), "force": (plot_force, (8.0, 3.5)),
-          "pair_forces": (plot_pair_forces, (8.0, 4.0))}  # file stem: (drawing function, figure size)
 
 
 def plot_orbit_file(path, out_dir, *, fmt="png"):
@@ -208,7 +328,7 @@ def plot_orbit_file(path, out_dir, *, fmt="png"):
     Returns
     -------
     list of Path
-        ``orbit``, ``phase``, ``force``, ``pair_forces``, in that order.
+        ``orbit`` and then each panel of :data:`PANELS`, in that order.
 
     Raises
     ------
@@ -228,7 +348,7 @@ def write_orbit_plots(f, out_dir, *, fmt="png"):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = [save(orbit_figure(f), out / f"orbit.{fmt}")]
-    for stem, (draw, size) in PANELS.items():
+    for stem, (draw, size, _) in PANELS.items():
         fig = Figure(figsize=size, layout="constrained")
         ax = fig.subplots()
         draw(f, ax=ax)
@@ -238,5 +358,6 @@ def write_orbit_plots(f, out_dir, *, fmt="png"):
     return paths
 
 
-__all__ = ["PhaseArtists", "ForceArtists", "PairArtists", "plot_phase", "plot_force", "plot_pair_forces",
-           "orbit_figure", "plot_orbit_file", "write_orbit_plots"]
+__all__ = ["PhaseArtists", "PoincareArtists", "HistoryArtists", "SpectrumArtists", "ForceArtists", "PairArtists",
+           "plot_phase", "plot_poincare", "plot_history", "plot_spectrum", "plot_force", "plot_pair_forces",
+           "amplitude_spectrum", "orbit_figure", "plot_orbit_file", "write_orbit_plots", "PANELS"]
