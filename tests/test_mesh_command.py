@@ -63,7 +63,7 @@ def test_output_file(tmp_path):
 def test_plots(tmp_path):
     lines = _run(plot_dir=tmp_path / "figs", as_json=True)
     pngs = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
-    assert pngs == ["load_share_profile.png", "load_surface.png", "mesh_stiffness_cycle.png",
-                    "mesh_stiffness_surface.png"]
+    assert pngs == ["load_share_profile.png", "load_surface.png", "mesh_stiffness_components.png",
+                    "mesh_stiffness_cycle.png", "mesh_stiffness_surface.png"]
     assert all((tmp_path / "figs" / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
-    assert len(json.loads(lines[0])["plots"]) == 4
+    assert len(json.loads(lines[0])["plots"]) == 5

@@ -273,11 +273,10 @@ def test_mesh_file(tmp_path):
     cfg = load_config(None, ["gear.slices=8", "gear.quadrature_points=16"])
     run(cfg.gear, mu_d=0.05, mu_k=0.05, friction=True, output=tmp_path / "mesh.h5", config_toml=cfg.to_toml(),
         echo=_quiet)
-    warnings = []
-    paths = plot_file(tmp_path / "mesh.h5", tmp_path / "m", fmt="pdf", warn=warnings.append)
-    assert [p.name for p in paths] == ["mesh_stiffness_cycle.png", "mesh_stiffness_surface.png",
-                                       "load_surface.png", "load_share_profile.png"]
-    assert warnings == [f"{tmp_path / 'mesh.h5'}: mesh plots are written as PNG only"]
+    paths = plot_file(tmp_path / "mesh.h5", tmp_path / "m", fmt="pdf", warn=pytest.fail)
+    assert [p.name for p in paths] == ["mesh_stiffness_cycle.pdf", "mesh_stiffness_components.pdf",
+                                       "mesh_stiffness_surface.pdf", "load_surface.pdf", "load_share_profile.pdf"]
+    assert all(p.read_bytes().startswith(b"%PDF") for p in paths)
 
 
 def test_not_a_bevelsweep_file(tmp_path):

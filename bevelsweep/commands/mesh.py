@@ -128,7 +128,7 @@ def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=N
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
               help="Write the mesh tables and the geometry to this HDF5 file.")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
-              help="Write PNG figures of k(t) and L(t) into DIR.")
+              help="Write PNG figures of k(φ), its components and L(φ) into DIR.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the summary.")
 def command(config, overrides, output, plot_dir, as_json):
     """Mesh stiffness k(t) and load sharing L(t) of the gear pair (paper §2).

@@ -45,7 +45,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Write the figures into DIR (default: <file stem>_plots/ next to FILE).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="png", show_default=True,
-              help="File format of the figures (mesh plots are PNG only).")
+              help="File format of the figures (pdf and svg are vector files).")
 @click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
               help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
                    + ", ".join(STATE_NAMES) + ").")

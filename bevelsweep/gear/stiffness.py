@@ -208,6 +208,18 @@ def mean_stiffness(geom, *, quadrature_points=QUADRATURE_POINTS, points=32):
     return total
 
 
+def component_stiffness(ms):
+    """The mesh stiffness each compliance component alone would give, at each phase of a :class:`MeshStiffness`.
+
+    Returns
+    -------
+    ndarray, shape (5, P), N/m, in :data:`COMPONENTS` order: Σ over the pairs in contact and the slices of
+    1 / c_component (the contacts in parallel, as for the total)
+    """
+    c = ms.contact[None, ..., None]
+    return np.where(c, 1.0 / ms.compliance, 0.0).sum(axis=(1, 3))
+
+
 def component_summary(ms):
     """Per-component summary of a :class:`MeshStiffness` on a uniform phase grid.
 
@@ -218,9 +230,9 @@ def component_summary(ms):
     """
     c = ms.contact[..., None]
     total = ms.compliance.sum(axis=0)
+    alone = component_stiffness(ms)
     out = {}
     for n, name in enumerate(COMPONENTS):
-        alone = np.where(c, 1.0 / ms.compliance[n], 0.0).sum(axis=(0, 2))
         share = np.where(c, ms.k_slice * ms.compliance[n] / total, 0.0).sum(axis=(0, 2)) / ms.k
-        out[name] = (float(alone.mean()), float(share.mean()))
+        out[name] = (float(alone[n].mean()), float(share.mean()))
     return out

@@ -51,7 +51,7 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
     ----------
     path : path of the file
     out_dir : path, optional, created if needed (default: ``<stem>_plots/`` next to the file)
-    fmt : "png", "pdf" or "svg" (mesh plots are PNG only)
+    fmt : "png", "pdf" or "svg"
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
         ``bevelsweep.config.STATE_NAMES``; default x_n)
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
@@ -82,9 +82,7 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
         from .orbit import plot_orbit_file
 
         return plot_orbit_file(path, out, fmt=fmt)
-    if fmt != "png":
-        warn(f"{path}: mesh plots are written as PNG only")
-    return _plot_mesh(path, out)
+    return _plot_mesh(path, out, fmt=fmt)
 
 
 def _plot_sweep(path, out, *, fmt, var, warn):
@@ -99,7 +97,7 @@ def _plot_sweep(path, out, *, fmt, var, warn):
     return write_sweep_plots(f, out, fmt=fmt, var=var)
 
 
-def _plot_mesh(path, out):
+def _plot_mesh(path, out, *, fmt):
     # The mesh file stores the tables (read_tables) and the configuration text; the path profiles
     # of the plots need the geometry, rebuilt from that text.
     from ..config import loads_config
@@ -114,4 +112,4 @@ def _plot_mesh(path, out):
                               "plot it with bevelsweep mesh CONFIG --plot DIR")
     cfg = loads_config(toml, source=str(path))
     return write_mesh_plots(pair_geometry(cfg.gear), read_tables(path), out,
-                            quadrature_points=cfg.gear.quadrature_points)
+                            quadrature_points=cfg.gear.quadrature_points, fmt=fmt)

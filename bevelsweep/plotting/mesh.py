@@ -1,28 +1,30 @@
-"""Mesh plots in the manner of the paper's Figs. 4, 6, 7 and 8 (matplotlib, Agg).
+"""Mesh plots in the manner of the paper's Figs. 4, 6, 7 and 8.
 
-Each ``plot_*`` function draws on ``ax`` (a new axes when None) and returns its artists;
-:func:`write_mesh_plots` computes the data and writes the PNG files.
+* :func:`plot_stiffness_cycle`: the mesh stiffness k(φ) over one mesh cycle, total and per tooth pair (Fig. 7);
+* :func:`plot_components`: the stiffness each compliance component alone would give (Hertz, bending, shear,
+  axial compression, fillet foundation) over the cycle, on both contact sides;
+* :func:`plot_surface_map`: stiffness per unit width and load over the path of contact and the face width, as a
+  map and a surface (Figs. 6, 8), each smooth piece between the jumps at B and C drawn on its own;
+* :func:`plot_load_profile`: the inverse unitary potential and the load share along the path (Fig. 4).
+
+Each ``plot_*`` function draws on ``ax`` and returns its artists; :func:`write_mesh_plots` computes the data
+and writes the files.  The figures are :class:`matplotlib.figure.Figure` objects built without pyplot.
 """
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..gear.geometry import DRIVE  # noqa: E402
-from ..gear.loadshare import face_load, inverse_unitary_potential, load_shares  # noqa: E402
-from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness  # noqa: E402
+from ..gear.geometry import BACK, DRIVE
+from ..gear.loadshare import face_load, inverse_unitary_potential, load_shares
+from ..gear.stiffness import COMPONENTS, QUADRATURE_POINTS, component_stiffness, mesh_stiffness
+from .common import FORMATS, save
 
 _POINTS = 600  # samples along one mesh cycle / along the path of contact
-
-
-def _ax(ax, projection=None):
-    if ax is None:
-        ax = plt.figure().add_subplot(projection=projection)
-    return ax
+COMPONENT_NAMES = {"hertz": "$k_h$ Hertz", "bending": "$k_b$ bending", "shear": "$k_s$ shear",
+                   "axial": "$k_a$ axial compression", "foundation": "$k_f$ fillet foundation"}
+SIDE_NAMES = {DRIVE: "drive side", BACK: "back side"}
 
 
 def path_profile(geom, *, quadrature_points=QUADRATURE_POINTS, points=_POINTS):
@@ -52,24 +54,50 @@ def _mark_points(ax, geom, pb_mm):
         ax.text(u * pb_mm, 1.01, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom")
 
 
-def plot_stiffness_cycle(tables, *, ax=None):
-    """k over one mesh cycle: total and per pair (drive side), in 1e8 N/m (Fig. 7)."""
-    ax = _ax(ax)
+def _cycle_phases(breakpoints):
+    """Phases over one cycle with both sides of every breakpoint (the jumps drawn vertical)."""
     phi = np.linspace(0.0, 1.0, _POINTS)
-    phi = np.sort(np.r_[phi, tables.breakpoints - 1e-9, tables.breakpoints + 1e-9].clip(0, 1))
+    return np.sort(np.r_[phi, breakpoints - 1e-9, breakpoints + 1e-9].clip(0, 1))
+
+
+def plot_stiffness_cycle(tables, *, ax):
+    """k(φ) over one mesh cycle: total and per pair (drive side), in 1e8 N/m (Fig. 7)."""
+    phi = _cycle_phases(tables.breakpoints)
     v = tables.evaluate(DRIVE, phi)
     scale = tables.k_mean_N_per_m / 1e8
-    lines = [ax.plot(phi, v["k"] * scale, "k-", lw=1.8, label="total k(τ)")[0],
+    lines = [ax.plot(phi, v["k"] * scale, "k-", lw=1.8, label="total k(φ)")[0],
              ax.plot(phi, np.where(v["k1"] > 0, v["k1"], np.nan) * scale, "C0--", label="entering pair")[0],
              ax.plot(phi, np.where(v["k2"] > 0, v["k2"], np.nan) * scale, "C3-.", label="leaving pair")[0]]
-    ax.axhline(scale, color="0.5", lw=0.8, ls=":", label=f"k_av = {tables.k_mean_N_per_m:.3e} N/m")
+    ax.axhline(scale, color="0.5", lw=0.8, ls=":", label=f"$k_{{av}}$ = {scale:.4g} (10⁸ N/m)")
     ax.axvspan(0.0, tables.double_zone_fraction, color="C2", alpha=0.08, label="double-pair zone")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, None)
     ax.set_xlabel("mesh phase φ = t/T₀ (cycles)")
-    ax.set_ylabel("mesh stiffness (10⁸ N/m)")
+    ax.set_ylabel("mesh stiffness k (10⁸ N/m)")
     ax.set_title("Mesh stiffness over one mesh cycle (drive side)")
     ax.legend(loc="lower right", fontsize=8)
+    return lines
+
+
+def plot_components(geom, tables, side, *, ax, quadrature_points=QUADRATURE_POINTS):
+    """The stiffness each compliance component alone would give over one mesh cycle of ``side`` (log scale).
+
+    Every component is summed over the pairs in contact and the slices as the total is (contacts in
+    parallel); the total mesh stiffness, their series combination per slice, is the black line.
+    """
+    phi = _cycle_phases(tables.breakpoints)
+    # the discrete state (which pairs touch) from the segment midpoints: closed ends give one-sided limits
+    bp = tables.breakpoints
+    seg = np.clip(np.searchsorted(bp, phi, side="right") - 1, 0, bp.size - 2)
+    mid = 0.5 * (bp[seg] + bp[seg + 1])
+    ms = mesh_stiffness(geom, phi, side, quadrature_points=quadrature_points, state_phi=mid)
+    alone = component_stiffness(ms) / 1e8
+    lines = [ax.semilogy(phi, alone[i], lw=1.2, label=COMPONENT_NAMES[name])[0] for i, name in enumerate(COMPONENTS)]
+    lines.append(ax.semilogy(phi, ms.k / 1e8, "k-", lw=1.8, label="total k(φ)")[0])
+    ax.set_xlim(0, 1)
+    ax.set_xlabel("mesh phase φ = t/T₀ (cycles)")
+    ax.set_ylabel("stiffness (10⁸ N/m)")
+    ax.set_title(f"Components of the mesh stiffness ({SIDE_NAMES[side]})")
     return lines
 
 
@@ -77,27 +105,36 @@ def _width_axis(geom):
     return geom.cone_distance_mm - (geom.outer_cone_distance_mm - geom.face_width_mm)
 
 
-def plot_surface_map(x, y, z, *, ax=None, xlabel, ylabel, zlabel, title, surface=False):
-    """Nephogram (``surface=False``) or 3-D surface of ``z[y, x]``."""
+def _pieces(u, geom):
+    """Index ranges of the smooth pieces of a path profile: A–B, B–C, C–D (the load jumps at B and C)."""
+    cuts = np.searchsorted(u, [geom.contact_ratio - 1.0, 1.0])
+    edges = np.r_[0, cuts, u.size]
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def plot_surface_map(x, y, z, *, ax, pieces, xlabel, ylabel, zlabel, title, surface=False, norm=None):
+    """Map (``surface=False``) or 3-D surface of ``z[y, x]``, each smooth piece of x drawn on its own."""
+    arts = []
+    lo, hi = float(np.nanmin(z)), float(np.nanmax(z))
+    for cols in pieces:
+        X, Y = np.meshgrid(x[cols], y)
+        if surface:
+            arts.append(ax.plot_surface(X, Y, z[:, cols], cmap="viridis", vmin=lo, vmax=hi, linewidth=0,
+                                        antialiased=True))
+        else:
+            arts.append(ax.pcolormesh(x[cols], y, z[:, cols], shading="auto", cmap="viridis", vmin=lo, vmax=hi))
     if surface:
-        ax = _ax(ax, "3d")
-        X, Y = np.meshgrid(x, y)
-        art = ax.plot_surface(X, Y, z, cmap="viridis", linewidth=0, antialiased=True)
         ax.set_zlabel(zlabel, labelpad=8)
     else:
-        ax = _ax(ax)
-        art = ax.pcolormesh(x, y, z, shading="auto", cmap="viridis")
-        ax.figure.colorbar(art, ax=ax, label=zlabel)
+        ax.figure.colorbar(arts[0], ax=ax, label=zlabel)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title, pad=16)
-    return art
+    return arts
 
 
-def plot_load_profile(geom, prof, *, axes=None):
+def plot_load_profile(geom, prof, *, axes):
     """Inverse unitary potential and load share of a pair along the working depth (Fig. 4)."""
-    if axes is None:
-        _, axes = plt.subplots(2, 1, sharex=True)
     s, pb = prof["s_mm"], prof["pb_mm"]
     a = axes[0].plot(s, prof["v"] / 1e8, "C0-")
     axes[0].set_ylabel("inverse unitary\npotential (10⁸ N/m)")
@@ -112,43 +149,47 @@ def plot_load_profile(geom, prof, *, axes=None):
     return a + b
 
 
-def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS):
-    """Write the mesh PNGs into ``plot_dir`` (created if needed); returns the paths."""
+def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS, fmt="png"):
+    """Write the mesh figures into ``plot_dir`` (created if needed) in format ``fmt``; returns the paths."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
     out = Path(plot_dir)
     out.mkdir(parents=True, exist_ok=True)
     prof = path_profile(geom, quadrature_points=quadrature_points)
     width = _width_axis(geom)
+    pieces = _pieces(prof["u"], geom)
     k_unit = prof["k_slice"] / geom.slice_width_mm[:, None] * 1e-6  # (N/m)/mm -> N/(mm um)
     load = prof["L"][None, :] * prof["J"][:, None] * geom.slices  # relative to a uniform spread
     paths = []
 
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    plot_stiffness_cycle(tables, ax=ax)
-    paths.append(_save(fig, out / "mesh_stiffness_cycle.png"))
+    fig = Figure(figsize=(7, 4.2), layout="constrained")
+    plot_stiffness_cycle(tables, ax=fig.subplots())
+    paths.append(save(fig, out / f"mesh_stiffness_cycle.{fmt}"))
+
+    fig = Figure(figsize=(12, 4.5), layout="constrained")
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, side in zip(axes, (DRIVE, BACK)):
+        handles = plot_components(geom, tables, side, ax=ax, quadrature_points=quadrature_points)
+        ax.grid(alpha=0.3, which="both", lw=0.4)
+    fig.legend(handles=handles, loc="outside right center", fontsize=8)
+    paths.append(save(fig, out / f"mesh_stiffness_components.{fmt}"))
 
     xl, yl = "position along the path of contact (mm from A)", "face width (mm from small end)"
     for name, z, zl, title in (
-        ("mesh_stiffness_surface.png", k_unit, "k per unit width (N/(mm·µm))", "Mesh stiffness per slice"),
-        ("load_surface.png", load, "L·J_o·N (1 = uniform)", "Load distribution over the tooth"),
+        ("mesh_stiffness_surface", k_unit, "stiffness per unit face width (N/(mm·µm))", "Mesh stiffness per slice"),
+        ("load_surface", load, "load of a slice / uniform load (L J_o N)", "Load distribution over the tooth"),
     ):
-        fig = plt.figure(figsize=(13, 4.8))
+        fig = Figure(figsize=(13, 4.8), layout="constrained")
         ax1 = fig.add_subplot(1, 2, 1)
-        plot_surface_map(prof["s_mm"], width, z, ax=ax1, xlabel=xl, ylabel=yl, zlabel=zl,
-                         title=f"{title}: nephogram")
+        plot_surface_map(prof["s_mm"], width, z, ax=ax1, pieces=pieces, xlabel=xl, ylabel=yl, zlabel=zl,
+                         title=f"{title}: map")
         _mark_points(ax1, geom, prof["pb_mm"])
         ax2 = fig.add_subplot(1, 2, 2, projection="3d")
-        plot_surface_map(prof["s_mm"], width, z, ax=ax2, xlabel="path (mm)", ylabel="width (mm)",
+        plot_surface_map(prof["s_mm"], width, z, ax=ax2, pieces=pieces, xlabel="path (mm)", ylabel="width (mm)",
                          zlabel=zl, title=f"{title}: surface", surface=True)
-        paths.append(_save(fig, out / name))
+        paths.append(save(fig, out / f"{name}.{fmt}"))
 
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
-    plot_load_profile(geom, prof, axes=axes)
-    paths.append(_save(fig, out / "load_share_profile.png"))
+    fig = Figure(figsize=(7, 5.5), layout="constrained")
+    plot_load_profile(geom, prof, axes=fig.subplots(2, 1, sharex=True))
+    paths.append(save(fig, out / f"load_share_profile.{fmt}"))
     return paths
-
-
-def _save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
