@@ -303,3 +303,24 @@ def test_cli_plot(files, tmp_path):
     bad = runner.invoke(main, ["plot", str(tmp_path / "other.h5")])
     assert bad.exit_code == 2 and bad.stderr.startswith("Error: ") and len(bad.stderr.splitlines()) == 1
     assert runner.invoke(main, ["plot", str(files["up"]), "--var", "v_n"]).exit_code == 2
+
+
+def test_figure_style_title_limits_and_resolution(files, tmp_path):
+    from bevelsweep.plotting.common import Style
+
+    f = read_sweep(files["up"])
+    plain = sp.sweep_figure(f, style=Style(title=False, xlim=(1.0, 1.5), ylim=(-1.0, 2.0)))
+    assert plain.get_suptitle() == ""
+    assert plain.axes[0].get_xlim() == (1.0, 1.5) and plain.axes[1].get_ylim() == (-1.0, 2.0)
+    small = plot_file(files["up"], tmp_path / "small", style=Style(dpi=50), warn=pytest.fail)[0]
+    large = plot_file(files["up"], tmp_path / "large", style=Style(dpi=150), warn=pytest.fail)[0]
+    from PIL import Image  # matplotlib's own dependency
+
+    assert Image.open(large).size[0] == 3 * Image.open(small).size[0]
+
+
+def test_back_side_impacts_are_in_the_legend_only_when_there_are_some(files):
+    f = read_sweep(files["up"])
+    labels = [line.get_label() for line in sp.plot_impacts(f, ax=_ax())]
+    assert any("Γp" in name for name in labels)
+    assert any("Γq" in name for name in labels) == (f.sections["back"].point.size > 0)

@@ -16,7 +16,7 @@ from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
+def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err, style=None):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
@@ -34,7 +34,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
     """
     from ..plotting import plot_file
 
-    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn)
+    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn, style=style)
     for p in paths:
         echo(f"wrote {p}")
     return paths
@@ -49,7 +49,14 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
 @click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
               help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
                    + ", ".join(STATE_NAMES) + ").")
-def command(file, out_dir, fmt, var):
+@click.option("--dpi", type=click.IntRange(20, 2400), help="Resolution of PNG files (and of the point clouds in pdf/svg).")
+@click.option("--title/--no-title", default=True, show_default=True,
+              help="A title above each figure (journal figures carry captions instead).")
+@click.option("--xlim", type=float, nargs=2, metavar="LOW HIGH",
+              help="Limits of the parameter axis of a sweep, or of x_n in an orbit's phase portrait.")
+@click.option("--ylim", type=float, nargs=2, metavar="LOW HIGH",
+              help="Limits of the bifurcation diagram of a sweep, or of dx_n in an orbit's phase portrait.")
+def command(file, out_dir, fmt, var, dpi, title, xlim, ylim):
     """Figures of a sweep, orbit or mesh file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
@@ -61,5 +68,9 @@ def command(file, out_dir, fmt, var):
     Example:
       bevelsweep plot omega.h5
       bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
+      bevelsweep plot omega.h5 --no-title --dpi 300 --xlim 1.0 1.5
     """
-    plot(file, out_dir=out_dir, fmt=fmt, var=var, echo=click.echo, warn=echo_err)
+    from ..plotting.common import Style
+
+    style = Style(dpi=dpi, title=title, xlim=tuple(xlim) if xlim else None, ylim=tuple(ylim) if ylim else None)
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, echo=click.echo, warn=echo_err, style=style)

@@ -44,7 +44,7 @@ def file_kind(path):
     return kind
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
+def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr, style=None):
     """Write the figures of a sweep, orbit or mesh file; returns the paths written.
 
     Parameters
@@ -55,6 +55,7 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
         ``bevelsweep.config.STATE_NAMES``; default x_n)
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
+    style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
 
     Returns
     -------
@@ -74,18 +75,23 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
         raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES)}")
     kind = file_kind(path)
     out = Path(out_dir) if out_dir is not None else default_out_dir(path)
+    from .common import DEFAULT_STYLE
+
+    style = style or DEFAULT_STYLE
     if kind != "sweep" and var is not None:
         warn(f"{path}: --var applies to sweep files only; ignored for {'an' if kind == 'orbit' else 'a'} {kind} file")
+    if kind == "mesh" and (style.xlim or style.ylim):
+        warn(f"{path}: --xlim and --ylim apply to sweep and orbit figures; ignored for a mesh file")
     if kind == "sweep":
-        return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, warn=warn)
+        return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, warn=warn, style=style)
     if kind == "orbit":
         from .orbit import plot_orbit_file
 
-        return plot_orbit_file(path, out, fmt=fmt)
-    return _plot_mesh(path, out, fmt=fmt)
+        return plot_orbit_file(path, out, fmt=fmt, style=style)
+    return _plot_mesh(path, out, fmt=fmt, style=style)
 
 
-def _plot_sweep(path, out, *, fmt, var, warn):
+def _plot_sweep(path, out, *, fmt, var, warn, style):
     from ..io.read import read_sweep
     from .sweep import missing_caption, write_sweep_plots
 
@@ -94,10 +100,10 @@ def _plot_sweep(path, out, *, fmt, var, warn):
     if caption:
         warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
              "drawing what is complete")
-    return write_sweep_plots(f, out, fmt=fmt, var=var)
+    return write_sweep_plots(f, out, fmt=fmt, var=var, style=style)
 
 
-def _plot_mesh(path, out, *, fmt):
+def _plot_mesh(path, out, *, fmt, style):
     # The mesh file stores the tables (read_tables) and the configuration text; the path profiles
     # of the plots need the geometry, rebuilt from that text.
     from ..config import loads_config
@@ -112,4 +118,4 @@ def _plot_mesh(path, out, *, fmt):
                               "plot it with bevelsweep mesh CONFIG --plot DIR")
     cfg = loads_config(toml, source=str(path))
     return write_mesh_plots(pair_geometry(cfg.gear), read_tables(path), out,
-                            quadrature_points=cfg.gear.quadrature_points, fmt=fmt)
+                            quadrature_points=cfg.gear.quadrature_points, fmt=fmt, style=style)

@@ -4,6 +4,7 @@ Nothing here imports matplotlib at module level (pyplot only inside :func:`axes_
 command line can read :data:`FORMATS` without loading it.
 """
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..config import STATE_NAMES
@@ -45,8 +46,28 @@ def axes_or_current(ax):
     return ax
 
 
-def save(fig, path):
-    """Write ``fig`` to ``path`` (format from the suffix); returns the path."""
+@dataclass(frozen=True)
+class Style:
+    """How the figures of a file are finished: resolution, title, axis limits.
+
+    dpi : int or None, of PNG files (and of the rasterised point clouds in PDF and SVG); None: the default
+    title : bool, a title above the figure (journal figures carry captions instead)
+    xlim, ylim : (low, high) or None, the limits of the main panel's axes (the parameter axis and the
+        bifurcation diagram of a sweep, the phase portrait and Poincaré map of an orbit)
+    """
+
+    dpi: int | None = None
+    title: bool = True
+    xlim: tuple | None = None
+    ylim: tuple | None = None
+
+
+DEFAULT_STYLE = Style()
+
+
+def save(fig, path, style=DEFAULT_STYLE):
+    """Write ``fig`` to ``path`` (format from the suffix) at the style's resolution; returns the path."""
     path = Path(path)
-    fig.savefig(path, dpi=DPI if path.suffix.lower() == ".png" else VECTOR_DPI)
+    dpi = style.dpi or (DPI if path.suffix.lower() == ".png" else VECTOR_DPI)
+    fig.savefig(path, dpi=dpi)
     return path

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from ..gear.geometry import BACK, DRIVE
 from ..gear.loadshare import face_load, inverse_unitary_potential, load_shares
 from ..gear.stiffness import COMPONENTS, QUADRATURE_POINTS, component_stiffness, mesh_stiffness
-from .common import FORMATS, save
+from .common import DEFAULT_STYLE, FORMATS, save
 
 _POINTS = 600  # samples along one mesh cycle / along the path of contact
 COMPONENT_NAMES = {"hertz": "$k_h$ Hertz", "bending": "$k_b$ bending", "shear": "$k_s$ shear",
@@ -149,8 +149,12 @@ def plot_load_profile(geom, prof, *, axes):
     return a + b
 
 
-def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS, fmt="png"):
-    """Write the mesh figures into ``plot_dir`` (created if needed) in format ``fmt``; returns the paths."""
+def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS, fmt="png", style=DEFAULT_STYLE):
+    """Write the mesh figures into ``plot_dir`` (created if needed) in format ``fmt``; returns the paths.
+
+    ``style``: its resolution and title apply (each figure's own title is its axes' title, kept); axis
+    limits do not (the figures have no common axes).
+    """
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
     out = Path(plot_dir)
@@ -164,7 +168,7 @@ def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POI
 
     fig = Figure(figsize=(7, 4.2), layout="constrained")
     plot_stiffness_cycle(tables, ax=fig.subplots())
-    paths.append(save(fig, out / f"mesh_stiffness_cycle.{fmt}"))
+    paths.append(save(fig, out / f"mesh_stiffness_cycle.{fmt}", style))
 
     fig = Figure(figsize=(12, 4.5), layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
@@ -172,7 +176,7 @@ def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POI
         handles = plot_components(geom, tables, side, ax=ax, quadrature_points=quadrature_points)
         ax.grid(alpha=0.3, which="both", lw=0.4)
     fig.legend(handles=handles, loc="outside right center", fontsize=8)
-    paths.append(save(fig, out / f"mesh_stiffness_components.{fmt}"))
+    paths.append(save(fig, out / f"mesh_stiffness_components.{fmt}", style))
 
     xl, yl = "position along the path of contact (mm from A)", "face width (mm from small end)"
     for name, z, zl, title in (
@@ -187,9 +191,9 @@ def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POI
         ax2 = fig.add_subplot(1, 2, 2, projection="3d")
         plot_surface_map(prof["s_mm"], width, z, ax=ax2, pieces=pieces, xlabel="path (mm)", ylabel="width (mm)",
                          zlabel=zl, title=f"{title}: surface", surface=True)
-        paths.append(save(fig, out / f"{name}.{fmt}"))
+        paths.append(save(fig, out / f"{name}.{fmt}", style))
 
     fig = Figure(figsize=(7, 5.5), layout="constrained")
     plot_load_profile(geom, prof, axes=fig.subplots(2, 1, sharex=True))
-    paths.append(save(fig, out / f"load_share_profile.{fmt}"))
+    paths.append(save(fig, out / f"load_share_profile.{fmt}", style))
     return paths

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES
-from .common import FORMATS, axes_or_current, parameter_label, save
+from .common import DEFAULT_STYLE, FORMATS, axes_or_current, parameter_label, save
 
 X_N, DX_N = STATE_NAMES.index("x_n"), STATE_NAMES.index("dx_n")
 FORCE_PERIODS = 20  # mesh periods of the F_m time history (e): the last ones recorded
@@ -303,20 +303,30 @@ PANELS = {  # file stem: (drawing function, figure size, title in the combined f
 }
 
 
-def orbit_figure(f, *, title=True):
+def _limits(ax, stem, style):
+    """The style's axis limits on the phase portrait and the Poincaré map."""
+    if stem in ("phase", "poincare"):
+        if style.xlim:
+            ax.set_xlim(*style.xlim)
+        if style.ylim:
+            ax.set_ylim(*style.ylim)
+
+
+def orbit_figure(f, *, style=DEFAULT_STYLE):
     """The six panels: phase portrait and Poincaré map, x_n(t) and its spectrum, F_m and the pair forces."""
     fig = Figure(figsize=(13.0, 11.0), layout="constrained")
     axes = fig.subplots(3, 2, gridspec_kw={"height_ratios": [1.3, 1.0, 1.0]})
-    for ax, (draw, _, tag) in zip(axes.ravel(), PANELS.values()):
+    for ax, (stem, (draw, _, tag)) in zip(axes.ravel(), PANELS.items()):
         draw(f, ax=ax)
+        _limits(ax, stem, style)
         ax.set_title(tag, fontsize=9, loc="left")
         ax.grid(alpha=0.25, lw=0.5)
-    if title:
+    if style.title:
         fig.suptitle(orbit_title(f), fontsize=11)
     return fig
 
 
-def plot_orbit_file(path, out_dir, *, fmt="png"):
+def plot_orbit_file(path, out_dir, *, fmt="png", style=DEFAULT_STYLE):
     """Write ``orbit.<fmt>`` (the three panels) and each panel on its own into ``out_dir``.
 
     Parameters
@@ -338,23 +348,25 @@ def plot_orbit_file(path, out_dir, *, fmt="png"):
     from ..io.read import read_sweep
 
     f = read_sweep(path, what="orbit")
-    return write_orbit_plots(f, out_dir, fmt=fmt)
+    return write_orbit_plots(f, out_dir, fmt=fmt, style=style)
 
 
-def write_orbit_plots(f, out_dir, *, fmt="png"):
+def write_orbit_plots(f, out_dir, *, fmt="png", style=DEFAULT_STYLE):
     """:func:`plot_orbit_file` for an orbit file already read."""
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [save(orbit_figure(f), out / f"orbit.{fmt}")]
+    paths = [save(orbit_figure(f, style=style), out / f"orbit.{fmt}", style)]
     for stem, (draw, size, _) in PANELS.items():
         fig = Figure(figsize=size, layout="constrained")
         ax = fig.subplots()
         draw(f, ax=ax)
+        _limits(ax, stem, style)
         ax.grid(alpha=0.25, lw=0.5)
-        fig.suptitle(orbit_title(f), fontsize=10)
-        paths.append(save(fig, out / f"{stem}.{fmt}"))
+        if style.title:
+            fig.suptitle(orbit_title(f), fontsize=10)
+        paths.append(save(fig, out / f"{stem}.{fmt}", style))
     return paths
 
 

@@ -29,7 +29,9 @@ from matplotlib.figure import Figure
 from ..analysis.classify import MOTION_NAMES, Motion, label_runs
 from ..config import STATE_NAMES
 from ..sweeps.plan import DIRECTION_NAMES
-from .common import DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label  # noqa: F401
+from .common import (  # noqa: F401
+    DEFAULT_STYLE, DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label,
+)
 
 
 # --- how things look ---------------------------------------------------------------------------------------------
@@ -85,10 +87,21 @@ def _tag(sign):
 # --- the point clouds: Γn, Γp, Γq ---------------------------------------------------------------------------------
 
 
-def _cloud(ax, x, y, colour, label, size):
-    (line,) = ax.plot(x, y, ls="none", marker="o", ms=size, mew=0.0, color=colour, label=label,
-                      rasterized=True)
+def _cloud(ax, x, y, colour, label, size, sign=None):
+    """One point cloud; the down sweep's as rings a little larger than the up sweep's dots, so that both show
+    where they coincide (the same attractor) and apart where they differ (hysteresis)."""
+    if sign == -1:
+        (line,) = ax.plot(x, y, ls="none", marker="o", ms=2.2 * size, mew=max(0.3, 0.35 * size), mfc="none",
+                          color=colour, label=label, rasterized=True)
+    else:
+        (line,) = ax.plot(x, y, ls="none", marker="o", ms=size, mew=0.0, color=colour, label=label, rasterized=True)
     return line
+
+
+def _outside_legend(ax, **kw):
+    """A legend to the right of the axes, off the data."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0, fontsize=7, frameon=False,
+                     **kw)
 
 
 def section_points(f, section, var="x_n", sign=None):
@@ -127,10 +140,10 @@ def plot_bifurcation(f, *, var="x_n", ax=None):
     lines = []
     for sign in _directions(f):
         x, y = section_points(f, "time", var, sign)
-        lines.append(_cloud(ax, x, y, SWEEP_COLOUR[sign or 1], f"Γn{_tag(sign)}", size))
+        lines.append(_cloud(ax, x, y, SWEEP_COLOUR[sign or 1], f"Γn{_tag(sign)}", size, sign))
     ax.set_ylabel(f"{state_label(var)} in Γn")
     if len(lines) > 1:
-        ax.legend(loc="upper right", fontsize=7, markerscale=8 / size, frameon=True)
+        _outside_legend(ax, markerscale=4 / size)
     return lines
 
 
@@ -140,21 +153,24 @@ def plot_impacts(f, *, ax=None):
     Returns
     -------
     list of Line2D
-        The clouds Γp then Γq for each sweep direction (up first).  A section without points
-        still has its (empty) cloud, so the legend always names both.
+        The clouds Γp then Γq for each sweep direction (up first).  Γq has a cloud, and a legend
+        entry, only when the sweep has back-side impacts.
     """
     ax = axes_or_current(ax)
     col = "dx_n"
     size = marker_size(f.sections["drive"].point.size + f.sections["back"].point.size)
+    sections = [("drive", "drive-side impacts")]
+    if f.sections["back"].point.size:
+        sections.append(("back", "back-side impacts"))
     lines = []
     for sign in _directions(f):
-        for section, what in (("drive", "drive-side impacts"), ("back", "back-side impacts")):
+        for section, what in sections:
             x, y = section_points(f, section, col, sign)
             label = f"{SECTION_NAMES[section]}: {what}{_tag(sign)}"
-            lines.append(_cloud(ax, x, y, IMPACT_COLOUR[section, sign or 1], label, size))
+            lines.append(_cloud(ax, x, y, IMPACT_COLOUR[section, sign or 1], label, size, sign))
     ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
     ax.set_ylabel(f"impact velocity {state_label(col)}")
-    ax.legend(loc="upper right", fontsize=7, markerscale=8 / size, frameon=True, ncol=2 if len(lines) > 2 else 1)
+    _outside_legend(ax, markerscale=4 / size)
     return lines
 
 
@@ -179,7 +195,7 @@ def plot_tle(f, *, ax=None):
     zero = ax.axhline(0.0, color="tab:red", lw=0.8, ls="--", label="TLE = 0")
     ax.set_ylabel("TLE λ₁")
     if len(lines) > 1:
-        ax.legend(loc="upper right", fontsize=7)
+        _outside_legend(ax)
     return TleArtists(lines, zero)
 
 
@@ -200,19 +216,20 @@ def plot_floquet(f, *, ax=None):
     """
     ax = axes_or_current(ax)
     points = []
-    size = marker_size(f.points)
+    size = marker_size(f.points) + 0.8
     for sign in _directions(f):
         rows = _row_mask(f, sign) & np.isfinite(f.floquet_modulus)
         for kind, (marker, colour, text) in KIND_STYLE.items():
             sel = rows & (f.critical == kind)
             if np.any(sel):
-                (line,) = ax.plot(f.value[sel], f.floquet_modulus[sel], ls="none", marker=marker, ms=size + 0.8,
-                                  mew=0.0, color=colour, label=f"{text}{_tag(sign)}")
+                style = dict(mfc="none", ms=2.0 * size, mew=0.5) if sign == -1 else dict(ms=size, mew=0.0)
+                (line,) = ax.plot(f.value[sel], f.floquet_modulus[sel], ls="none", marker=marker, color=colour,
+                                  label=f"{text}{_tag(sign)}", **style)
                 points.append(line)
     unit = ax.axhline(1.0, color="0.3", lw=0.8, ls="--")
     ax.set_ylabel("|μ_max|")
     if points:
-        ax.legend(loc="lower left", fontsize=7, ncol=len(points))
+        _outside_legend(ax)
     return FloquetArtists(points, unit)
 
 
@@ -298,7 +315,7 @@ class StripArtists(NamedTuple):
     key: list          # (name, colour) of the bands without text, for a legend (see strip_key)
 
 
-def plot_strip(f, *, ax=None):
+def plot_strip(f, *, ax=None, xlim=None):
     """The n-p-q strip: each interval of one label as a band with its label; transitions marked.
 
     One row per sweep direction (up above down).  Bands are coloured by label (by motion class
@@ -306,7 +323,8 @@ def plot_strip(f, *, ax=None):
     Transitions, the edges between two computed bands, are vertical lines; their values (the
     first value of the band on the right, as ``bevelsweep info`` prints it) are written above the
     strip where they do not overlap, in the colour of their sweep direction.  Rows not computed
-    yet are white, hatched.
+    yet are white, hatched.  With ``xlim`` the strip is drawn for those limits (its texts sized and
+    its transition values chosen for them).
 
     Returns
     -------
@@ -323,7 +341,7 @@ def plot_strip(f, *, ax=None):
         rows = _row_mask(f, sign)
         per_row.append(label_bands(f.value[rows], f.label[rows], f.motion[rows], done[rows]))
     colours = band_colours([b for bands in per_row for b in bands])
-    x0, x1 = _x_limits(f)
+    x0, x1 = xlim or _x_limits(f)
     ax.set_xlim(x0, x1)
     fig = ax.figure
     if fig.get_layout_engine() is not None:
@@ -353,7 +371,7 @@ def plot_strip(f, *, ax=None):
         lc = LineCollection(segs, colors="0.2", linewidths=0.6)
         ax.add_collection(lc)
         collections.append(lc)
-        candidates += [(w, x, v, sign) for x, w, v in edges]
+        candidates += [(w, x, v, sign) for x, w, v in edges if x0 <= x <= x1]
     values = _transition_values(ax, candidates, pt_per_unit, digits)
     key = _key(data, texts, colours)
     ax.set_ylim(0.0, 1.0)
@@ -461,12 +479,12 @@ def _transition_lines(ax, strip):
                   zorder=0)
 
 
-def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5)):
+def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), style=DEFAULT_STYLE):
     """The combined figure: strip, bifurcation diagram, impact sections, TLE and |μ_max| on one parameter axis."""
     fig = Figure(figsize=figsize, layout="constrained")
     axes = fig.subplots(5, 1, sharex=True,
                         gridspec_kw={"height_ratios": [0.55 * len(_directions(f)), 3.0, 2.2, 1.6, 1.3]})
-    strip = plot_strip(f, ax=axes[0])
+    strip = plot_strip(f, ax=axes[0], xlim=style.xlim)
     plot_bifurcation(f, var=var, ax=axes[1])
     plot_impacts(f, ax=axes[2])
     plot_tle(f, ax=axes[3])
@@ -476,46 +494,50 @@ def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5)):
         _transition_lines(ax, strip)
         ax.grid(alpha=0.25, lw=0.5)
     axes[-1].set_xlabel(parameter_label(f.parameter))
-    axes[0].set_xlim(*_x_limits(f))
-    _titles(fig, f)
+    axes[0].set_xlim(*(style.xlim or _x_limits(f)))
+    if style.ylim:
+        axes[1].set_ylim(*style.ylim)
+    _titles(fig, f, style)
     return fig
 
 
-def _titles(fig, f):
-    """The title; for an incomplete file in red, with what is missing on a second line."""
+def _titles(fig, f, style=DEFAULT_STYLE):
+    """The title; for an incomplete file in red, with what is missing on a second line (that one always)."""
     caption = missing_caption(f)
     if caption:
-        fig.suptitle(f"{title(f)}\n{caption}", fontsize=11, color="tab:red")
-    else:
+        fig.suptitle(f"{title(f)}\n{caption}" if style.title else caption, fontsize=11, color="tab:red")
+    elif style.title:
         fig.suptitle(title(f), fontsize=11)
 
 
-PANELS = {  # file stem: (drawing function, height in inches)
-    "strip": (lambda f, ax, var: plot_strip(f, ax=ax), 2.0),
-    "bifurcation": (lambda f, ax, var: plot_bifurcation(f, var=var, ax=ax), 4.5),
-    "impacts": (lambda f, ax, var: plot_impacts(f, ax=ax), 4.0),
-    "tle": (lambda f, ax, var: plot_tle(f, ax=ax), 3.2),
-    "floquet": (lambda f, ax, var: plot_floquet(f, ax=ax), 3.0),
+PANELS = {  # file stem: (drawing function (file, axes, variable, x limits), height in inches)
+    "strip": (lambda f, ax, var, xlim: plot_strip(f, ax=ax, xlim=xlim), 2.0),
+    "bifurcation": (lambda f, ax, var, xlim: plot_bifurcation(f, var=var, ax=ax), 4.5),
+    "impacts": (lambda f, ax, var, xlim: plot_impacts(f, ax=ax), 4.0),
+    "tle": (lambda f, ax, var, xlim: plot_tle(f, ax=ax), 3.2),
+    "floquet": (lambda f, ax, var, xlim: plot_floquet(f, ax=ax), 3.0),
 }
 
 
-def panel_figure(f, panel, *, var="x_n"):
+def panel_figure(f, panel, *, var="x_n", style=DEFAULT_STYLE):
     """One panel of the combined figure on its own."""
     draw, height = PANELS[panel]
     fig = Figure(figsize=(10.0, height + (0.4 if missing_caption(f) else 0.0)), layout="constrained")
     ax = fig.subplots()
-    art = draw(f, ax, var)
+    art = draw(f, ax, var, style.xlim)
     if panel == "strip":
         strip_key(fig, art)
-    ax.set_xlim(*_x_limits(f))
+    ax.set_xlim(*(style.xlim or _x_limits(f)))
+    if style.ylim and panel == "bifurcation":
+        ax.set_ylim(*style.ylim)
     ax.set_xlabel(parameter_label(f.parameter))
     if panel != "strip":
         ax.grid(alpha=0.25, lw=0.5)
-    _titles(fig, f)
+    _titles(fig, f, style)
     return fig
 
 
-def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):
+def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n", style=DEFAULT_STYLE):
     """Write the combined figure ``sweep.<fmt>`` and each panel on its own into ``out_dir``.
 
     Parameters
@@ -524,6 +546,7 @@ def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):
     out_dir : path, created if needed
     fmt : "png", "pdf" or "svg"
     var : str, the state variable of the bifurcation panel
+    style : Style, resolution, title and axis limits
 
     Returns
     -------
@@ -535,9 +558,9 @@ def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n"):
     state_label(var)  # checks the name
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [save(sweep_figure(f, var=var), out / f"sweep.{fmt}")]
+    paths = [save(sweep_figure(f, var=var, style=style), out / f"sweep.{fmt}", style)]
     for panel in PANELS:
-        paths.append(save(panel_figure(f, panel, var=var), out / f"{panel}.{fmt}"))
+        paths.append(save(panel_figure(f, panel, var=var, style=style), out / f"{panel}.{fmt}", style))
     return paths
 
 
