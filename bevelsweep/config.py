@@ -427,6 +427,40 @@ class SweepConfig(_Section):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class ContinuationConfig(_Section):
+    """``[continuation]``: periodic-orbit continuation in one parameter (``bevelsweep continue``, docs/model.md §11).
+
+    The branch starts at the config's point (``[parameters]``, the value of ``parameter`` there) and is
+    followed by pseudo-arclength continuation while the parameter stays in [``min``, ``max``].
+    """
+
+    SECTION: ClassVar[str] = "continuation"
+    parameter: str = _key("omega", _Choice(SWEEPABLE))
+    min: float = _key(0.5, _real())
+    max: float = _key(3.0, _real())
+    period: int = _key(0, _int(ge=0, le=64))
+    direction: str = _key("both", _Choice(("both", "up", "down")))
+    step: float = _key(0.01, _real(gt=0))
+    min_step: float = _key(1e-6, _real(gt=0))
+    max_step: float = _key(0.05, _real(gt=0))
+    max_steps: int = _key(400, _int(ge=1))
+    tolerance: float = _key(1e-10, _real(ge=1e-14, le=1e-4))
+    newton_iterations: int = _key(8, _int(ge=2, le=50))
+    fd_step: float = _key(1e-6, _real(ge=1e-10, le=1e-2))
+    locate_tolerance: float = _key(1e-8, _real(ge=1e-13, le=1e-2))
+    grazing: str = _key("stop", _Choice(("stop", "continue")))
+    switch_period_doubling: bool = _key(False, _FLAG)
+    samples_per_period: int = _key(256, _int(ge=16, le=65536))
+
+    def _check_together(self):
+        if not self.min < self.max:
+            raise ConfigError("continuation.max", self.max, f"must be > min = {self.min:g}")
+        if not self.min_step <= self.step <= self.max_step:
+            raise ConfigError("continuation.step", self.step,
+                              f"must lie in [min_step, max_step] = [{self.min_step:g}, {self.max_step:g}]")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class LyapunovConfig(_Section):
     """``[lyapunov]``: the top Lyapunov exponent (TLE)."""
 
@@ -459,8 +493,8 @@ class OutputConfig(_Section):
 
 
 SECTIONS = {cls.SECTION: cls for cls in (GearConfig, ParametersConfig, ModelConfig, IntegrationConfig,
-                                         InitialConfig, SweepConfig, LyapunovConfig, LabelConfig,
-                                         OutputConfig)}  # TOML section name -> dataclass, in file order
+                                         InitialConfig, SweepConfig, ContinuationConfig, LyapunovConfig,
+                                         LabelConfig, OutputConfig)}  # TOML section name -> dataclass, in file order
 
 
 def _parameter_check(name):
@@ -483,6 +517,7 @@ class Config:
     integration: IntegrationConfig = field(default_factory=IntegrationConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
     sweep: SweepConfig = field(default_factory=SweepConfig)
+    continuation: ContinuationConfig = field(default_factory=ContinuationConfig)
     lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
     label: LabelConfig = field(default_factory=LabelConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
@@ -501,6 +536,16 @@ class Config:
             except _Invalid as bad:
                 raise ConfigError(f"sweep.{key}", value,
                                   f"{bad.reason} (the range of [parameters] {sweep.parameter})") from None
+        # the continuation range must be valid for its parameter
+        cont = self.continuation
+        check = _parameter_check(cont.parameter)
+        for key in ("min", "max"):
+            value = getattr(cont, key)
+            try:
+                check(value)
+            except _Invalid as bad:
+                raise ConfigError(f"continuation.{key}", value,
+                                  f"{bad.reason} (the range of [parameters] {cont.parameter})") from None
 
     def replace_parameter(self, name: str, value) -> "Config":
         """A copy with ``[parameters] name = value``, checked; for the (x, y, z) keys a number sets all three.
