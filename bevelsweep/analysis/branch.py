@@ -571,6 +571,74 @@ def doubled_branch(problem, branch, special, settings, note=None):
     return br
 
 
-__all__ = ["Branch", "BranchPoint", "SpecialPoint", "Failure", "KINDS", "BIFURCATIONS", "continue_branch",
+# --- from a config: the start, the branch, the branches switched to ----------------------------------------
+
+
+def start_value(cfg):
+    """The value of the continued parameter at the config's point (the first of an (x, y, z) triple)."""
+    value = getattr(cfg.parameters, cfg.continuation.parameter)
+    return float(value[0] if isinstance(value, tuple) else value)
+
+
+def continue_from(cfg, state=None, *, period=0, note=None):
+    """The branches of ``cfg``'s ``[continuation]``: the one through the start, then those switched to.
+
+    Parameters
+    ----------
+    cfg : Config; the start is its point ([parameters])
+    state : ndarray (14,), optional
+        A state on (or near) the start orbit; default: ``[initial]`` settled by the transient of
+        :func:`bevelsweep.analysis.point.simulate_point`, whose label also gives the period.
+    period : int, the period when ``[continuation] period`` is 0 and ``state`` is given (a sweep row's n)
+    note : callable, optional, receives a line for each special point found
+
+    Returns
+    -------
+    list of Branch
+
+    Raises
+    ------
+    ConfigError
+        When the start lies outside [min, max].
+    BevelsweepError
+        When no periodic orbit is found at the start.
+    """
+    from ..errors import ConfigError
+    from .point import simulate_point
+
+    settings = cfg.continuation
+    lam = start_value(cfg)
+    if not settings.min <= lam <= settings.max:
+        raise ConfigError(f"parameters.{settings.parameter}", lam, "the start of the continuation must lie in "
+                          f"[continuation] [min, max] = [{settings.min:g}, {settings.max:g}]", source=cfg.source)
+    n, label = settings.period or period, "given"
+    if state is None:
+        result = simulate_point(cfg)
+        state, label = result.final_state, result.label
+        n = n or result.n
+    if n == 0:
+        raise BevelsweepError(f"the start ({settings.parameter} = {lam:g}, {label}) has no period: set "
+                              "[continuation] period, or start from a periodic point")
+    problem = ShootingProblem(cfg, settings.parameter, n, fd_step=settings.fd_step,
+                              samples_per_period=settings.samples_per_period)
+    try:
+        main = continue_branch(problem, state, lam, settings, direction=settings.direction, note=note,
+                               origin=f"start at {settings.parameter} = {lam:g} ({label})")
+    except Failure as exc:
+        raise BevelsweepError(f"no periodic orbit of period {n} at the start ({settings.parameter} = {lam:g}): "
+                              f"{exc.reason}") from None
+    branches = [main]
+    if settings.switch_period_doubling:
+        for sp in [s for s in main.special if s.kind == "period-doubling"]:
+            try:
+                branches.append(doubled_branch(problem, main, sp, settings, note))
+            except Failure as exc:
+                if note:
+                    note(f"no doubled branch at {settings.parameter} = {sp.parameter:.10g}: {exc.reason}")
+    return branches
+
+
+__all__ = ["Branch", "BranchPoint", "SpecialPoint", "Failure", "KINDS", "BIFURCATIONS", "continue_branch", "continue_from",
+           "start_value",
            "doubled_branch", "follow", "start_point", "correct", "detect", "locate_bifurcation", "locate_change",
            "indicator", "ShootingProblem"]

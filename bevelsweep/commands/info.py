@@ -64,9 +64,13 @@ def info(path, echo=print):
     """
     from ..analysis.classify import MOTION_NAMES, Motion
     from ..errors import Status
+    from ..io.files import file_kind
     from ..io.read import read_sweep
     from ..sweeps.plan import DIRECTION_NAMES
 
+    if Path(path).exists() and file_kind(path) == "branch":
+        _branch_info(path, echo)
+        return
     f = read_sweep(path, sections=False)
     state = "complete" if f.complete else "incomplete (run the same command again to resume)"
     echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
@@ -106,10 +110,40 @@ def _orbit_lines(f, echo):
         echo(f"  trajectory: {t.size} samples{span}")
 
 
+def _branch_info(path, echo):
+    """The summary of a branch file: its start, and each branch with its special points."""
+    from ..io.branch import read_branch
+    from .continuation import special_line
+
+    f = read_branch(path)
+    echo(f"{f.path}: bevelsweep branch file (bevelsweep {f.version}), {len(f.branches)} branch"
+         f"{'es' if len(f.branches) != 1 else ''} in {f.parameter}")
+    echo(f"  start: {f.start}")
+    if f.config is not None:
+        c = f.config.continuation
+        echo(f"  continuation: {c.parameter} in [{c.min:g}, {c.max:g}], steps {c.min_step:g} .. {c.max_step:g}, "
+             f"tolerance {c.tolerance:g}, located to {c.locate_tolerance:g}, grazing: {c.grazing}")
+    else:
+        echo(f"  configuration: does not load with this version ({f.config_error})")
+    for br in f.branches:
+        lam, stable = br.data[f.parameter], br.data["stable"].astype(bool)
+        echo(f"  branch {br.name}: period {br.period}, {lam.size} points, {f.parameter} {lam.min():.6g} .. "
+             f"{lam.max():.6g}, {int(stable.sum())} stable ({br.origin})")
+        for direction, reason in br.stops.items():
+            echo(f"    ends ({direction}): {reason}")
+        sp = br.special
+        for i in range(sp["kind"].size):
+            if sp["kind"][i] in ("start", "end"):
+                continue
+            mu = complex(sp["multiplier_real"][i], sp["multiplier_imag"][i])
+            echo("    " + special_line(sp["kind"][i], float(sp[f.parameter][i]), f.parameter, mu,
+                                       float(sp["bracket"][i]), sp["note"][i]))
+
+
 @click.command("info")
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
 def command(file):
-    """What a sweep or orbit file holds: configuration, points done, motion classes, label intervals.
+    """What a sweep, orbit or branch file holds: configuration, points, motion classes, labels, special points.
 
     \b
     Example:

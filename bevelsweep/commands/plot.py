@@ -1,10 +1,11 @@
-"""``bevelsweep plot``: the figures of a sweep, orbit or mesh file.
+"""``bevelsweep plot``: the figures of a sweep, orbit, mesh or branch file.
 
 Example::
 
     bevelsweep plot omega.h5                      # omega_plots/sweep.png, strip.png, bifurcation.png, ...
     bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
     bevelsweep plot drive.h5                      # an orbit file: orbit.png, phase.png, force.png, ...
+    bevelsweep plot branch.h5 --sweep omega.h5    # a branch file over a sweep: branch.png
 """
 
 from pathlib import Path
@@ -16,15 +17,16 @@ from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
+def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, echo=print, warn=echo_err):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
     ----------
-    path : path of a sweep, orbit or mesh file
+    path : path of a sweep, orbit, mesh or branch file
     out_dir : path, optional (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
-    var : str, optional, state variable of a sweep's bifurcation diagram (default x_n)
+    var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n)
+    sweep : path, optional, a sweep drawn under the branches of a branch file
     echo : callable, receives each ``wrote <path>`` line (stdout)
     warn : callable, receives warnings such as "412 of 1000 points computed" (stderr)
 
@@ -34,7 +36,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
     """
     from ..plotting import plot_file
 
-    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn)
+    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn, sweep=sweep)
     for p in paths:
         echo(f"wrote {p}")
     return paths
@@ -49,17 +51,22 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err):
 @click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
               help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
                    + ", ".join(STATE_NAMES) + ").")
-def command(file, out_dir, fmt, var):
-    """Figures of a sweep, orbit or mesh file; the kind is read from the file.
+@click.option("--sweep", type=click.Path(dir_okay=False, path_type=Path), metavar="SWEEP",
+              help="For a branch file: draw the branches over this sweep of the same parameter (default: the "
+                   "sweep the branch started from, if any).")
+def command(file, out_dir, fmt, var, sweep):
+    """Figures of a sweep, orbit, mesh or branch file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
     figure and each on its own (paper Figs. 13, 16, 18). An orbit: phase portrait with Poincaré points, F_m and
     the pair forces (Figs. 10-12). A mesh file: the mesh plots. A sweep still running or interrupted is drawn
-    as far as it is complete, with a note on stderr and in the figures.
+    as far as it is complete, with a note on stderr and in the figures. A branch file (bevelsweep continue): its
+    branches over the bifurcation diagram of a sweep (--sweep), stable solid, unstable dashed, special points marked.
 
     \b
     Example:
       bevelsweep plot omega.h5
       bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
+      bevelsweep plot branch.h5 --sweep omega.h5
     """
-    plot(file, out_dir=out_dir, fmt=fmt, var=var, echo=click.echo, warn=echo_err)
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, sweep=sweep, echo=click.echo, warn=echo_err)

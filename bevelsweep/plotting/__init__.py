@@ -4,7 +4,9 @@
   diagram, the impact sections and the TLE (paper Figs. 13, 16, 18);
 * orbit files (``bevelsweep orbit``): :mod:`bevelsweep.plotting.orbit`, phase portrait with Poincaré
   points, F_m and the pair forces (Figs. 10–12);
-* mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8).
+* mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8);
+* branch files (``bevelsweep continue``): :mod:`bevelsweep.plotting.branch`, the branches over the
+  brute-force diagram of a sweep, stable solid and unstable dashed, special points by type.
 
 matplotlib is imported by the submodules only, so importing this package costs nothing.
 """
@@ -27,7 +29,7 @@ def default_out_dir(path):
 
 
 def file_kind(path):
-    """"sweep", "orbit" or "mesh"; raises :class:`BevelsweepError` for anything else."""
+    """"sweep", "orbit", "mesh" or "branch"; raises :class:`BevelsweepError` for anything else."""
     from ..errors import BevelsweepError
     from ..io.files import file_kind
 
@@ -37,15 +39,15 @@ def file_kind(path):
     if path.is_dir():
         raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
     kind = file_kind(path)
-    if kind not in ("sweep", "orbit", "mesh"):
+    if kind not in ("sweep", "orbit", "mesh", "branch"):
         what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
-        raise BevelsweepError(f"{path} is {what}; plot a sweep, orbit or mesh file "
-                              "(bevelsweep run, orbit or mesh -o)")
+        raise BevelsweepError(f"{path} is {what}; plot a sweep, orbit, mesh or branch file "
+                              "(bevelsweep run, orbit, mesh -o or continue)")
     return kind
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
-    """Write the figures of a sweep, orbit or mesh file; returns the paths written.
+def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr, sweep=None):
+    """Write the figures of a sweep, orbit, mesh or branch file; returns the paths written.
 
     Parameters
     ----------
@@ -55,6 +57,8 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
         ``bevelsweep.config.STATE_NAMES``; default x_n)
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
+    sweep : path, optional, for a branch file: the sweep drawn underneath (default: the sweep the
+        branch started from, when that file is there)
 
     Returns
     -------
@@ -74,6 +78,10 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
         raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES)}")
     kind = file_kind(path)
     out = Path(out_dir) if out_dir is not None else default_out_dir(path)
+    if sweep is not None and kind != "branch":
+        warn(f"{path}: --sweep applies to branch files only; ignored")
+    if kind == "branch":
+        return _plot_branch(path, out, fmt=fmt, var=var or DEFAULT_VAR, sweep=sweep, warn=warn)
     if kind != "sweep" and var is not None:
         warn(f"{path}: --var applies to sweep files only; ignored for {'an' if kind == 'orbit' else 'a'} {kind} file")
     if kind == "sweep":
@@ -97,6 +105,24 @@ def _plot_sweep(path, out, *, fmt, var, warn):
         warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
              "drawing what is complete")
     return write_sweep_plots(f, out, fmt=fmt, var=var)
+
+
+def _plot_branch(path, out, *, fmt, var, sweep, warn):
+    from ..errors import BevelsweepError
+    from ..io.branch import read_branch
+    from ..io.read import read_sweep
+    from .branch import write_branch_plots
+
+    f = read_branch(path)
+    if sweep is None and f.sweep_file:
+        sweep = Path(f.sweep_file)
+        if not sweep.exists():
+            warn(f"{path}: the sweep it started from, {sweep}, is not there; drawing the branches alone")
+            sweep = None
+    swept = read_sweep(sweep, what="sweep") if sweep is not None else None
+    if swept is not None and swept.parameter != f.parameter:
+        raise BevelsweepError(f"{sweep} sweeps {swept.parameter}, the branches follow {f.parameter}")
+    return write_branch_plots(f, out, sweep=swept, fmt=fmt, var=var)
 
 
 def _plot_mesh(path, out):

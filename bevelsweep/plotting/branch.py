@@ -1,0 +1,129 @@
+"""Branch plots: periodic-orbit branches over the brute-force bifurcation diagram of the same parameter.
+
+Two panels share the parameter axis: the section points x_n (or another state variable) of every
+branch, stable solid and unstable dashed, over the Γn cloud of a sweep when one is given, with the
+special points marked by type; and the largest Floquet multiplier modulus |μ_max| along each
+branch with the unit line.  Each ``plot_*`` draws on ``ax`` (pyplot's current axes when None) and
+returns its artists; :func:`write_branch_plots` writes the figure.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..config import STATE_NAMES
+from .common import axes_or_current, parameter_label, save, state_label
+
+BRANCH_COLOURS = ("tab:blue", "tab:red", "tab:purple", "tab:brown", "tab:olive", "tab:cyan")  # branch 0, 1, ...
+SWEEP_COLOUR = "0.65"  # the brute-force Γn cloud underneath
+MARKERS = {  # special point kind -> (marker, colour, legend text)
+    "fold": ("s", "black", "fold"),
+    "branch-point": ("P", "black", "branch point"),
+    "period-doubling": ("^", "tab:green", "period doubling"),
+    "neimark-sacker": ("D", "tab:orange", "Neimark–Sacker"),
+    "grazing": ("X", "tab:red", "grazing"),
+    "clearance-grazing": ("+", "0.3", "clearance grazing"),
+}
+
+
+def _runs(stable):
+    """(start, stop) of the runs of equal stability, each sharing its first point with the run before."""
+    edges = np.flatnonzero(np.diff(stable.astype(int))) + 1
+    bounds = np.r_[0, edges, stable.size]
+    return [(max(a - 1, 0), b) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def _lines(ax, x, ys, stable, colour, label):
+    """x against each column of ys, solid where stable, dashed where not."""
+    out = []
+    for a, b in _runs(stable):
+        style = "-" if stable[min(a + 1, b - 1)] else "--"
+        for col in range(ys.shape[1]):
+            (line,) = ax.plot(x[a:b], ys[a:b, col], style, color=colour, lw=1.1,
+                              label=label if not out else None)
+            out.append(line)
+    return out
+
+
+def plot_branches(f, *, sweep=None, var="x_n", ax=None):
+    """The branches' section points against the parameter, over the sweep's Γn cloud.
+
+    Parameters
+    ----------
+    f : BranchFile
+    sweep : SweepFile, optional, read with ``sections=True``
+    var : str, a name of :data:`STATE_NAMES`
+
+    Returns
+    -------
+    dict: "sweep" (Line2D or None), "branches" (list of lists of Line2D), "special" ({kind: Line2D})
+    """
+    ax = axes_or_current(ax)
+    col = STATE_NAMES.index(var)
+    out = {"sweep": None, "branches": [], "special": {}}
+    if sweep is not None:
+        sec = sweep.sections["time"]
+        (out["sweep"],) = ax.plot(sweep.value[sec.point], sec.state[:, col], ls="none", marker="o", ms=1.2, mew=0.0,
+                                  color=SWEEP_COLOUR, rasterized=True, label="sweep, Γn")
+    specials = {}
+    for i, br in enumerate(f.branches):
+        colour = BRANCH_COLOURS[i % len(BRANCH_COLOURS)]
+        ys = br.data["sections"][:, :, col]
+        out["branches"].append(_lines(ax, br.data[f.parameter], ys, br.data["stable"].astype(bool), colour,
+                                      f"branch {br.name}: period {br.period}"))
+        for k, kind in enumerate(br.special["kind"]):
+            if kind in MARKERS:
+                pts = br.special["sections"][k, :, col]
+                specials.setdefault(kind, []).extend((br.special[f.parameter][k], y) for y in pts)
+    for kind, pts in specials.items():
+        marker, colour, text = MARKERS[kind]
+        x, y = np.array(pts).T
+        (out["special"][kind],) = ax.plot(x, y, ls="none", marker=marker, ms=6, mfc="none" if kind == "fold" else colour,
+                                          mec=colour, mew=1.2, label=text, zorder=5)
+    ax.set_ylabel(f"{state_label(var)} in Γn")
+    return out
+
+
+def plot_modulus(f, *, ax=None):
+    """|μ_max| along each branch, stable solid, unstable dashed, with the unit line and the special points."""
+    ax = axes_or_current(ax)
+    lines = []
+    for i, br in enumerate(f.branches):
+        colour = BRANCH_COLOURS[i % len(BRANCH_COLOURS)]
+        lines.append(_lines(ax, br.data[f.parameter], br.data["modulus"][:, None], br.data["stable"].astype(bool),
+                            colour, f"branch {br.name}"))
+        for k, kind in enumerate(br.special["kind"]):
+            if kind in MARKERS:
+                marker, mc, _ = MARKERS[kind]
+                mu = complex(br.special["multiplier_real"][k], br.special["multiplier_imag"][k])
+                y = abs(mu) if np.isfinite(mu.real) else br.data["modulus"][br.special["point"][k]]
+                ax.plot([br.special[f.parameter][k]], [y], ls="none", marker=marker, ms=6, mec=mc, mew=1.2,
+                        mfc="none" if kind == "fold" else mc, zorder=5)
+    unit = ax.axhline(1.0, color="0.5", lw=0.7, ls=":")
+    ax.set_ylabel("|μ_max|")
+    return lines, unit
+
+
+def write_branch_plots(f, out_dir, *, sweep=None, fmt="png", var="x_n"):
+    """Write ``branch.<fmt>`` (both panels) into ``out_dir``; returns the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig = Figure(figsize=(9.0, 6.4), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1.3))
+    plot_branches(f, sweep=sweep, var=var, ax=top)
+    plot_modulus(f, ax=bottom)
+    top.legend(loc="best", fontsize=7, markerscale=1.0, frameon=True, ncol=2)
+    bottom.set_xlabel(parameter_label(f.parameter))
+    lo = min(float(np.min(b.data[f.parameter])) for b in f.branches)
+    hi = max(float(np.max(b.data[f.parameter])) for b in f.branches)
+    if sweep is not None:
+        lo, hi = min(lo, float(np.min(sweep.value))), max(hi, float(np.max(sweep.value)))
+    pad = 0.01 * (hi - lo) if hi > lo else 0.05
+    bottom.set_xlim(lo - pad, hi + pad)
+    top.set_title(f"periodic-orbit branches in {f.parameter}" + (" over the sweep" if sweep is not None else ""),
+                  fontsize=9)
+    return [save(fig, out_dir / f"branch.{fmt}")]
+
+
+__all__ = ["plot_branches", "plot_modulus", "write_branch_plots", "MARKERS"]
