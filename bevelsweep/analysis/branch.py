@@ -123,11 +123,12 @@ class SpecialPoint:
 
     kind: str                 # one of KINDS
     parameter: float          # λ
-    index: int                # the branch point before it (branch order); for "start"/"end" the point itself
+    index: int                # the branch point before it in branch order (it lies between index and index + 1)
     point: BranchPoint = None  # the located orbit (for a grazing: the last one of the old signature)
     bracket: float = math.nan  # the arclength bracket reached by the location
     multiplier: complex = complex(math.nan, math.nan)  # the critical multiplier
     note: str = ""            # e.g. the stop reason of an end, the signatures of a grazing
+    on_point: bool = False    # the special point is the branch point ``index`` itself (an end, a grazing end)
 
 
 @dataclass
@@ -417,6 +418,7 @@ def follow(problem, start, template, settings, note=None):
                 if before is not cur:
                     points.append(before)
                     g.index = index + 1
+                g.on_point = True
                 special.append(g)
                 return points, special, f"grazing: the impact signature changes ({g.note})"
             special.append(g)
@@ -484,21 +486,21 @@ def _assemble(problem, start, down, up, origin):
     offset = len(d_points)
     flipped = {id(p) for p in d_points}
     for sp in d_special:  # position i of the down run (start = 0) is point offset - i in branch order
-        sp.index = offset - sp.index
+        sp.index = offset - sp.index - (0 if sp.on_point else 1)
         if sp.point is not None and id(sp.point) not in flipped:
             sp.point.tangent = -sp.point.tangent
             flipped.add(id(sp.point))
     for sp in u_special:
         sp.index = offset + sp.index
-    br.special = [SpecialPoint("start", start.parameter, offset, start)]
+    br.special = [SpecialPoint("start", start.parameter, offset, start, on_point=True)]
     br.special += sorted(d_special, key=lambda s: s.index) + sorted(u_special, key=lambda s: s.index)
     if d_stop is not None:
         br.stops["down"] = d_stop
-        br.special.insert(0, SpecialPoint("end", br.points[0].parameter, 0, br.points[0], note=d_stop))
+        br.special.insert(0, SpecialPoint("end", br.points[0].parameter, 0, br.points[0], note=d_stop, on_point=True))
     if u_stop is not None:
         br.stops["up"] = u_stop
         br.special.append(SpecialPoint("end", br.points[-1].parameter, len(br.points) - 1, br.points[-1],
-                                       note=u_stop))
+                                       note=u_stop, on_point=True))
     return br
 
 

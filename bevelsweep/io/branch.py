@@ -116,7 +116,8 @@ def _write_special(g, br, parameter, n):
     column(parameter, np.array([s.parameter for s in sps]), "1 (as [parameters] " + parameter + ")",
            f"the value of {parameter} at the special point")
     column("point", np.array([s.index for s in sps], dtype=np.int64), "1",
-           "the branch point it was located from (the last before it along the branch)")
+           "the branch point before it: it lies between this point and the next (an end or a grazing end: "
+           "this point itself)")
     column("bracket", np.array([s.bracket for s in sps]), "1",
            "arclength bracket of the location (bounds the error in the parameter; NaN: not located)")
     mu = np.array([s.multiplier for s in sps], dtype=complex)

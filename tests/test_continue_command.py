@@ -1,0 +1,136 @@
+"""``bevelsweep continue``: the command, its file (netCDF-style, readable by xarray), ``info`` and ``plot``, errors.
+
+The backlash oscillator (torsional, constant stiffness) keeps every run short.
+"""
+
+import h5py
+import numpy as np
+import pytest
+
+from bevelsweep.io.branch import read_branch
+
+from helpers import bevelsweep
+
+CONFIG = """
+[model]
+dofs = "torsional"
+stiffness = "constant"
+friction = false
+[parameters]
+omega = 0.7
+F = 0.1
+epsilon = 0.06
+zeta = 0.05
+D = 1.0
+[initial]
+x_n = 0.62
+dx_n = 0.095
+[integration]
+transient_periods = 200
+record_periods = 20
+[lyapunov]
+enabled = false
+[continuation]
+min = 0.5
+max = 1.0
+"""
+
+
+@pytest.fixture(scope="module")
+def branch_file(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("cont")
+    cfg = tmp / "osc.toml"
+    cfg.write_text(CONFIG)
+    done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
+    assert done.returncode == 0, done.stderr
+    return tmp, cfg, done
+
+
+def test_continue_writes_the_branch_and_prints_its_special_points(branch_file):
+    tmp, _, done = branch_file
+    lines = done.stdout.splitlines()
+    assert lines[0].startswith("branch 0: period 1") and lines[-1] == f"  wrote {tmp / 'branch.h5'}"
+    assert sum(line.lstrip().startswith("fold") for line in lines) == 2
+    assert "grazing" in done.stdout and "fold at omega = 0.53714575" in done.stderr
+    f = read_branch(tmp / "branch.h5")
+    (br,) = f.branches
+    kinds = list(br.special["kind"])
+    assert kinds.count("fold") == 2 and kinds[0] == "end" and kinds[-1] == "end"
+    assert br.data["sections"].shape == (br.data["omega"].size, 1, 14)
+    assert set(br.data["label"]) == {"1-1-0"} and br.stops.keys() == {"down", "up"}
+
+
+def test_the_file_is_netcdf_style(branch_file):
+    tmp, _, _ = branch_file
+    with h5py.File(tmp / "branch.h5", "r") as f:
+        assert f.attrs["kind"] == "branch" and f.attrs["parameter"] == "omega"
+
+        def check(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                assert "units" in obj.attrs and obj.attrs.get("description"), name
+                assert obj.is_scale or all(len(obj.dims[i]) == 1 for i in range(obj.ndim)), f"{name}: an axis " \
+                    "without a scale"
+
+        f.visititems(check)
+        g = f["branches/0"]
+        assert [d[0].name.rsplit("/", 1)[1] for d in g["sections"].dims] == ["point", "section", "state"]
+        assert [d[0].name.rsplit("/", 1)[1] for d in g["multiplier_real"].dims] == ["point", "multiplier"]
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    ds = xr.open_dataset(tmp / "branch.h5", group="branches/0", engine="h5netcdf")
+    assert ds["sections"].dims == ("point", "section", "state") and "omega" in ds.coords
+    assert list(ds["state"].values[-2:]) == ["x_n", "dx_n"] and ds["omega"].attrs["units"].startswith("1")
+    sp = xr.open_dataset(tmp / "branch.h5", group="branches/0/special", engine="h5netcdf")
+    assert list(sp["kind"].values).count("fold") == 2
+
+
+def test_info_lists_the_special_points(branch_file):
+    tmp, _, _ = branch_file
+    done = bevelsweep("info", tmp / "branch.h5")
+    assert done.returncode == 0, done.stderr
+    assert "bevelsweep branch file" in done.stdout and done.stdout.count("fold ") == 2
+    assert "ends (down): grazing" in done.stdout
+
+
+def test_plot_draws_the_branch_over_a_sweep(branch_file):
+    tmp, cfg, _ = branch_file
+    done = bevelsweep("run", cfg, "-o", tmp / "sweep.h5", "--no-progress", "-j", "1", "--set", "sweep.start=0.5",
+                      "--set", "sweep.stop=1.0", "--set", "sweep.points=26", "--set", "sweep.direction=both",
+                      "--set", "sweep.chunks=1")
+    assert done.returncode == 0, done.stderr
+    done = bevelsweep("plot", tmp / "branch.h5", "--sweep", tmp / "sweep.h5", "-o", tmp / "plots")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"wrote {tmp / 'plots' / 'branch.png'}"
+    assert (tmp / "plots" / "branch.png").stat().st_size > 10_000
+
+
+def test_continue_from_a_sweep_row(branch_file):
+    tmp, cfg, _ = branch_file
+    if not (tmp / "sweep.h5").exists():
+        pytest.skip("needs the sweep of test_plot_draws_the_branch_over_a_sweep")
+    done = bevelsweep("continue", cfg, "--from", tmp / "sweep.h5", "--at", 0.9, "-o", tmp / "from_row.h5",
+                      "--set", "continuation.direction=up")
+    assert done.returncode == 0, done.stderr
+    f = read_branch(tmp / "from_row.h5")
+    assert f.start.startswith("row ") and "omega = 0.9" in f.start and f.sweep_file == str(tmp / "sweep.h5")
+    assert f.branches[0].data["omega"][0] == pytest.approx(0.9)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "continuation.min=0.8"], "[parameters] omega = 0.7: the start of the continuation must lie in"),
+    (["--set", "continuation.max=0.4"], "[continuation] max = 0.4: must be > min = 0.5"),
+    (["--set", "continuation.grazing=go"], "[continuation] grazing = 'go': must be one of \"stop\", \"continue\""),
+    (["--at", "0.9"], "--at and --row need --from SWEEP"),
+])
+def test_bad_input_is_one_clean_line(branch_file, args, message):
+    tmp, cfg, _ = branch_file
+    done = bevelsweep("continue", cfg, "-o", tmp / "bad.h5", *args)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
+
+
+def test_an_existing_file_needs_overwrite(branch_file):
+    tmp, cfg, _ = branch_file
+    done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
+    assert done.returncode == 2 and "exists; choose another output file or pass --overwrite" in done.stderr
+    assert np.isfinite(read_branch(tmp / "branch.h5").branches[0].data["omega"]).all()
