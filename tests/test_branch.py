@@ -173,3 +173,18 @@ def test_multiple_shooting_of_the_doubled_orbit_agrees_with_single_shooting():
     assert np.max(np.abs(mono.state - x0)) < 1e-6 and np.max(np.abs(mono.strobe[0] - x1)) < 1e-6
     np.testing.assert_allclose(np.sort_complex(pt.multipliers), np.sort_complex(sorted_multipliers(mono.matrix)),
                                atol=1e-6)
+
+
+def test_continuing_through_the_grazings_follows_the_whole_branch():
+    """With grazing = "continue" the branch from the non-impacting orbit at ω = 0.5 goes through both grazings and
+    both folds to the ends of the range, as the oracle's single connected branch does (REPORT: 0.3 -> 2.0)."""
+    cfg = cfg_of(OSCILLATOR, "integration.rtol=1e-10", "integration.atol=1e-12", "parameters.omega=0.5",
+                 "continuation.min=0.3", "continuation.max=2.0", "continuation.grazing=continue")
+    br = continue_branch(_problem(cfg), cfg.initial.state(cfg.parameters), 0.5, cfg.continuation)
+    assert br.stops == {"down": "parameter range: omega = 0.3 reached", "up": "parameter range: omega = 2 reached"}
+    assert [(s.kind, s.note) for s in br.special if s.kind == "grazing"] == [
+        ("grazing", "1-0-0 -> 1-1-0"), ("grazing", "1-1-0 -> 1-0-0")]
+    values = {k: sorted(s.parameter for s in br.special if s.kind == k) for k in ("fold", "grazing")}
+    assert values["fold"] == pytest.approx([0.53714575190006, 0.80386598006816], abs=1e-8)
+    assert values["grazing"] == pytest.approx([0.7938615446479, 1.5742006306395], abs=1e-8)
+    assert br.points[0].label == br.points[-1].label == "1-0-0"

@@ -377,6 +377,9 @@ def follow(problem, start, template, settings, note=None):
     points, special = [], []
     cur, ds = start, settings.step
     lo, hi = settings.min, settings.max
+    for bound, outward in ((lo, -1.0), (hi, 1.0)):  # a start on a bound, its tangent pointing out: done
+        if cur.parameter == bound and np.sign(cur.tangent[-1]) == outward:
+            return points, special, f"parameter range: {problem.parameter} = {bound:g} reached"
     for _ in range(settings.max_steps):
         while True:  # one accepted step, or the end
             try:

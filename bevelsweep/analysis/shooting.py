@@ -16,8 +16,8 @@ have the period T), so every section is advanced from t = 0.  The Jacobian of G 
 
 M_i the one-period monodromy matrix from the variational equations with the saltation matrix at
 every impact (:func:`bevelsweep.analysis.floquet.monodromy`), and ∂P/∂λ a central finite
-difference with h = ``fd_step`` (1 + |λ|): truncation O(h²), and the integration error (rtol) over
-2h, which only slows Newton (the residual G is evaluated exactly) and tilts the predictor.  The
+difference with h = ``fd_step`` (1 + |λ|) (one-sided where λ ± h leaves the parameter's range, e.g.
+ε = 0): truncation O(h²), and the integration error (rtol) over 2h, which only slows Newton (the residual G is evaluated exactly) and tilts the predictor.  The
 Floquet multipliers of the orbit are the eigenvalues of M = M_{n−1} ⋯ M_1 M_0, the monodromy
 matrix of P^n at x_0.  For n = 1 this is single shooting.  Multiple shooting keeps each block
 the Jacobian of one period: the product M of an unstable orbit (|μ_max|ⁿ large) is not inverted.
@@ -138,8 +138,8 @@ def evaluate(problem, u, template, *, derivative=True):
     images = np.zeros((n, N_STATE))
     impacts = []
     h = problem.fd_step * (1.0 + abs(lam))
-    shifted = [(problem.at(lam + h), problem.at(lam - h))] if derivative else []
-    shifted_tables = [(model_tables(a), model_tables(b)) for a, b in shifted]
+    shifted = [_sides(problem, lam, h)] if derivative else []
+    shifted_tables = [(model_tables(a), model_tables(b)) for a, b, _ in shifted]
     for i in range(n):
         mono = monodromy(cfg, tables, X[i], 1)
         if mono.status != Status.OK or not np.all(np.isfinite(mono.state)):
@@ -153,7 +153,7 @@ def evaluate(problem, u, template, *, derivative=True):
         mats[i], images[i] = mono.matrix, mono.state
         impacts.append(mono.impacts)
         if derivative:
-            (cp, cm), (tp, tm) = shifted[0], shifted_tables[0]
+            (cp, cm, width), (tp, tm) = shifted[0], shifted_tables[0]
             ends = []
             for c, t in ((cp, tp), (cm, tm)):
                 tr = Trajectory(c, X[i], t)
@@ -161,8 +161,22 @@ def evaluate(problem, u, template, *, derivative=True):
                 if tr.status != Status.OK:
                     return Evaluation(G, J, mats, images, impacts, int(tr.status), MESSAGES[Status(tr.status)])
                 ends.append(tr.state[cols])
-            J[rows, -1] = (ends[0] - ends[1]) / (2.0 * h)
+            J[rows, -1] = (ends[0] - ends[1]) / width
     return Evaluation(G, J, mats, images, impacts, int(Status.OK))
+
+
+def _sides(problem, lam, h):
+    """The configs at λ + h and λ − h and their distance 2h; one-sided (λ, λ ± h) at the end of the parameter's range."""
+    from ..errors import ConfigError
+
+    try:
+        return problem.at(lam + h), problem.at(lam - h), 2.0 * h
+    except ConfigError:
+        pass
+    try:
+        return problem.at(lam + h), problem.at(lam), h
+    except ConfigError:
+        return problem.at(lam), problem.at(lam - h), h
 
 
 def scale(u):

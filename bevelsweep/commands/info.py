@@ -1,4 +1,4 @@
-"""``bevelsweep info``: what a sweep or orbit file holds.
+"""``bevelsweep info``: what a sweep, orbit or branch file holds.
 
 Example::
 
