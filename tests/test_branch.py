@@ -188,3 +188,17 @@ def test_continuing_through_the_grazings_follows_the_whole_branch():
     assert values["fold"] == pytest.approx([0.53714575190006, 0.80386598006816], abs=1e-8)
     assert values["grazing"] == pytest.approx([0.7938615446479, 1.5742006306395], abs=1e-8)
     assert br.points[0].label == br.points[-1].label == "1-0-0"
+
+
+def test_the_extrema_and_crossings_behind_the_surface_distances():
+    """x = 1.2 sin t on 16 samples per period: the extrema ±1.2 from the cubic Hermite interpolant (to its
+    O(h⁴) error), two crossings of each level inside (0, 1.2), found also when no sample lies beyond it."""
+    from bevelsweep.analysis.shooting import _crossings, _extrema
+
+    t = np.linspace(0.0, 2 * np.pi, 17) + 0.1
+    x, v = 1.2 * np.sin(t), 1.2 * np.cos(t)
+    where, values = _extrema(t, x, v)
+    assert sorted(values) == pytest.approx([-1.2, 1.2], abs=2e-4)
+    assert _crossings(x, where, values, 1.0) == 2 and _crossings(x, where, values, -1.0) == 2
+    assert np.max(x) < 1.199 and _crossings(x, where, values, 1.199) == 2  # between samples only
+    assert _crossings(x, where, values, 1.21) == 0

@@ -34,7 +34,7 @@ changes, x_n touches ±D tangentially and the map's Jacobian jumps (the saltatio
 or disappears).  The change is located by bisection in σ to ``locate_tolerance`` and recorded as a
 *grazing* point; with ``grazing = "stop"`` (the default) the branch ends there, with ``"continue"``
 it goes on with the new signature (the map is continuous there, and Newton converges on either
-side).  A change in the bearing-clearance excursions c (q_j = ±d touched, where the field is
+side).  A change in the clearance crossings c (q_j = ±d touched, where the field is
 continuous and the map C¹) is located the same way and recorded as *clearance grazing*; the
 branch goes on.
 

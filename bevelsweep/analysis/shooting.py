@@ -24,8 +24,9 @@ the Jacobian of one period: the product M of an unstable orbit (|μ_max|ⁿ larg
 
 The **signature** of an orbit is (n, p, q, c): its period, its drive-side and back-side impacts in n
 periods (x_n crossing ±D from the gap, the only switches where the field jumps, so the map's
-Jacobian changes when p or q does), and its excursions past the bearing clearance (local extrema
-of q_j beyond ±d).  The **distances to the switching surfaces** measure how near the orbit is to
+Jacobian changes when p or q does), and c, its crossings of the bearing-clearance surfaces
+q_j = ±d (sign changes between dense samples, and two for an extremum beyond the surface inside a
+sample interval).  The **distances to the switching surfaces** measure how near the orbit is to
 changing its signature: the smallest impact velocity |ẋ_n| (0 at a grazing impact), the smallest
 |x_n ∓ D| at a local extremum of x_n (a non-impacting approach to ±D) and the smallest ||q_j| − d|
 at a local extremum of a bearing coordinate.  The extrema are located on the cubic Hermite
@@ -201,7 +202,7 @@ class Surfaces:
 
     p: int                     # drive-side impacts in n periods
     q: int                     # back-side impacts in n periods
-    c: int                     # excursions of a bearing coordinate past ±d in n periods (0 in the torsional model)
+    c: int                     # crossings of the clearance surfaces q_j = ±d in n periods (0 in the torsional model)
     impact_velocity: float     # smallest |ẋ_n| at an impact
     approach_drive: float      # smallest |x_n − D| at a local extremum of x_n
     approach_back: float       # smallest |x_n + D| at a local extremum of x_n
@@ -209,8 +210,8 @@ class Surfaces:
 
 
 def _extrema(t, x, v):
-    """Values of x at the zeros of v between samples, on the cubic Hermite interpolant through (x, v)."""
-    out = []
+    """(sample interval, value of x) at the zeros of v between samples, on the cubic Hermite interpolant through (x, v)."""
+    where, out = [], []
     s = np.sign(v)
     for a in np.flatnonzero(s[:-1] * s[1:] < 0):
         h = t[a + 1] - t[a]
@@ -220,8 +221,19 @@ def _extrema(t, x, v):
         roots = np.roots([3 * c3, 2 * c2, d0]) if abs(c3) + abs(c2) > 0 else np.zeros(0)
         real = [r.real for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and -1e-9 <= r.real <= 1 + 1e-9]
         th = min(real, key=lambda r: abs(r - 0.5)) if real else (0.0 if abs(v[a]) < abs(v[a + 1]) else 1.0)
+        where.append(a)
         out.append(x0 + th * (d0 + th * (c2 + th * c3)))
-    return np.asarray(out)
+    return np.asarray(where, dtype=np.int64), np.asarray(out)
+
+
+def _crossings(x, where, values, level):
+    """Crossings of x = level: sign changes between samples, and two for each extremum beyond it inside an interval."""
+    g = x - level
+    count = int(np.count_nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0))
+    for a, e in zip(where, values):
+        if np.sign(g[a]) == np.sign(g[a + 1]) and np.sign(e - level) != np.sign(g[a]):
+            count += 2
+    return count
 
 
 def surfaces(problem, x0, lam):
@@ -243,14 +255,18 @@ def surfaces(problem, x0, lam):
     y = np.vstack([np.asarray(x0, dtype=float)[None, :], rec.samples_y])
     kinds = rec.impacts[:, 1] if rec.impacts.size else np.zeros(0)
     speeds = np.abs(rec.impacts[:, 2 + IV]) if rec.impacts.size else np.zeros(0)
-    ext = _extrema(t, y[:, IX], y[:, IV])
+    _, ext = _extrema(t, y[:, IX], y[:, IV])
     approach_drive = float(np.min(np.abs(ext - par.D))) if ext.size else math.nan
     approach_back = float(np.min(np.abs(ext + par.D))) if ext.size else math.nan
     c, clearance = 0, math.nan
     if problem.cols != [IX, IV] and par.d > 0:
-        values = np.concatenate([_extrema(t, y[:, j], y[:, j + 1]) for j in BEARING_COLUMNS])
+        values = []
+        for j in BEARING_COLUMNS:
+            where, ej = _extrema(t, y[:, j], y[:, j + 1])
+            c += _crossings(y[:, j], where, ej, par.d) + _crossings(y[:, j], where, ej, -par.d)
+            values.append(ej)
+        values = np.concatenate(values)
         if values.size:
-            c = int(np.count_nonzero(np.abs(values) > par.d))
             clearance = float(np.min(np.abs(np.abs(values) - par.d)))
     return Surfaces(p=int(np.count_nonzero(kinds > 0)), q=int(np.count_nonzero(kinds < 0)), c=c,
                     impact_velocity=float(speeds.min()) if speeds.size else math.nan,

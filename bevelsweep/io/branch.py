@@ -39,7 +39,7 @@ POINT_FIELDS = {
     "n": ("1", "period n of the orbit, mesh periods", lambda p: p.signature[0]),
     "p": ("1", "drive-side impacts in n periods (x_n crossing D upward)", lambda p: p.signature[1]),
     "q": ("1", "back-side impacts in n periods (x_n crossing -D downward)", lambda p: p.signature[2]),
-    "c": ("1", "excursions of a bearing coordinate past its clearance +-d in n periods", lambda p: p.signature[3]),
+    "c": ("1", "crossings of the bearing-clearance surfaces q_j = +-d in n periods", lambda p: p.signature[3]),
     "impact_velocity": ("1", "smallest |dx_n/dt| at an impact (NaN: no impact); 0 at a grazing impact",
                         lambda p: p.surfaces.impact_velocity),
     "approach_drive": ("1", "smallest |x_n - D| at a local extremum of x_n (a non-impacting approach to D)",
