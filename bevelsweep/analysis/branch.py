@@ -54,14 +54,15 @@ Dankowicz, H., Schilder, F. (2013). Recipes for Continuation. SIAM (COCO; the ``
 Leine, R. I., Nijmeijer, H. (2004). Dynamics and Bifurcations of Non-Smooth Mechanical Systems. Springer.
 """
 
+import copy
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..dynamics.model import N_STATE
 from ..errors import BevelsweepError
 from .shooting import ShootingProblem, evaluate, floquet, scale, surfaces
+from .trajectory import Trajectory, model_tables
 
 MAX_TURN = 0.5          # rad: a larger angle between consecutive tangents rejects the step (another branch)
 GROW, SHRINK = 1.5, 0.7  # step factors after an easy (<= 2 Newton steps) and a hard (> 3) correction
@@ -461,8 +462,6 @@ def start_point(problem, state, lam, settings):
     Failure
         When Newton does not converge (the reason says why).
     """
-    from .trajectory import Trajectory, model_tables
-
     cfg = problem.at(lam)
     tr = Trajectory(cfg, np.asarray(state, dtype=float), model_tables(cfg))
     rec = tr.advance(problem.period - 1, record=True) if problem.period > 1 else None
@@ -534,8 +533,6 @@ def continue_branch(problem, state, lam, settings, *, direction="both", note=Non
 
 def _oriented(point, sign):
     """A copy of ``point`` whose tangent has a λ-component of the sign of ``sign``."""
-    import copy
-
     p = copy.copy(point)
     if np.sign(p.tangent[-1]) != sign:
         p.tangent = -p.tangent

@@ -14,7 +14,8 @@ from ..config import load_config
 from ..errors import BevelsweepError
 from .options import config_options, echo_err
 
-SAME_MODEL = ("gear", "model")  # sections a sweep file must share with the config to give it a start
+SAME_MODEL = ("gear", "model")  # sections a sweep file must share with the config (and [parameters] but the
+                                # continued one) to give it a start
 
 
 def sweep_start(cfg, path, *, at=None, row=None):
@@ -35,6 +36,12 @@ def sweep_start(cfg, path, *, at=None, row=None):
             if getattr(f.config, name) != getattr(cfg, name):
                 raise BevelsweepError(f"{path} was computed with another [{name}] section than the config; "
                                       "continue with the config of the sweep")
+        mine = cfg.replace_parameter(param, float(f.value[0])).parameters
+        theirs = f.config.replace_parameter(param, float(f.value[0])).parameters
+        differ = [k for k in mine.__slots__ if getattr(mine, k) != getattr(theirs, k)]
+        if differ:
+            raise BevelsweepError(f"{path} was computed with other [parameters] ({', '.join(differ)}) than the "
+                                  "config; continue with the config of the sweep")
     done = f.done & (f.n > 0)
     if row is None:
         if at is None:
