@@ -1,10 +1,11 @@
-"""``bevelsweep plot``: the figures of a sweep, orbit or mesh file.
+"""``bevelsweep plot``: the figures of a sweep, orbit, mesh or branch file.
 
 Example::
 
     bevelsweep plot omega.h5                      # omega_plots/sweep.png, strip.png, bifurcation.png, ...
     bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
     bevelsweep plot drive.h5                      # an orbit file: orbit.png, phase.png, force.png, ...
+    bevelsweep plot branch.h5 --sweep omega.h5    # a branch file over a sweep: branch.png
 """
 
 from pathlib import Path
@@ -16,15 +17,16 @@ from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err, style=None):
+def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, echo=print, warn=echo_err, style=None):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
     ----------
-    path : path of a sweep, orbit or mesh file
+    path : path of a sweep, orbit, mesh or branch file
     out_dir : path, optional (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
-    var : str, optional, state variable of a sweep's bifurcation diagram (default x_n)
+    var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n)
+    sweep : path, optional, a sweep drawn under the branches of a branch file
     echo : callable, receives each ``wrote <path>`` line (stdout)
     warn : callable, receives warnings such as "412 of 1000 points computed" (stderr)
 
@@ -34,7 +36,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err, 
     """
     from ..plotting import plot_file
 
-    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn, style=style)
+    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn, sweep=sweep, style=style)
     for p in paths:
         echo(f"wrote {p}")
     return paths
@@ -49,6 +51,9 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err, 
 @click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
               help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
                    + ", ".join(STATE_NAMES) + ").")
+@click.option("--sweep", type=click.Path(dir_okay=False, path_type=Path), metavar="SWEEP",
+              help="For a branch file: draw the branches over this sweep of the same parameter (default: the "
+                   "sweep the branch started from, if any).")
 @click.option("--dpi", type=click.IntRange(20, 2400), help="Resolution of PNG files (and of the point clouds in pdf/svg).")
 @click.option("--title/--no-title", default=True, show_default=True,
               help="A title above each figure (journal figures carry captions instead).")
@@ -56,21 +61,23 @@ def plot(path, *, out_dir=None, fmt="png", var=None, echo=print, warn=echo_err, 
               help="Limits of the parameter axis of a sweep, or of x_n in an orbit's phase portrait.")
 @click.option("--ylim", type=float, nargs=2, metavar="LOW HIGH",
               help="Limits of the bifurcation diagram of a sweep, or of dx_n in an orbit's phase portrait.")
-def command(file, out_dir, fmt, var, dpi, title, xlim, ylim):
-    """Figures of a sweep, orbit or mesh file; the kind is read from the file.
+def command(file, out_dir, fmt, var, sweep, dpi, title, xlim, ylim):
+    """Figures of a sweep, orbit, mesh or branch file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
     figure and each on its own (paper Figs. 13, 16, 18). An orbit: phase portrait with Poincaré points, F_m and
     the pair forces (Figs. 10-12). A mesh file: the mesh plots. A sweep still running or interrupted is drawn
-    as far as it is complete, with a note on stderr and in the figures.
+    as far as it is complete, with a note on stderr and in the figures. A branch file (bevelsweep continue): its
+    branches over the bifurcation diagram of a sweep (--sweep), stable solid, unstable dashed, special points marked.
 
     \b
     Example:
       bevelsweep plot omega.h5
       bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
       bevelsweep plot omega.h5 --no-title --dpi 300 --xlim 1.0 1.5
+      bevelsweep plot branch.h5 --sweep omega.h5
     """
     from ..plotting.common import Style
 
     style = Style(dpi=dpi, title=title, xlim=tuple(xlim) if xlim else None, ylim=tuple(ylim) if ylim else None)
-    plot(file, out_dir=out_dir, fmt=fmt, var=var, echo=click.echo, warn=echo_err, style=style)
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, sweep=sweep, echo=click.echo, warn=echo_err, style=style)
