@@ -396,8 +396,33 @@ class InitialConfig(_Section):
 STATE_NAMES = tuple(f.name for f in fields(InitialConfig))  # the 14 state variables, paper order
 
 
+class _Grid:
+    """What ``[sweep]`` and ``[plane]`` share: a grid of ``values``, or ``linspace(start, stop, points)``."""
+
+    __slots__ = ()
+
+    def _check_together(self):
+        if not self.values and self.points > 1 and self.start == self.stop:
+            raise ConfigError(f"{self.SECTION}.stop", self.stop,
+                              f"must differ from start = {self.start:g} when points > 1 (an empty range); "
+                              "set points = 1 for a single value")
+
+    def grid(self):
+        """The values in the order given: ``values`` if any, else ``linspace(start, stop, points)``."""
+        import numpy as np
+
+        if self.values:
+            return np.array(self.values)
+        return np.linspace(self.start, self.stop, self.points)
+
+    @property
+    def size(self):
+        """The number of grid values."""
+        return len(self.values) if self.values else self.points
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
-class SweepConfig(_Section):
+class SweepConfig(_Grid, _Section):
     """``[sweep]``: the swept parameter, its grid, and how the grid is cut into parallel blocks."""
 
     SECTION: ClassVar[str] = "sweep"
@@ -411,19 +436,61 @@ class SweepConfig(_Section):
     chunks: int = _key(8, _int(ge=1))
     chunk_transient_periods: int = _key(1000, _int(ge=0))
 
-    def _check_together(self):
-        if not self.values and self.points > 1 and self.start == self.stop:
-            raise ConfigError("sweep.stop", self.stop,
-                              f"must differ from start = {self.start:g} when points > 1 (an empty range); "
-                              "set points = 1 for a single value")
+    @property
+    def directions(self):
+        """How many times the grid is run: 2 for ``direction = "both"``, else 1."""
+        return 2 if self.direction == "both" else 1
 
-    def grid(self):
-        """The swept values in the order given: ``values`` if any, else ``linspace(start, stop, points)``."""
+
+NO_PLANE = ""  # [plane] parameter of a plain sweep
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PlaneConfig(_Grid, _Section):
+    """``[plane]``: a second, outer, parameter axis; each of its values is a row, a sweep of ``[sweep]``."""
+
+    SECTION: ClassVar[str] = "plane"
+    parameter: str = _key(NO_PLANE, _Choice((NO_PLANE, *SWEEPABLE)))
+    start: float = _key(0.0, _real())
+    stop: float = _key(0.5, _real())
+    points: int = _key(100, _int(ge=1))
+    values: tuple[float, ...] = _key((), _List(_real()))
+
+    @property
+    def enabled(self):
+        return self.parameter != NO_PLANE
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BasinsConfig(_Section):
+    """``[basins]``: a grid of initial states over two state variables, and when two starts share an attractor."""
+
+    SECTION: ClassVar[str] = "basins"
+    variables: tuple[str, str] = _key(("x_n", "dx_n"), _List(_Choice(STATE_NAMES), 2, "first axis, second axis"))
+    start: tuple[float, float] = _key((-3.0, -3.0), _List(_real(), 2, "first axis, second axis"))
+    stop: tuple[float, float] = _key((3.0, 3.0), _List(_real(), 2, "first axis, second axis"))
+    points: tuple[int, int] = _key((41, 41), _List(_int(ge=1), 2, "first axis, second axis"))
+    chunks: int = _key(16, _int(ge=1))
+    tolerance: float = _key(1e-4, _real(gt=0, lt=1))
+    box_overlap: float = _key(0.5, _real(gt=0, le=1))
+
+    def _check_together(self):
+        if self.variables[0] == self.variables[1]:
+            raise ConfigError("basins.variables", list(self.variables), "must be two different state variables")
+        for i in range(2):
+            if self.points[i] > 1 and self.start[i] == self.stop[i]:
+                raise ConfigError(f"basins.stop[{i}]", self.stop[i],
+                                  f"must differ from start[{i}] = {self.start[i]:g} when points[{i}] > 1")
+
+    def axes(self):
+        """The two grid axes, ``linspace(start[i], stop[i], points[i])``."""
         import numpy as np
 
-        if self.values:
-            return np.array(self.values)
-        return np.linspace(self.start, self.stop, self.points)
+        return tuple(np.linspace(self.start[i], self.stop[i], self.points[i]) for i in range(2))
+
+    @property
+    def size(self):
+        return self.points[0] * self.points[1]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -459,8 +526,28 @@ class OutputConfig(_Section):
 
 
 SECTIONS = {cls.SECTION: cls for cls in (GearConfig, ParametersConfig, ModelConfig, IntegrationConfig,
-                                         InitialConfig, SweepConfig, LyapunovConfig, LabelConfig,
-                                         OutputConfig)}  # TOML section name -> dataclass, in file order
+                                         InitialConfig, SweepConfig, PlaneConfig, BasinsConfig, LyapunovConfig,
+                                         LabelConfig, OutputConfig)}  # TOML section name -> dataclass, in file order
+
+
+MAX_GRID_POINTS = 1_000_000  # most points of a sweep or plane, or starts of a basin map, in one run and file: the
+                              # run keeps about 0.3 kB per point in memory, the file 1.5 kB (a settled orbit) to
+                              # 35 kB (300 recorded periods) per point
+
+
+def _check_grid(grid):
+    """The values of a ``[sweep]`` or ``[plane]`` grid must lie in its parameter's range: its ends, or every value."""
+    check = _parameter_check(grid.parameter)
+    if grid.values:
+        named = [(f"values[{i}]", v) for i, v in enumerate(grid.values)]
+    else:
+        named = [("start", grid.start)] + ([("stop", grid.stop)] if grid.points > 1 else [])
+    for key, value in named:
+        try:
+            check(value)
+        except _Invalid as bad:
+            raise ConfigError(f"{grid.SECTION}.{key}", value,
+                              f"{bad.reason} (the range of [parameters] {grid.parameter})") from None
 
 
 def _parameter_check(name):
@@ -483,24 +570,37 @@ class Config:
     integration: IntegrationConfig = field(default_factory=IntegrationConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
     sweep: SweepConfig = field(default_factory=SweepConfig)
+    plane: PlaneConfig = field(default_factory=PlaneConfig)
+    basins: BasinsConfig = field(default_factory=BasinsConfig)
     lyapunov: LyapunovConfig = field(default_factory=LyapunovConfig)
     label: LabelConfig = field(default_factory=LabelConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
     source: str | None = field(default=None, compare=False)
 
     def __post_init__(self):
-        # the grid must be valid for the swept parameter: its ends (the ranges are intervals) or every value
-        sweep, check = self.sweep, _parameter_check(self.sweep.parameter)
-        if sweep.values:
-            named = [(f"values[{i}]", v) for i, v in enumerate(sweep.values)]
-        else:
-            named = [("start", sweep.start)] + ([("stop", sweep.stop)] if sweep.points > 1 else [])
-        for key, value in named:
-            try:
-                check(value)
-            except _Invalid as bad:
-                raise ConfigError(f"sweep.{key}", value,
-                                  f"{bad.reason} (the range of [parameters] {sweep.parameter})") from None
+        _check_grid(self.sweep)
+        plane = self.plane
+        if plane.enabled:
+            if plane.parameter == self.sweep.parameter:
+                raise ConfigError("plane.parameter", plane.parameter,
+                                  "must differ from [sweep] parameter: the plane's rows sweep that one")
+            _check_grid(plane)
+        rows = plane.size if plane.enabled else 1
+        points = rows * self.sweep.size * self.sweep.directions
+        if points > MAX_GRID_POINTS:
+            key, value = ("plane.points", plane.points) if plane.enabled else ("sweep.points", self.sweep.points)
+            shape = f"{rows} x {self.sweep.size}" + (" x 2 directions" if self.sweep.directions == 2 else "")
+            raise ConfigError(key, value, f"{points:,} points ({shape}) is more than {MAX_GRID_POINTS:,}, what one "
+                                          "result file and run are sized for; split the grid into several runs")
+        if self.basins.size > MAX_GRID_POINTS:
+            raise ConfigError("basins.points", list(self.basins.points),
+                              f"{self.basins.size:,} starts is more than {MAX_GRID_POINTS:,}, what one result file "
+                              "and run are sized for; use a coarser grid or several runs")
+        if self.model.dofs == "torsional":
+            frozen = [v for v in self.basins.variables if v not in ("x_n", "dx_n")]
+            if frozen:
+                raise ConfigError("basins.variables", list(self.basins.variables),
+                                  f"{frozen[0]} does not move in the torsional model; use x_n and dx_n")
 
     def replace_parameter(self, name: str, value) -> "Config":
         """A copy with ``[parameters] name = value``, checked; for the (x, y, z) keys a number sets all three.

@@ -154,7 +154,8 @@ MESSAGES = [
     # structure
     ("[swep]\npoints = 3", (), "run.toml: [swep]: unknown section (did you mean [sweep]?)"),
     ("[foo]\nx = 3", (), "run.toml: [foo]: unknown section (the sections are [gear], [parameters], [model], "
-                         "[integration], [initial], [sweep], [lyapunov], [label], [output])"),
+                         "[integration], [initial], [sweep], [plane], [basins], [lyapunov], [label], "
+                         "[output])"),
     ("omega = 1.3", (), "run.toml: omega = 1.3: must be inside a section (did you mean [parameters] omega?)"),
     ("gear = 3", (), "run.toml: gear = 3: must be a section: a line [gear], then its keys"),
     ("[parameters]\nomgea = 1.3", (), "run.toml: [parameters] omgea = 1.3: unknown key (did you mean 'omega'?)"),

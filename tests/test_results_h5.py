@@ -1,5 +1,7 @@
 """Sweep and orbit files: layout, round trip, order independence, safety of partial files, clear errors."""
 
+import dataclasses
+
 import h5py
 import numpy as np
 import pytest
@@ -19,8 +21,9 @@ from bevelsweep.sweeps.run import run_chunk, run_sweep
 from helpers import assert_same_file, h5_content, tiny
 
 SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "tle_error", "status", "motion", "label", "floquet_modulus", "margin",
-                  "critical", "multiplier_real", "multiplier_imag", "orbit_residual", "transient", "start", "steps",
-                  "rejected", "events", "rhs_evaluations", "wall_time")
+                  "critical", "multiplier_real", "multiplier_imag", "orbit_residual", "transient", "recorded",
+                  "drive_impacts", "back_impacts", "x_n_max", "x_n_min", "start", "steps", "rejected", "events",
+                  "rhs_evaluations", "wall_time")
 
 
 @pytest.fixture(scope="module")
@@ -35,8 +38,7 @@ def swept(tmp_path_factory):
 def _write_by_hand(cfg, path, order):
     """Run the chunks of ``cfg`` and write them in the given order, as parallel workers might finish."""
     plan = plan_sweep(cfg.sweep)
-    prepare_sweep(path, cfg, values=plan.values, direction=plan.direction if plan.both else None,
-                  chunk_start=plan.chunk_start, chunk_stop=plan.chunk_stop)
+    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))  # chunks written as they are: no repairs
     for i in order:
         c = plan.chunks[i]
         write_chunk(path, c.index, run_chunk(cfg, c.values), c.values)
@@ -66,6 +68,7 @@ def test_layout(swept):
         assert set(f["lyapunov"]) == {"history", "point"}
         assert list(f["chunks/done"][()]) == [True] * 4 and f["chunks"].attrs["complete"]
         assert list(f["chunks/start"][()]) == [0, 3, 5, 8]
+        assert list(f["chunks/chain"][()]) == [0, 0, 0, 0]  # one chain: the down sweep continues the up sweep
 
 
 def _expected(cfg, plan):
@@ -126,8 +129,7 @@ def test_a_partial_file_reads_in_point_order(tmp_path):
     cfg = tiny("sweep.chunks=4")
     plan = plan_sweep(cfg.sweep)
     path = tmp_path / "partial.h5"
-    prepare_sweep(path, cfg, values=plan.values, direction=None, chunk_start=plan.chunk_start,
-                  chunk_stop=plan.chunk_stop)
+    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))
     for i in (3, 1):
         write_chunk(path, i, run_chunk(cfg, plan.chunks[i].values), plan.chunks[i].values)
     f = read_sweep(path)

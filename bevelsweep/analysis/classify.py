@@ -48,8 +48,9 @@ KIND_NAMES = {KIND_NONE: "none", KIND_PLUS: "real +", KIND_MINUS: "real -", KIND
 KIND_BIFURCATIONS = {KIND_PLUS: "fold", KIND_MINUS: "period doubling", KIND_COMPLEX: "Neimark-Sacker"}
 
 # where a point's start came from (/sweep/start)
-START_INITIAL, START_PREDECESSOR, START_RESTART = 0, 1, 2
-START_NAMES = {START_INITIAL: "initial", START_PREDECESSOR: "predecessor", START_RESTART: "restart"}
+START_INITIAL, START_PREDECESSOR, START_RESTART, START_GRID = 0, 1, 2, 3
+START_NAMES = {START_INITIAL: "initial", START_PREDECESSOR: "predecessor", START_RESTART: "restart",
+               START_GRID: "grid"}  # START_GRID: a start of a basin map's grid
 
 
 class Motion(IntEnum):

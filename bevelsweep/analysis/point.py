@@ -18,6 +18,7 @@ from .classify import (  # noqa: F401  (START_*: re-exported)
     CLEARLY, START_INITIAL, START_NAMES, START_PREDECESSOR, START_RESTART, Motion, count_in_last,
     exponent_uncertainty, find_period, label, lag_residuals, motion_class,
 )
+from .extrema import EXTREMA_SAMPLES, hermite_extremes
 from .floquet import orbit_distance, periodic_orbit
 from .lyapunov import tle_from_logs, two_trajectory
 from .trajectory import (  # noqa: F401  (re-exported: the point's building blocks)
@@ -60,6 +61,8 @@ class PointResult:
     multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))  # Floquet, largest first
     orbit_residual: float = math.nan  # |P^n(x*) − x*| / (1 + |x*|) of the refined orbit
     transient: int = 0              # transient periods integrated
+    x_n_max: float = math.nan       # largest x_n over the record (dense samples, Hermite-refined; NaN: not sampled)
+    x_n_min: float = math.nan       # smallest x_n over the record
     start: int = START_INITIAL      # where the start came from (START_*), set by the sweeps
     steps: int = 0
     rejected: int = 0
@@ -127,6 +130,17 @@ def _settled_period(strobe, cfg):
     return n if late >= 0.5 * early else 0
 
 
+def _x_n_range(dense, start):
+    """(max, min) of x_n over a record from its dense samples and the state it started from (NaN without samples)."""
+    if dense is None or dense.samples_t.size == 0:
+        return math.nan, math.nan
+    step = dense.samples_t[1] - dense.samples_t[0] if dense.samples_t.size > 1 else 0.0  # equal steps in a period
+    t = np.r_[dense.samples_t[0] - step, dense.samples_t]
+    x = np.r_[start[md.IX], dense.samples_y[:, md.IX]]
+    v = np.r_[start[md.IV], dense.samples_y[:, md.IV]]
+    return hermite_extremes(x, v, t)
+
+
 # --- the point ---------------------------------------------------------------------------------------------------
 
 def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
@@ -174,7 +188,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     converged = it.transient_mode == "converged"
     record = it.record_periods if record is None else record
     T = md.TWO_PI / cfg.parameters.omega
-    spp = cfg.output.trajectory_samples_per_period if trajectory else 0
+    spp = cfg.output.trajectory_samples_per_period if trajectory else EXTREMA_SAMPLES  # dense samples per period
 
     # --- transient: fixed, or until settled on a stable periodic orbit ---
     traj = Trajectory(cfg, state, tables, t0_period=t0_period)
@@ -202,12 +216,14 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     tle, history, tle_error = math.nan, np.zeros(0), math.nan
     dense = None  # the dense samples, recorded by the variational (or no-TLE) run only
     final = traj
+    final_start = start_state  # the state the record starts from
     if traj.status != Status.OK:
         strobe, imp = Recorded.empty().strobe, Recorded.empty().impacts
     elif orbit is not None:
         m = orbit.period
         periods = record if trajectory else it.settled_record_periods
         final = Trajectory(cfg, orbit.state, tables, t0_period=start_period)
+        final_start = orbit.state
         rec = final.advance(m * -(-periods // m), record=True, spp=spp)
         strobe, imp, dense = rec.strobe, rec.impacts, rec
         add_work(traj.work, final.work)
@@ -231,6 +247,8 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     status = traj.status if traj.status != Status.OK else final.status
     drive = imp[imp[:, 1] > 0] if imp.size else np.zeros((0, ig.IMPACT_COLS))
     back = imp[imp[:, 1] < 0] if imp.size else np.zeros((0, ig.IMPACT_COLS))
+
+    x_n_max, x_n_min = _x_n_range(dense, final_start) if status == Status.OK else (math.nan, math.nan)
 
     # --- label ---
     failed = status != Status.OK
@@ -272,6 +290,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         tle=tle, tle_history=history, final_state=final.state, final_period=final.cycle,
         tle_error=tle_error, multipliers=orbit.multipliers if orbit is not None else np.zeros(0, dtype=complex),
         orbit_residual=orbit.residual if orbit is not None else math.nan, transient=transient_done,
+        x_n_max=x_n_max, x_n_min=x_n_min,
         steps=int(w["steps"]), rejected=int(w["rejected"]), events=int(w["events"]),
         rhs_evaluations=int(w["rhs"]), wall_time=time.perf_counter() - wall0,
     )

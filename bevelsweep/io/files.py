@@ -14,6 +14,20 @@ import h5py
 from ..errors import BevelsweepError
 
 PARTIAL_SUFFIX = ".partial"  # the file being written, next to its final name
+FILE_KINDS = {  # the kinds of bevelsweep files (root attribute ``kind``) and the command that writes each
+    "sweep": "run",
+    "orbit": "orbit",
+    "mesh": "mesh -o",
+    "plane": "run with [plane] parameter",
+    "basins": "basins",
+}
+
+
+def kinds_text():
+    """"sweep, orbit, mesh, plane or basins file (bevelsweep run, orbit, ...)": what may be given, for messages."""
+    names = list(FILE_KINDS)
+    return (f"{', '.join(names[:-1])} or {names[-1]} file (bevelsweep "
+            + ", ".join(FILE_KINDS.values()) + ")")
 STR = h5py.string_dtype("utf-8")  # the dtype of text datasets
 
 

@@ -24,7 +24,7 @@ from ..config import STATE_NAMES
 from ..errors import MESSAGES, Status
 from .files import STR, dataset
 
-KINDS = ("sweep", "orbit")  # the kinds of this layout
+KINDS = ("sweep", "orbit", "plane", "basins")  # the kinds of this layout (a plane or basin map adds its own groups)
 SECTIONS = ("time", "drive", "back")  # /sections groups: Γn, Γp, Γq
 SECTION_ROWS = 4096  # HDF5 chunk length of the growing section datasets
 VOLATILE = ("sweep/wall_time",)  # datasets that differ between two runs of the same sweep
@@ -86,6 +86,15 @@ FIELDS = {
                              lambda r: _padded(r.multipliers.imag), MULTIPLIERS),
     "orbit_residual": Field(np.float64, np.nan, "1", "|P^n(x*) - x*| / (1 + |x*|) of the Newton-refined orbit"),
     "transient": Field(np.int64, NOT_COMPUTED, "1", "transient mesh periods integrated"),
+    "recorded": Field(np.int64, NOT_COMPUTED, "1", "mesh periods recorded (stroboscopic points)",
+                      lambda r: r.strobe.shape[0]),
+    "drive_impacts": Field(np.int64, NOT_COMPUTED, "1", "drive-side impacts (x_n crossing D upward) in the record",
+                           lambda r: r.drive.shape[0]),
+    "back_impacts": Field(np.int64, NOT_COMPUTED, "1", "back-side impacts (x_n crossing -D downward) in the record",
+                          lambda r: r.back.shape[0]),
+    "x_n_max": Field(np.float64, np.nan, "1", "largest x_n over the record (dense samples refined by cubic Hermite "
+                     "interpolation; NaN: not sampled)"),
+    "x_n_min": Field(np.float64, np.nan, "1", "smallest x_n over the record"),
     "start": Field(np.int8, NOT_COMPUTED, "1", "where the point's start came from; attr names"),
     "steps": Field(np.int64, NOT_COMPUTED, "1", "accepted integration steps"),
     "rejected": Field(np.int64, NOT_COMPUTED, "1", "rejected integration steps"),
@@ -116,13 +125,20 @@ _SECTION_DESCRIPTION = {
 
 
 def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_start, chunk_stop,
-                  store_history, version=__version__, validate=False):
-    """Root attributes and every group and dataset, with the rows of points not yet computed."""
+                  store_history, version=__version__, validate=False, value_units=None, value_description=None,
+                  chunk_chain=None):
+    """Root attributes and every group and dataset, with the rows of points not yet computed.
+
+    ``value_units`` and ``value_description`` describe ``/sweep/value`` when it is not the swept
+    parameter (a basin map's start index); ``chunk_chain`` is the first row of each chunk's chain of
+    continuation (default: 0, one chain).
+    """
     rows = len(values)
     f.attrs.update(bevelsweep_version=version, kind=kind, config_toml=config_toml, parameter=parameter)
     sw = f.create_group("sweep")
-    v = dataset(sw, "value", np.asarray(values, dtype=np.float64), units="as [parameters] " + parameter,
-                 description=f"value of the swept parameter {parameter} at each point, in sweep order")
+    v = dataset(sw, "value", np.asarray(values, dtype=np.float64), units=value_units or "as [parameters] " + parameter,
+                 description=value_description or f"value of the swept parameter {parameter} at each point, in "
+                                                   "sweep order")
     v.make_scale(parameter)
     scaled = []
     if direction is not None:
@@ -157,6 +173,9 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     ch = f.create_group("chunks")
     dataset(ch, "start", np.asarray(chunk_start, dtype=np.int64), units="1", description="first row of each chunk")
     dataset(ch, "stop", np.asarray(chunk_stop, dtype=np.int64), units="1", description="row after the last")
+    dataset(ch, "chain", np.zeros(len(chunk_start), dtype=np.int64) if chunk_chain is None else
+            np.asarray(chunk_chain, dtype=np.int64), units="1",
+            description="first row of the chain of continuation of each chunk (a chunk that starts it needs no repair)")
     dataset(ch, "done", np.zeros(len(chunk_start), dtype=bool), units="",
              description="chunk computed and written")
     ch.attrs["complete"] = False

@@ -150,8 +150,9 @@ class RowRecords:
     strobe: dict             # row -> (m, 14) stroboscopic points
 
 
-def row_records(path, rows, kind):
-    """The :class:`RowRecords` of the part files of ``kind`` (speculative rows, or repairs)."""
+def row_records(path, rows, kind, *, strobe=True):
+    """The :class:`RowRecords` of the part files of ``kind`` (speculative rows, or repairs); the Γn points only
+    with ``strobe``."""
     out = RowRecords(status=np.full(rows, -1, dtype=np.int64), final_state=np.full((rows, len(STATE_NAMES)), np.nan),
                      label=np.full(rows, "", dtype=object), motion=np.full(rows, -1, dtype=np.int64),
                      n=np.zeros(rows, dtype=np.int64), strobe={})
@@ -162,6 +163,8 @@ def row_records(path, rows, kind):
             out.label[start:stop] = g["sweep/label"].asstr()[()]
             out.motion[start:stop] = g["sweep/motion"][()]
             out.n[start:stop] = g["sweep/n"][()]
+            if not strobe:
+                continue
             point, state = g["sections/time/point"][()], g["sections/time/state"][()]
         for row in range(start, stop):
             out.strobe[row] = state[point == row]
@@ -171,3 +174,19 @@ def row_records(path, rows, kind):
 def chunks_covered(row_done, chunk_start, chunk_stop):
     """Which chunks have every row done."""
     return np.array([bool(np.all(row_done[a:b])) for a, b in zip(chunk_start, chunk_stop)], dtype=bool)
+
+
+def chunks_final(path, row_done, chunk_start, chunk_stop, chunk_chain, validate):
+    """Which chunks are final: every row in a part file and, when ``validate``, a repair for each chunk that
+    does not open its chain of continuation (its first row ``chunk_start`` is not ``chunk_chain``)."""
+    done = chunks_covered(row_done, chunk_start, chunk_stop)
+    if validate:
+        need = np.asarray(chunk_start) != np.asarray(chunk_chain)
+        done[need] &= validated(path, chunk_start)[need]
+    return done
+
+
+def chunk_chains(f):
+    """The first row of the chain of each chunk of an open file (a file without ``/chunks/chain``: one chain)."""
+    ch = f["chunks"]
+    return ch["chain"][()] if "chain" in ch else np.zeros(ch["start"].shape[0], dtype=np.int64)

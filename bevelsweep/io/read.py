@@ -10,7 +10,7 @@ from ..config import loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, file_kind
 from .layout import FIELDS, KINDS, SECTIONS, empty_field
-from .parts import chunks_covered, read_part, rows_done, sources, validated
+from .parts import chunk_chains, chunks_final, read_part, rows_done, sources
 
 
 @dataclass
@@ -55,6 +55,11 @@ class SweepFile:
     multiplier_imag: np.ndarray  # (rows, 14)
     orbit_residual: np.ndarray
     transient: np.ndarray
+    recorded: np.ndarray
+    drive_impacts: np.ndarray
+    back_impacts: np.ndarray
+    x_n_max: np.ndarray
+    x_n_min: np.ndarray
     start: np.ndarray
     steps: np.ndarray
     rejected: np.ndarray
@@ -90,14 +95,30 @@ class SweepFile:
         return done
 
 
-def read_sweep(path, *, sections=True, what=None):
-    """Read a sweep or orbit file.
+@dataclass
+class TableFile:
+    """What a plane or basin file adds to its table of points (a :class:`SweepFile`): ``path``, ``complete``."""
+
+    table: SweepFile  # one row per point, parts of an incomplete run merged
+
+    @property
+    def path(self):
+        return self.table.path
+
+    @property
+    def complete(self):
+        return self.table.complete
+
+
+def read_sweep(path, *, sections=True, what=None, rows=None):
+    """Read a sweep or orbit file, or the point table of a plane or basin map.
 
     Parameters
     ----------
     path : path
     sections : bool, also read the section rows, the Lyapunov history and the trajectory
-    what : "sweep" or "orbit", optional, the kind required (default: either)
+    what : "sweep", "orbit", "plane" or "basins", optional, the kind required (default: sweep or orbit)
+    rows : array of int, optional, read the section and history rows of these points only
 
     Returns
     -------
@@ -111,7 +132,7 @@ def read_sweep(path, *, sections=True, what=None):
     path = Path(path)
     if not path.exists():
         raise BevelsweepError(f"{path}: no such file")
-    wanted = (what,) if what else KINDS
+    wanted = (what,) if what else ("sweep", "orbit")
     named = " or ".join(f"{k} file" for k in wanted)
     kind = file_kind(path)
     if kind not in wanted:
@@ -119,12 +140,19 @@ def read_sweep(path, *, sections=True, what=None):
         raise BevelsweepError(f"{path} is {made}, not a {named}")
     with h5py.File(path, "r") as f:
         try:
-            return _read(path, f, kind, sections)
+            return _read(path, f, kind, sections, None if rows is None else np.asarray(rows, dtype=np.int64))
         except KeyError as exc:
             raise BevelsweepError(f"{path}: not a complete bevelsweep {kind} file ({exc})") from None
 
 
-def _read(path, f, kind, sections):
+def _select(data, point, keep):
+    """The rows of ``data`` whose ``point`` is in the sorted array ``keep`` (all when ``keep`` is None)."""
+    if keep is None:
+        return data
+    return data[np.isin(point, keep)]
+
+
+def _read(path, f, kind, sections, keep):
     toml = str(f.attrs["config_toml"])
     try:
         cfg, error = loads_config(toml, source=str(path)), ""
@@ -140,24 +168,26 @@ def _read(path, f, kind, sections):
     row_done = None
     rows = {}  # section and history rows: from the file, then from the parts of an incomplete sweep
     if sections:
-        for name in SECTIONS:
-            for col in ("state", "point", "t"):
-                rows[f"sections/{name}/{col}"] = [f["sections"][name][col][()]]
-        if "lyapunov" in f:
-            rows["lyapunov/history"] = [f["lyapunov/history"][()]]
-            rows["lyapunov/point"] = [f["lyapunov/point"][()]]
-    if kind == "sweep" and not complete:
+        for group, columns in [(f"sections/{name}", ("state", "t")) for name in SECTIONS] + [("lyapunov", ("history",))]:
+            if group not in f:
+                continue
+            point = f[group]["point"][()]
+            rows[f"{group}/point"] = [_select(point, point, keep)]
+            for col in columns:
+                rows[f"{group}/{col}"] = [_select(f[group][col][()], point, keep) if keep is None else
+                                          _read_points(f[group][col], point, keep)]
+    if kind != "orbit" and not complete:
         row_done = rows_done(path, sw["value"].shape[0])
-        chunk_done = chunks_covered(row_done, f["chunks/start"][()], f["chunks/stop"][()])
-        if f["chunks"].attrs.get("validate", False):
-            chunk_done[1:] &= validated(path, f["chunks/start"][()])[1:]
+        chunk_done = chunks_final(path, row_done, f["chunks/start"][()], f["chunks/stop"][()], chunk_chains(f),
+                                  bool(f["chunks"].attrs.get("validate", False)))
         for part_file, lo, hi in sources(path):
             start, part = read_part(part_file, lo, hi)
             for key, data in part.items():
                 if key.startswith("sweep/"):
                     arrays[key[len("sweep/"):]][start:start + len(data)] = data
                 elif key in rows:
-                    rows[key].append(data)
+                    group = key.rsplit("/", 1)[0]
+                    rows[key].append(_select(data, part[f"{group}/point"], keep))
     out = SweepFile(
         path=path, kind=kind, version=str(f.attrs["bevelsweep_version"]), parameter=str(f.attrs["parameter"]),
         config_toml=toml, config=cfg, config_error=error, value=sw["value"][()],
@@ -176,6 +206,39 @@ def _read(path, f, kind, sections):
                                                t=np.zeros(0)))
     if "trajectory" in f:
         out.trajectory = {name: f["trajectory"][name][()] for name in f["trajectory"]}
+    return out
+
+
+def _read_points(ds, point, keep):
+    """The rows of dataset ``ds`` whose ``point`` is in ``keep``, read as contiguous runs (points are grouped)."""
+    mask = np.isin(point, keep)
+    edges = np.flatnonzero(np.diff(np.r_[False, mask, False].astype(np.int8)))
+    pieces = [ds[a:b] for a, b in zip(edges[::2], edges[1::2])]
+    return np.concatenate(pieces) if pieces else ds[0:0]
+
+
+def subset(f, rows):
+    """A :class:`SweepFile` of the rows ``rows`` (sorted) of ``f``, renumbered 0 .., as a sweep of their own.
+
+    The sections of ``f`` must hold (at least) the rows of these points.
+    """
+    rows = np.asarray(rows, dtype=np.int64)
+    arrays = {name: getattr(f, name)[rows] for name in FIELDS}
+    renumber = np.full(f.points, -1, dtype=np.int64)
+    renumber[rows] = np.arange(rows.size)
+    out = SweepFile(path=f.path, kind="sweep", version=f.version, parameter=f.parameter, config_toml=f.config_toml,
+                    config=f.config, config_error=f.config_error, value=f.value[rows],
+                    direction=None if f.direction is None else f.direction[rows], **arrays,
+                    chunk_start=np.zeros(1, dtype=np.int64), chunk_stop=np.array([rows.size]),
+                    chunk_done=np.array([bool(np.all(f.done[rows]))]), complete=bool(np.all(f.done[rows])),
+                    row_done=f.done[rows])
+    for name, sec in f.sections.items():
+        keep = np.isin(sec.point, rows)
+        out.sections[name] = Section(state=sec.state[keep], point=renumber[sec.point[keep]], t=sec.t[keep])
+    if f.lyapunov_history is not None:
+        keep = np.isin(f.lyapunov_history.point, rows)
+        out.lyapunov_history = Section(state=f.lyapunov_history.state[keep],
+                                       point=renumber[f.lyapunov_history.point[keep]], t=np.zeros(0))
     return out
 
 

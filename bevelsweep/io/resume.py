@@ -19,17 +19,24 @@ from .read import read_sweep
 from .sweep import create_sweep
 
 IGNORED_OUTPUT_KEYS = ("file", "trajectory_samples_per_period")  # keys that do not change a sweep file
+IGNORED_SECTIONS = {"sweep": ("plane", "basins"), "plane": ("basins",),
+                    "basins": ("sweep", "plane")}  # sections that do not change a file of each kind
+VALUE_AXIS = {"basins": ("1", "index of the start: row i N2 + j of the grid of [basins] variables")}  # /sweep/value
 
 
-def _keys_added(stored_toml, config):
+def _keys_added(stored_toml, config, ignored=()):
     """``section.key`` names that ``config``, read from ``stored_toml``, writes and the stored text does not set:
     the keys added since the file was written, which took today's defaults when it was read back."""
     stored, now = tomllib.loads(stored_toml), tomllib.loads(config.to_toml())
-    return [f"{s}.{k}" for s, keys in now.items() if isinstance(keys, dict) for k in keys if k not in stored.get(s, {})]
+    return [f"{s}.{k}" for s, keys in now.items() if isinstance(keys, dict) and s not in ignored
+            for k in keys if k not in stored.get(s, {})]
 
 
-def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, overwrite=False, validate=False):
-    """Open the sweep file of ``cfg`` for a run: a new file, or the one to resume.
+def prepare_sweep(path, cfg, plan, *, overwrite=False):
+    """Open the file of ``cfg`` for a run of ``plan`` (a sweep, plane or basin map): a new file, or the one to resume.
+
+    ``plan`` is a :class:`bevelsweep.sweeps.plan.SweepPlan`: its kind, rows (``values``, ``direction``),
+    chunks and grid.
 
     Returns
     -------
@@ -42,37 +49,41 @@ def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, over
         When ``path`` exists, is not a sweep file of the same configuration, and not ``overwrite``.
     """
     path = Path(path)
+    kind = plan.kind
     if path.exists() and not overwrite:
         hint = "use --overwrite to replace it, or -o for another file"
-        old = read_sweep(path, sections=False, what="sweep")
+        old = read_sweep(path, sections=False, what=kind)
         if old.config is None:
             raise BevelsweepError(f"{path}: its configuration does not load ({old.config_error}); {hint}")
-        missing = _keys_added(old.config_toml, old.config)
+        missing = _keys_added(old.config_toml, old.config, IGNORED_SECTIONS[kind])
         if missing:
             raise BevelsweepError(f"{path} was written by an older bevelsweep, without {', '.join(missing)}: its points "
                                   f"follow other model defaults; {hint}")
-        difference = config_difference(old.config, cfg)
+        difference = config_difference(old.config, cfg, IGNORED_SECTIONS[kind])
         if difference:
-            raise BevelsweepError(f"{path} holds a sweep of a different configuration ({difference}); {hint}")
-        if not (np.array_equal(old.value, values) and np.array_equal(old.chunk_start, chunk_start)
-                and np.array_equal(old.chunk_stop, chunk_stop)):
+            raise BevelsweepError(f"{path} holds a {kind} of a different configuration ({difference}); {hint}")
+        if not (np.array_equal(old.value, plan.values) and np.array_equal(old.chunk_start, plan.chunk_start)
+                and np.array_equal(old.chunk_stop, plan.chunk_stop)):
             raise BevelsweepError(f"{path}: its grid or chunks do not follow from its configuration; {hint}")
         return old.chunk_done.copy()
     shutil.rmtree(parts_dir(path), ignore_errors=True)  # parts of an older sweep at this path
-    create_sweep(path, config_toml=cfg.to_toml(), parameter=cfg.sweep.parameter, values=values,
-                 direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
-                 store_history=cfg.output.store_lyapunov_history, validate=validate)
-    return np.zeros(len(chunk_start), dtype=bool)
+    units, description = VALUE_AXIS.get(kind, (None, None))
+    create_sweep(path, kind=kind, grid=plan.grid, config_toml=cfg.to_toml(), parameter=plan.parameter,
+                 values=plan.values, direction=plan.direction if plan.both else None, chunk_start=plan.chunk_start,
+                 chunk_stop=plan.chunk_stop, chunk_chain=plan.chunk_chain,
+                 store_history=cfg.output.store_lyapunov_history, validate=plan.validate, value_units=units,
+                 value_description=description)
+    return np.zeros(len(plan.chunks), dtype=bool)
 
 
-def config_difference(old, new):
+def config_difference(old, new, ignored=()):
     """The first key whose value differs between two configs, as text ("" when they match).
 
     ``[output] file`` and ``trajectory_samples_per_period`` are not compared: they do not change
-    what a sweep file holds.
+    what a sweep file holds; nor are the sections ``ignored`` (those that do not change a file of its kind).
     """
     for section in dataclasses.fields(old):
-        if section.name == "source":
+        if section.name == "source" or section.name in ignored:
             continue
         a, b = getattr(old, section.name), getattr(new, section.name)
         for key in dataclasses.fields(a):

@@ -1,6 +1,8 @@
 """Writing a sweep file: created with every point "not run", finished pieces into part files, rebuilt when complete.
 
-Each point is written once and read once, whatever the number of points or chunks.
+Each point is written once and read once, whatever the number of points or chunks.  A plane
+(:mod:`.plane`) and a basin map (:mod:`.basins`) are files of the same layout with groups of their own,
+made with the file and filled when it is rebuilt complete (:data:`KIND_GROUPS`).
 """
 
 import shutil
@@ -10,29 +12,33 @@ import h5py
 import numpy as np
 
 from ..errors import BevelsweepError
+from . import basins, plane
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import parts_dir, read_part, rows_done, sources, validated, write_part
+from .parts import chunk_chains, chunks_final, parts_dir, read_part, rows_done, sources, write_part
+
+# the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
+KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
+               "basins": (basins.create_basins, basins.grid_of, basins.fill_basins)}
 
 
-def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history,
-                 validate=False):
-    """Write a new sweep file with every point not computed yet (replaces any file at ``path``).
+def create_sweep(path, *, kind="sweep", grid=None, **layout):
+    """Write a new sweep (plane, basins) file with every point not computed yet (replaces any file at ``path``).
 
-    ``validate``: every chunk after the first is complete only when validated by a repair part file.
+    ``layout`` are the arguments of :func:`bevelsweep.io.layout.create_layout` (``validate``: every chunk
+    that does not open its chain is complete only when validated by a repair part file); ``grid`` the
+    plane's or basin map's grid.
     """
     with new_file(path) as f:
-        create_layout(f, kind="sweep", config_toml=config_toml, parameter=parameter, values=values,
-                       direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
-                       store_history=store_history, validate=validate)
+        create_layout(f, kind=kind, **layout)
+        if kind in KIND_GROUPS:
+            KIND_GROUPS[kind][0](f, grid)
 
 
-def _progress(path, rows, chunk_start, validate):
+def _progress(path, rows, chunk_start, chunk_chain, validate):
     """(row done, chunk done, complete) of a sweep still being computed, from its part files."""
     done = rows_done(path, rows)
-    chunk_ok = np.array([bool(np.all(done[a:b])) for a, b in zip(chunk_start, np.r_[chunk_start[1:], rows])])
-    if validate:
-        chunk_ok[1:] &= validated(path, chunk_start)[1:]
+    chunk_ok = chunks_final(path, done, chunk_start, np.r_[chunk_start[1:], rows], chunk_chain, validate)
     return done, chunk_ok, bool(np.all(done) and np.all(chunk_ok))
 
 
@@ -59,14 +65,14 @@ def write_points(path, start, points, omegas, *, repair=False):
             return True
         rows = f["sweep/value"].shape[0]
         history = "lyapunov" in f
-        chunk_start = f["chunks/start"][()]
+        chunk_start, chunk_chain = f["chunks/start"][()], chunk_chains(f)
         validate = bool(f["chunks"].attrs.get("validate", False))
     if not 0 <= start <= start + len(points) <= rows:
         raise ValueError(f"rows {start}..{start + len(points) - 1} are not rows of {path}")
     kind = "repair" if repair else "rows"
     if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
         write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points], kind)
-    complete = _progress(path, rows, chunk_start, validate)[2]
+    complete = _progress(path, rows, chunk_start, chunk_chain, validate)[2]
     if complete:
         finish_sweep(path)
     return complete
@@ -94,13 +100,16 @@ def finish_sweep(path):
             shutil.rmtree(parts_dir(path), ignore_errors=True)
             return
         sw = src["sweep"]
-        layout = dict(kind=src.attrs["kind"], config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
+        kind = str(src.attrs["kind"])
+        layout = dict(kind=kind, config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
                       values=sw["value"][()], direction=sw["direction"][()] if "direction" in sw else None,
                       chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
-                      store_history="lyapunov" in src, version=src.attrs["bevelsweep_version"],
-                      validate=bool(src["chunks"].attrs.get("validate", False)))
+                      chunk_chain=chunk_chains(src), store_history="lyapunov" in src,
+                      version=src.attrs["bevelsweep_version"], validate=bool(src["chunks"].attrs.get("validate", False)),
+                      value_units=sw["value"].attrs.get("units"), value_description=sw["value"].attrs.get("description"))
+        grid = KIND_GROUPS[kind][1](src) if kind in KIND_GROUPS else None
     rows = layout["values"].size
-    done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["validate"])
+    done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"], layout["validate"])
     if not complete:
         raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
                               f"{path}: not every chunk is validated")
@@ -117,6 +126,8 @@ def finish_sweep(path):
                     totals[key] = totals.get(key, 0) + int(np.count_nonzero((point >= lo) & (point < hi)))
     with new_file(path) as dst:
         create_layout(dst, **layout)
+        if kind in KIND_GROUPS:
+            KIND_GROUPS[kind][0](dst, grid)
         for key, n in totals.items():
             dst[key].resize(n, axis=0)
         offset = dict.fromkeys(totals, 0)
@@ -133,4 +144,6 @@ def finish_sweep(path):
             dst[key][...] = np.concatenate(pieces)
         dst["chunks/done"][...] = True
         dst["chunks"].attrs["complete"] = True
+        if kind in KIND_GROUPS:
+            KIND_GROUPS[kind][2](dst)
     shutil.rmtree(parts_dir(path), ignore_errors=True)

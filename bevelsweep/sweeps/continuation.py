@@ -10,7 +10,8 @@ first point of the chain starts from ``[initial]`` (:data:`START_INITIAL`).
 To run the chain in parallel it is cut into chunks that start *speculatively*: chunk k > 0 first
 runs from ``[initial]``, as if it had no predecessor.  Once chunk k − 1 is final, chunk k is
 *repaired* (:func:`repair`): its points are re-run from the final state of chunk k − 1, one after
-the other, until a point reaches the same attractor as its speculative twin (:func:`same_attractor`);
+the other, until a point reaches the same attractor as its speculative twin
+(:func:`bevelsweep.analysis.attractors.same_attractor`);
 the re-run points replace the speculative ones, and the rest of the chunk, continued from a state on
 that attractor, stands.  Where the chain crosses a chunk boundary on the attractor the speculative
 run found (almost everywhere), the repair is one point; in a region of coexisting attractors it
@@ -18,73 +19,24 @@ re-runs the chunk until the two runs meet again.
 
 What the results then depend on: the chunks decide which of the points after a repair were continued
 from the true predecessor and which from its speculative twin on the same attractor.  Periodic points
-agree with the one-chain run in their label and in their stroboscopic points to :data:`SAME_ORBIT`
+agree with the one-chain run in their label and in their stroboscopic points to
+:data:`~bevelsweep.analysis.attractors.SAME_ORBIT`
 (relative; the Newton-refined orbits of both runs are the same orbit); quasi-periodic and chaotic
 points in their class and impact signature, not their individual section points.  For a given
 ``chunks`` the results are bit-identical whatever the number of jobs or the backend.
 """
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from ..analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
+from ..analysis.attractors import BOX_OVERLAP, SAME_ORBIT, Signature, same_attractor, signature_of  # noqa: F401
+from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART
 from ..analysis.point import active_columns, model_tables, simulate_point
 from ..errors import Status
-
-SAME_ORBIT = 1e-4  # relative distance under which two periodic orbits of one label are the same attractor
-BOX_OVERLAP = 0.5  # least overlap (of the smaller box, per axis) of two Γn clouds of one class on the same attractor
 
 TABLE_PARAMETERS = ("mu_d", "mu_k")  # swept parameters that change the mesh tables
 
 
-@dataclass(frozen=True)
-class Signature:
-    """What identifies the attractor a point reached: class, label, and its Γn points or their box."""
-
-    status: int
-    motion: int
-    label: str
-    points: np.ndarray  # periodic: the n distinct stroboscopic points (active columns); else the box (2, k)
-
-
-def signature_of(status, motion, label, n, strobe, columns):
-    """The :class:`Signature` of a point from what a file or a :class:`PointResult` holds."""
-    pts = np.asarray(strobe, dtype=float).reshape(-1, 14)[:, list(columns)]
-    if motion == Motion.PERIODIC and n > 0 and pts.shape[0] >= n:
-        points = pts[-n:]
-    elif pts.shape[0]:
-        points = np.stack([pts.min(axis=0), pts.max(axis=0)])
-    else:
-        points = np.zeros((0, len(columns)))
-    return Signature(status=int(status), motion=int(motion), label=str(label), points=points)
-
-
 def signature(result, cfg):
+    """The :class:`~bevelsweep.analysis.attractors.Signature` of a :class:`PointResult` (no impact signature)."""
     return signature_of(result.status, result.motion, result.label, result.n, result.strobe, active_columns(cfg))
-
-
-def same_attractor(a, b):
-    """Whether two points of the same parameter value reached the same attractor.
-
-    Same status, class and label; periodic: every point of one orbit within :data:`SAME_ORBIT` of a
-    point of the other (relative to 1 + max |x|); other classes: Γn boxes that overlap by at least
-    :data:`BOX_OVERLAP` of the smaller one along every axis.
-    """
-    if (a.status, a.motion, a.label) != (b.status, b.motion, b.label):
-        return False
-    if a.status != Status.OK or a.points.shape[0] == 0 or b.points.shape[0] == 0:
-        return a.points.shape == b.points.shape
-    if a.motion == Motion.PERIODIC:
-        if a.points.shape != b.points.shape:
-            return False
-        scale = 1.0 + max(float(np.max(np.abs(a.points))), float(np.max(np.abs(b.points))))
-        d = np.abs(a.points[:, None, :] - b.points[None, :, :]).max(axis=2)
-        return bool(d.min(axis=1).max() <= SAME_ORBIT * scale and d.min(axis=0).max() <= SAME_ORBIT * scale)
-    lo = np.maximum(a.points[0], b.points[0])
-    hi = np.minimum(a.points[1], b.points[1])
-    width = np.minimum(a.points[1] - a.points[0], b.points[1] - b.points[0])
-    return bool(np.all(hi - lo >= BOX_OVERLAP * width - 1e-12 * (1.0 + np.abs(hi))))
 
 
 def after(results, state, code):
@@ -165,5 +117,27 @@ def repair(cfg, values, state, code, signatures, *, tables=None):
     return results
 
 
-__all__ = ["Signature", "signature", "signature_of", "same_attractor", "after", "run_points", "repair",
+def run_starts(cfg, starts, *, tables=None):
+    """Independent points at the parameter point of ``cfg``, each from its own initial state (a basin map).
+
+    Parameters
+    ----------
+    cfg : Config
+    starts : ndarray (k, 14), the initial states
+    tables : KernelTables, optional (default: those of ``cfg``)
+
+    Returns
+    -------
+    list of PointResult, one per start, ``start`` = START_GRID
+    """
+    tables = tables if tables is not None else model_tables(cfg)
+    results = []
+    for state in starts:
+        r = simulate_point(cfg, state, tables=tables, transient=_transient(cfg, state), t0_period=0)
+        r.start = START_GRID
+        results.append(r)
+    return results
+
+
+__all__ = ["Signature", "signature", "signature_of", "same_attractor", "after", "run_points", "repair", "run_starts",
            "SAME_ORBIT", "TABLE_PARAMETERS", "START_INITIAL", "START_PREDECESSOR", "START_RESTART"]

@@ -1,13 +1,23 @@
-"""The plan of a sweep: its grid, its directions and its contiguous chunks.
+"""The plan of a run: its rows (the points, one row each), its chains of continuation and its contiguous chunks.
 
 Description
 -----------
-The grid is ``[sweep] values``, or ``linspace(start, stop, points)``; ``direction = "down"``
-reverses it and ``"both"`` runs the grid up and then down, stored side by side (the down rows
-follow the up rows, ``/sweep/direction`` = +1 / -1), so that coexisting motions show as
-hysteresis.  Each direction is cut into ``min([sweep] chunks, points)`` contiguous blocks by
-``np.array_split``; blocks run in parallel and the cut never depends on the number of workers,
-so the result file is the same for any ``jobs``.
+*A sweep.*  The grid is ``[sweep] values``, or ``linspace(start, stop, points)``; ``direction = "down"``
+reverses it and ``"both"`` runs the grid up and then down, stored side by side (the down rows follow
+the up rows, ``/sweep/direction`` = +1 / -1), so that coexisting motions show as hysteresis.  The
+rows form one chain of continuation.  Each direction is cut into ``min([sweep] chunks, points)``
+contiguous blocks by ``np.array_split``; blocks run in parallel and the cut never depends on the
+number of workers, so the result file is the same for any ``jobs``.
+
+*A plane* (``[plane] parameter``) is a sweep per value of the outer grid: outer row o holds the rows of
+the sweep of ``[sweep]`` at that value, one chain of its own cut into chunks as above, and the outer
+rows follow each other (row index o·D·I + d·I + k for direction d of D and run position k of I).  No
+chunk crosses an outer row, and a chain starts from ``[initial]`` in every outer row.
+
+*A basin map* (``[basins]``) is a grid of starts at one parameter point, the first axis varying
+slowest (row index i·N₂ + j for the i-th value of the first variable and the j-th of the second);
+no continuation: each row starts from its own state.  The rows are cut into ``[basins] chunks``
+contiguous blocks, which never change the results.
 """
 
 from dataclasses import dataclass
@@ -15,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 UP, DOWN = 1, -1  # /sweep/direction values
+START_AXIS = "start"  # the name of the row axis of a basin map's /sweep table (the index of each start)
 DIRECTION_NAMES = {UP: "up", DOWN: "down"}
 
 
@@ -26,20 +37,64 @@ class Chunk:
     start: int            # first row in /sweep
     values: np.ndarray    # the swept values, in run order
     direction: int        # UP or DOWN
+    chain: int = 0        # the first row of the chain of continuation the chunk belongs to
+    outer: float = None   # the outer parameter's value (a plane), else None
 
     @property
     def stop(self):
         return self.start + self.values.size
 
+    @property
+    def opens_chain(self):
+        """The chunk's first row starts its chain: it has no predecessor to agree with."""
+        return self.start == self.chain
+
+
+@dataclass(frozen=True, eq=False)
+class PlaneGrid:
+    """Where each point of a plane lies: the outer and inner grids, the directions, and the row of each point."""
+
+    outer_parameter: str
+    outer: np.ndarray       # (O,) the outer values, in the order given
+    inner: np.ndarray       # (I,) the [sweep] grid, in the order given
+    directions: np.ndarray  # (D,) int8: UP, DOWN, or both
+    row: np.ndarray         # (D, O, I) int64: the /sweep row of each grid point
+
+
+@dataclass(frozen=True, eq=False)
+class BasinGrid:
+    """The starts of a basin map: two state variables on a product grid, the others at a base state."""
+
+    variables: tuple        # the two names of STATE_NAMES
+    columns: tuple          # their indices in the state
+    axes: tuple             # two ndarrays, the values along each axis
+    base: np.ndarray        # (14,) the state of the other variables ([initial])
+
+    @property
+    def shape(self):
+        return (self.axes[0].size, self.axes[1].size)
+
+    def states(self, start, stop):
+        """The initial states of rows ``start`` .. ``stop − 1``, (stop − start, 14)."""
+        rows = np.arange(start, stop)
+        out = np.repeat(self.base[None, :], rows.size, axis=0)
+        out[:, self.columns[0]] = self.axes[0][rows // self.shape[1]]
+        out[:, self.columns[1]] = self.axes[1][rows % self.shape[1]]
+        return out
+
 
 @dataclass(frozen=True, eq=False)
 class SweepPlan:
-    """The rows of a sweep and their chunks."""
+    """The rows of a run and their chunks."""
 
-    values: np.ndarray          # (rows,) the swept value of each row
+    values: np.ndarray          # (rows,) the swept value of each row (a basin map: the parameter's, every row)
     direction: np.ndarray       # (rows,) int8, UP or DOWN
     both: bool                  # both directions are run
     chunks: tuple               # Chunk, in row order
+    parameter: str = "omega"    # what ``values`` are: the swept parameter, or START_AXIS
+    continuation: bool = True   # each row of a chain starts from the final state of the row before
+    plane: PlaneGrid = None     # a plane: its grid
+    basins: BasinGrid = None    # a basin map: its starts
 
     @property
     def rows(self):
@@ -53,34 +108,112 @@ class SweepPlan:
     def chunk_stop(self):
         return np.array([c.stop for c in self.chunks], dtype=np.int64)
 
+    @property
+    def chunk_chain(self):
+        return np.array([c.chain for c in self.chunks], dtype=np.int64)
 
-def plan_sweep(sweep):
-    """The rows and chunks of ``[sweep]``.
+    @property
+    def grid(self):
+        """A plane's or basin map's grid (None for a sweep)."""
+        return self.plane if self.plane is not None else self.basins
+
+    @property
+    def kind(self):
+        """The kind of its file: "sweep", "plane" or "basins"."""
+        return "plane" if self.plane is not None else "basins" if self.basins is not None else "sweep"
+
+    @property
+    def validate(self):
+        """Chunks start speculatively and need a repair (continuation across chunks of one chain)."""
+        return self.continuation and not all(c.opens_chain for c in self.chunks)
+
+
+def _chains(grid, runs, n_chunks, start, index, outer=None):
+    """The rows (values, direction) and chunks of one chain: the grid run in each direction of ``runs``."""
+    values, direction, chunks = [], [], []
+    chain = start
+    for sign in runs:
+        run = grid if sign == UP else grid[::-1].copy()
+        for block in np.array_split(run, n_chunks):
+            chunks.append(Chunk(index=index + len(chunks), start=start, values=block, direction=sign, chain=chain,
+                                outer=outer))
+            start += block.size
+        values.append(run)
+        direction.append(np.full(run.size, sign, dtype=np.int8))
+    return values, direction, chunks
+
+
+RUNS = {"up": (UP,), "down": (DOWN,), "both": (UP, DOWN)}  # the directions of [sweep] direction, in run order
+
+
+def plan_sweep(sweep, plane=None):
+    """The rows and chunks of ``[sweep]``, and of every outer row of ``[plane]`` when it is enabled.
 
     Parameters
     ----------
     sweep : SweepConfig
+    plane : PlaneConfig, optional
 
     Returns
     -------
     SweepPlan
         Up rows (grid order) and/or down rows (reversed grid); each direction cut into
-        ``min(sweep.chunks, len(grid))`` contiguous chunks with ``np.array_split``.
+        ``min(sweep.chunks, len(grid))`` contiguous chunks with ``np.array_split``; for a plane, that
+        for each outer value, the outer rows one after the other.
     """
     grid = np.asarray(sweep.grid(), dtype=np.float64)
-    runs = {"up": [UP], "down": [DOWN], "both": [UP, DOWN]}[sweep.direction]
+    runs = RUNS[sweep.direction]
     n_chunks = min(sweep.chunks, grid.size)
+    outer = np.asarray(plane.grid(), dtype=np.float64) if plane is not None and plane.enabled else None
     values, direction, chunks = [], [], []
-    start = 0
-    for sign in runs:
-        run = grid if sign == UP else grid[::-1].copy()
-        for block in np.array_split(run, n_chunks):
-            chunks.append(Chunk(index=len(chunks), start=start, values=block, direction=sign))
-            start += block.size
-        values.append(run)
-        direction.append(np.full(run.size, sign, dtype=np.int8))
-    return SweepPlan(values=np.concatenate(values), direction=np.concatenate(direction),
-                     both=len(runs) == 2, chunks=tuple(chunks))
+    for o in ([None] if outer is None else outer):
+        v, d, c = _chains(grid, runs, n_chunks, sum(x.size for x in values), len(chunks),
+                          None if o is None else float(o))
+        values += v
+        direction += d
+        chunks += c
+    common = dict(values=np.concatenate(values), direction=np.concatenate(direction), both=len(runs) == 2,
+                  chunks=tuple(chunks), parameter=sweep.parameter, continuation=sweep.continuation)
+    if outer is None:
+        return SweepPlan(**common)
+    size, dirs = grid.size, len(runs)
+    row = np.empty((dirs, outer.size, size), dtype=np.int64)
+    for d, sign in enumerate(runs):
+        k = np.arange(size) if sign == UP else size - 1 - np.arange(size)  # run position of each grid value
+        row[d] = (np.arange(outer.size)[:, None] * dirs + d) * size + k[None, :]
+    return SweepPlan(**common, plane=PlaneGrid(outer_parameter=plane.parameter, outer=outer, inner=grid,
+                                               directions=np.array(runs, dtype=np.int8), row=row))
+
+
+def plan_basins(cfg):
+    """The starts of ``[basins]`` at the parameter point of ``cfg``, cut into ``[basins] chunks`` blocks.
+
+    ``values`` holds the index of each start (row i·N₂ + j), :data:`START_AXIS` the name of that axis.
+    """
+    from ..config import STATE_NAMES
+
+    b = cfg.basins
+    grid = BasinGrid(variables=tuple(b.variables), columns=tuple(STATE_NAMES.index(v) for v in b.variables),
+                     axes=b.axes(), base=cfg.initial.state(cfg.parameters))
+    index = np.arange(b.size, dtype=np.float64)
+    chunks, start = [], 0
+    for block in np.array_split(index, min(b.chunks, b.size)):
+        chunks.append(Chunk(index=len(chunks), start=start, values=block, direction=UP, chain=start))
+        start += block.size
+    return SweepPlan(values=index, direction=np.full(b.size, UP, dtype=np.int8), both=False, chunks=tuple(chunks),
+                     parameter=START_AXIS, continuation=False, basins=grid)
+
+
+def plan_of(cfg):
+    """The plan of ``bevelsweep run`` for ``cfg``: a sweep, or a plane when ``[plane] parameter`` is set."""
+    return plan_sweep(cfg.sweep, cfg.plane)
+
+
+def chunk_config(cfg, plan, chunk):
+    """The configuration of the points of ``chunk``: ``cfg`` with the outer parameter of a plane set."""
+    if plan.plane is None:
+        return cfg
+    return cfg.replace_parameter(plan.plane.outer_parameter, chunk.outer)
 
 
 def swept_omegas(cfg, values):
@@ -90,4 +223,14 @@ def swept_omegas(cfg, values):
     return np.full(len(values), cfg.parameters.omega)
 
 
-__all__ = ["Chunk", "SweepPlan", "plan_sweep", "swept_omegas", "UP", "DOWN", "DIRECTION_NAMES"]
+def plan_omegas(cfg, plan):
+    """ω at every row of ``plan``."""
+    if plan.plane is not None and plan.plane.outer_parameter == "omega":
+        return np.repeat(plan.plane.outer, plan.rows // plan.plane.outer.size)
+    if plan.basins is not None:
+        return np.full(plan.rows, cfg.parameters.omega)
+    return swept_omegas(cfg, plan.values)
+
+
+__all__ = ["Chunk", "SweepPlan", "PlaneGrid", "BasinGrid", "plan_sweep", "plan_basins", "plan_of", "chunk_config",
+           "swept_omegas", "plan_omegas", "START_AXIS", "UP", "DOWN", "DIRECTION_NAMES", "RUNS"]

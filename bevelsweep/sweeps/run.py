@@ -1,16 +1,20 @@
-"""Parameter sweeps: the run that puts plan, continuation, schedule, workers and file together.
+"""Parameter sweeps, planes and basin maps: the run that puts plan, continuation, schedule, workers and file together.
 
-:func:`run_sweep` is the one place where the plan (:mod:`.plan`), the chain of points and its repairs
+:func:`run_plan` is the one place where the plan (:mod:`.plan`), the chains of points and their repairs
 (:mod:`.continuation`), the schedule (:mod:`.schedule`), the workers (:mod:`.workers`), the result file
-(:mod:`bevelsweep.io`) and the progress bar meet.
+(:mod:`bevelsweep.io`) and the progress bar meet; :func:`run_sweep` runs the sweep or plane of a config,
+:func:`bevelsweep.sweeps.basins.run_basins` its basin map.
 
 Description
 -----------
 Every chunk runs as consecutive pieces, each continuing from the one before.  With continuation on
-and several chunks, chunk k > 0 runs speculatively from ``[initial]``; when chunk k − 1 is final
-(validated) and chunk k's speculative run complete, a repair task re-runs chunk k from chunk k − 1's
-final state until it rejoins the speculative run (:func:`bevelsweep.sweeps.continuation.repair`),
-which validates chunk k.  Repairs go first: they are on the critical path.
+and several chunks in a chain, chunk k that does not open its chain runs speculatively from
+``[initial]``; when chunk k − 1 is final (validated) and chunk k's speculative run complete, a repair
+task re-runs chunk k from chunk k − 1's final state until it rejoins the speculative run
+(:func:`bevelsweep.sweeps.continuation.repair`), which validates chunk k.  Repairs go first: they are
+on the critical path.  A plane's outer rows are chains of their own (their points carry the outer
+parameter's value, :func:`~bevelsweep.sweeps.plan.chunk_config`); a basin map's starts are independent
+points, each from its own state.
 
 Each finished piece and each repair is written to disk at once (a part file), so memory holds one
 piece per worker whatever the number of points, and a stopped run loses only the tasks in flight:
@@ -28,8 +32,8 @@ import numpy as np
 from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.point import active_columns, model_tables
 from ..errors import Status, WorkerLost
-from .continuation import TABLE_PARAMETERS, repair, run_points, signature, signature_of
-from .plan import plan_sweep, swept_omegas
+from .continuation import TABLE_PARAMETERS, repair, run_points, run_starts, signature, signature_of
+from .plan import chunk_config, plan_of, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
 from .workers import workers
 
@@ -42,6 +46,11 @@ def run_chunk(cfg, values, state=None, *, code=START_INITIAL, tables=None):
 def _task(cfg, values, state, code, tables):
     """What a worker returns for consecutive points of a chunk: their results, and ω per point."""
     return run_points(cfg, values, state, code, tables=tables), swept_omegas(cfg, values)
+
+
+def _starts_task(cfg, starts, tables):
+    """What a worker returns for consecutive starts of a basin map: their results, and ω per point."""
+    return run_starts(cfg, starts, tables=tables), np.full(len(starts), cfg.parameters.omega)
 
 
 def _repair_task(cfg, values, state, code, signatures, tables):
@@ -88,7 +97,9 @@ class _Rows:
         from ..io.parts import row_records
 
         out = cls(plan.rows)
-        spec, rep = row_records(path, plan.rows, "rows"), row_records(path, plan.rows, "repair")
+        strobe = not all(valid)  # the Γn of speculative rows, for the signatures of the chunks still to repair
+        spec = row_records(path, plan.rows, "rows", strobe=strobe)
+        rep = row_records(path, plan.rows, "repair", strobe=False)
         out.spec_status[:], out.spec_state[:] = spec.status, spec.final_state
         cols = active_columns(cfg)
         for c in plan.chunks:
@@ -134,7 +145,7 @@ class SweepReport:
 def _report(path, plan, ran, skipped):
     from ..io.read import read_sweep
 
-    f = read_sweep(path, sections=False, what="sweep")
+    f = read_sweep(path, sections=False, what=plan.kind)
     on_disk = f.done
     motion = Counter(int(m) for m in f.motion[on_disk])
     status = Counter(int(s) for s in f.status[on_disk] if s != Status.OK)
@@ -145,13 +156,31 @@ def _report(path, plan, ran, skipped):
     )
 
 
-def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
-              on_chunk=None, note=None):
-    """Run the sweep of ``cfg`` into the HDF5 file ``path``, resuming it if it exists.
+def run_sweep(cfg, *, path, **kw):
+    """Run the sweep of ``cfg`` (a plane when ``[plane] parameter`` is set) into the HDF5 file ``path``.
+
+    The keywords are those of :func:`run_plan`; an existing file of the same configuration is resumed.
+    """
+    return run_plan(cfg, plan_of(cfg), path=path, **kw)
+
+
+def _tables(cfg, plan):
+    """The tables every point shares (built once here, they travel with the tasks), or None when the points
+    change them (a swept friction coefficient: each point builds its own, cached by content)."""
+    swept = () if plan.basins is not None else (cfg.sweep.parameter,) + (
+        (plan.plane.outer_parameter,) if plan.plane is not None else ())
+    return None if any(name in TABLE_PARAMETERS for name in swept) else model_tables(cfg)
+
+
+def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
+             on_chunk=None, note=None):
+    """Run ``plan`` (of :mod:`bevelsweep.sweeps.plan`) for ``cfg`` into the HDF5 file ``path``, resuming it if it exists.
 
     Parameters
     ----------
     cfg : Config
+    plan : SweepPlan, a sweep or plane (:func:`~bevelsweep.sweeps.plan.plan_of`) or a basin map
+        (:func:`~bevelsweep.sweeps.plan.plan_basins`)
     path : path of the result file (layout in docs/hdf5.md)
     jobs : int, joblib ``n_jobs`` (-1: every core, or every dask worker); does not change the file
     backend : "loky" or "dask"
@@ -178,22 +207,18 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
     from ..io.sweep import finish_sweep, write_points
 
     path = Path(path)
-    plan = plan_sweep(cfg.sweep)
     chunks = plan.chunks
-    validate = cfg.sweep.continuation and len(chunks) > 1
 
     # --- set-up: the workers, and a new file or the one to resume ---
     with workers(backend, jobs, scheduler) as pool:
-        done = prepare_sweep(path, cfg, values=plan.values, direction=plan.direction if plan.both else None,
-                             chunk_start=plan.chunk_start, chunk_stop=plan.chunk_stop, overwrite=overwrite,
-                             validate=validate)
+        done = prepare_sweep(path, cfg, plan, overwrite=overwrite)
         skipped = int(done.sum())
         if done.all():
             finish_sweep(path)  # a run stopped between its last chunk and the final sort
             return _report(path, plan, 0, skipped)
         spec_done = rows_done(path, plan.rows, "rows")
-        valid = validated(path, plan.chunk_start) if validate else np.ones(len(chunks), dtype=bool)
-        valid[0] = True  # the first chunk starts the chain: it has no predecessor to agree with
+        valid = validated(path, plan.chunk_start) if plan.validate else np.ones(len(chunks), dtype=bool)
+        valid[[c.index for c in chunks if c.opens_chain]] = True  # no predecessor to agree with
         rows = _Rows.from_disk(path, plan, cfg, valid)
 
         # where each chunk's speculative run stands: its first row not on disk, and the state that row continues from
@@ -212,8 +237,7 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
 
         bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)
-        # the tables travel with the tasks (built once here, not once per worker) unless the sweep changes them
-        tables = None if cfg.sweep.parameter in TABLE_PARAMETERS else model_tables(cfg)
+        tables = _tables(cfg, plan)
         running = {}  # future -> ("piece", cursor, start, stop) or ("repair", chunk)
         repairing = set()
 
@@ -229,14 +253,18 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
                     return
                 if (not valid[c.index] and c.index not in repairing and c.index in spec_complete
                         and chunk_final(chunks[c.index - 1])):
-                    state, code = _last_good(rows.final_status, rows.final_state, c.start)
+                    state, code = _last_good(rows.final_status, rows.final_state, c.start, c.chain)
                     sigs = [rows.signatures[r] for r in range(c.start, c.stop)]
-                    future = pool.submit(_repair_task, cfg, c.values, state, code, sigs, tables)
+                    future = pool.submit(_repair_task, chunk_config(cfg, plan, c), c.values, state, code, sigs, tables)
                     running[future] = ("repair", c)
                     repairing.add(c.index)
             while len(running) < pool.slots and (piece := schedule.next()) is not None:
                 cursor, start, stop = piece
-                future = pool.submit(_task, cfg, plan.values[start:stop], cursor.state, cursor.code, tables)
+                if plan.basins is not None:
+                    future = pool.submit(_starts_task, cfg, plan.basins.states(start, stop), tables)
+                else:
+                    future = pool.submit(_task, chunk_config(cfg, plan, cursor.chunk), plan.values[start:stop],
+                                         cursor.state, cursor.code, tables)
                 running[future] = ("piece", cursor, start, stop)
 
         with bar:
@@ -284,4 +312,4 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
     return _report(path, plan, len(chunks) - skipped, skipped)
 
 
-__all__ = ["SweepReport", "run_chunk", "run_sweep"]
+__all__ = ["SweepReport", "run_chunk", "run_sweep", "run_plan"]

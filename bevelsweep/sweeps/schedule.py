@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .continuation import after
-from .plan import Chunk, swept_omegas
+from .plan import Chunk, plan_omegas
 
 PIECE_POINTS = 64  # most points in one task (a chunk runs as consecutive pieces; never changes the results)
 
@@ -25,9 +25,9 @@ def point_weights(cfg, plan):
     """
     it, sw = cfg.integration, cfg.sweep
     periods = np.full(plan.rows, float(it.transient_periods + it.record_periods))
-    if sw.continuation:
+    if plan.continuation:
         periods[plan.chunk_start] = sw.chunk_transient_periods + it.record_periods
-    return periods / np.abs(swept_omegas(cfg, plan.values))
+    return periods / np.abs(plan_omegas(cfg, plan))
 
 
 def piece_stop(weights, row, stop, target, limit):

@@ -1,0 +1,193 @@
+"""Which attractor a motion is on: signatures of motions, when two are the same, and the attractors of a grid (numpy).
+
+Description
+-----------
+The *signature* of a point's motion (:class:`Signature`) is what identifies its attractor: its status,
+its motion class and n-p-q label, its impact signature (drive-side and back-side impacts present or
+not) and its stroboscopic points Γn on the model's active variables — for a periodic motion the n
+distinct points of one period, for any other motion their bounding box.
+
+Two motions of the same parameter point are on the same attractor (:func:`same_attractor`) when they
+have the same status, class, label and impact signature, and
+
+- periodic: every point of either orbit lies within ``tolerance`` of a point of the other, in the
+  max norm relative to 1 + max |x| (the two n-point sets match, whatever the phase);
+- any other class (quasi-periodic, chaotic, long period, not settled): their boxes overlap, along every
+  variable, by at least ``overlap`` of the smaller box's width;
+- unbounded (diverged) or failed: always (a class of its own each).
+
+An :class:`AttractorMapper` turns signatures into attractor ids and remembers the attractors it found,
+as the mappers of Attractors.jl do: a signature matching none of them starts a new one.  For a
+non-periodic attractor the box it is compared with is the union of the boxes of its members so far.
+:func:`identify` maps a whole grid in its row order, so the result depends on the signatures alone,
+and numbers the attractors by decreasing basin size (ties: the first row reached).  Basin fractions
+(:func:`basin_fractions`) are the share of starts of each id.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dynamics.status import Status
+from .classify import Motion
+
+SAME_ORBIT = 1e-4  # relative distance under which two periodic orbits of one label are the same attractor
+BOX_OVERLAP = 0.5  # least overlap (of the smaller box, per axis) of two Γn clouds of one class on the same attractor
+
+UNBOUNDED, FAILED = "unbounded", "failed"  # the classes of starts that reach no attractor
+
+
+@dataclass(frozen=True)
+class Signature:
+    """What identifies the attractor a point reached: class, label, impacts, and its Γn points or their box."""
+
+    status: int
+    motion: int
+    label: str
+    points: np.ndarray   # periodic: the n distinct stroboscopic points (active columns); else the box (2, k)
+    impacts: tuple = ()  # (drive-side impacts, back-side impacts) present; () when not compared
+
+    @property
+    def outcome(self):
+        """UNBOUNDED, FAILED, or None for a motion that ran to the end."""
+        if self.status == Status.OK:
+            return None
+        return UNBOUNDED if self.status == Status.DIVERGED else FAILED
+
+
+def signature_of(status, motion, label, n, strobe, columns, impacts=()):
+    """The :class:`Signature` of a point from what a file or a :class:`PointResult` holds.
+
+    Parameters
+    ----------
+    status, motion, label, n : the point's status, motion class, label and period (0: none)
+    strobe : ndarray (m, 14), its stroboscopic points in time order
+    columns : sequence of int, the model's active state variables
+    impacts : (bool, bool), optional, drive-side and back-side impacts present (not compared if omitted)
+    """
+    pts = np.asarray(strobe, dtype=float).reshape(-1, 14)[:, list(columns)]
+    if motion == Motion.PERIODIC and n > 0 and pts.shape[0] >= n:
+        points = pts[-n:]
+    elif pts.shape[0]:
+        points = np.stack([pts.min(axis=0), pts.max(axis=0)])
+    else:
+        points = np.zeros((0, len(columns)))
+    return Signature(status=int(status), motion=int(motion), label=str(label), points=points,
+                     impacts=tuple(bool(i) for i in impacts))
+
+
+def same_attractor(a, b, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
+    """Whether two points of the same parameter value reached the same attractor (see the module description).
+
+    Same status, class, label (and impact signature when both carry one); periodic: every point of one
+    orbit within ``tolerance`` of a point of the other (relative to 1 + max |x|); other classes: Γn boxes
+    that overlap by at least ``overlap`` of the smaller one along every axis.
+    """
+    if (a.status, a.motion, a.label) != (b.status, b.motion, b.label):
+        return False
+    if a.impacts and b.impacts and a.impacts != b.impacts:
+        return False
+    if a.status != Status.OK or a.points.shape[0] == 0 or b.points.shape[0] == 0:
+        return a.points.shape == b.points.shape
+    if a.motion == Motion.PERIODIC:
+        if a.points.shape != b.points.shape:
+            return False
+        scale = 1.0 + max(float(np.max(np.abs(a.points))), float(np.max(np.abs(b.points))))
+        d = np.abs(a.points[:, None, :] - b.points[None, :, :]).max(axis=2)
+        return bool(d.min(axis=1).max() <= tolerance * scale and d.min(axis=0).max() <= tolerance * scale)
+    lo = np.maximum(a.points[0], b.points[0])
+    hi = np.minimum(a.points[1], b.points[1])
+    width = np.minimum(a.points[1] - a.points[0], b.points[1] - b.points[0])
+    return bool(np.all(hi - lo >= overlap * width - 1e-12 * (1.0 + np.abs(hi))))
+
+
+@dataclass
+class Attractor:
+    """An attractor found by a mapper: the signature it is compared with, its first start, its starts."""
+
+    signature: Signature  # periodic: the first start's orbit; else the union of its members' boxes
+    first: int            # the first row (start) that reached it
+    count: int = 0        # starts that reached it
+    outcome: str = None   # UNBOUNDED or FAILED for those classes, None for an attractor
+
+    @property
+    def label(self):
+        return self.outcome or self.signature.label
+
+
+@dataclass
+class AttractorMapper:
+    """Turns the signature of a start's motion into an attractor id, remembering the attractors it found.
+
+    Parameters
+    ----------
+    tolerance : float, the periodic-orbit tolerance of :func:`same_attractor`
+    overlap : float, the box overlap of :func:`same_attractor`
+    """
+
+    tolerance: float = SAME_ORBIT
+    overlap: float = BOX_OVERLAP
+    attractors: list = field(default_factory=list)
+
+    def match(self, sig):
+        """The id of the attractor ``sig`` is on, or -1 if it is on none found so far (nothing is recorded)."""
+        outcome = sig.outcome
+        for i, att in enumerate(self.attractors):
+            if outcome is not None or att.outcome is not None:
+                if outcome == att.outcome:
+                    return i
+                continue
+            if same_attractor(sig, att.signature, tolerance=self.tolerance, overlap=self.overlap):
+                return i
+        return -1
+
+    def __call__(self, sig, row):
+        """The id of the attractor of ``sig``, the start of row ``row``; a new attractor if none matches."""
+        i = self.match(sig)
+        if i < 0:
+            self.attractors.append(Attractor(signature=sig, first=row, outcome=sig.outcome))
+            i = len(self.attractors) - 1
+        att = self.attractors[i]
+        att.count += 1
+        if att.outcome is None and att.signature.motion != Motion.PERIODIC and sig.points.shape[0] == 2:
+            box = att.signature.points
+            union = np.stack([np.minimum(box[0], sig.points[0]), np.maximum(box[1], sig.points[1])])
+            att.signature = Signature(status=att.signature.status, motion=att.signature.motion,
+                                      label=att.signature.label, points=union, impacts=att.signature.impacts)
+        return i
+
+
+def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
+    """The attractor of every start of a grid, in row order, numbered by decreasing basin size.
+
+    Parameters
+    ----------
+    signatures : iterable of Signature or None, one per row (None: a start not computed, id −1)
+    tolerance, overlap : as :func:`same_attractor`
+
+    Returns
+    -------
+    ids : ndarray (rows,) of int, the attractor of each row (−1 where not computed)
+    attractors : list of Attractor, indexed by id
+    """
+    mapper = AttractorMapper(tolerance=tolerance, overlap=overlap)
+    found = np.array([-1 if sig is None else mapper(sig, row) for row, sig in enumerate(signatures)], dtype=np.int64)
+    order = sorted(range(len(mapper.attractors)), key=lambda i: (-mapper.attractors[i].count, mapper.attractors[i].first))
+    renumber = np.empty(len(order) + 1, dtype=np.int64)
+    renumber[np.array(order, dtype=np.int64)] = np.arange(len(order))
+    renumber[-1] = -1
+    return renumber[found], [mapper.attractors[i] for i in order]
+
+
+def basin_fractions(ids, count=None):
+    """Share of the computed starts (id >= 0) that reach each attractor id 0 .. count − 1."""
+    ids = np.asarray(ids).ravel()
+    ids = ids[ids >= 0]
+    count = int(ids.max()) + 1 if count is None and ids.size else (count or 0)
+    if ids.size == 0:
+        return np.zeros(count)
+    return np.bincount(ids, minlength=count)[:count] / ids.size
+
+
+__all__ = ["Signature", "signature_of", "same_attractor", "Attractor", "AttractorMapper", "identify",
+           "basin_fractions", "SAME_ORBIT", "BOX_OVERLAP", "UNBOUNDED", "FAILED"]

@@ -1,0 +1,251 @@
+"""Basin files (``kind = "basins"``): the sweep layout over every start, the start grid and the attractors found.
+
+The starts are the rows of ``/sweep`` (``/sweep/value`` is the index of the start, row i·N₂ + j) and
+their sections, written, merged and resumed as a sweep's points.  Two netCDF-style groups, which
+``xarray.open_dataset(path, group=..., engine="h5netcdf")`` reads as labelled datasets::
+
+    /basins/<var1>, /basins/<var2>   (N₁,), (N₂,)   the grid axes, e.g. /basins/x_n, /basins/dx_n: dimension scales
+    /basins/state                    (state,)      the 14 state variable names: dimension scale
+    /basins/base_state               (state,)      the state of every start but for the two grid variables
+    /basins/row                      (<var1>, <var2>)  the /sweep row of each start
+    /basins/attractor                (<var1>, <var2>)  the attractor id of each start (−1: not computed)
+
+    /attractors/attractor            (attractor,)  ids 0 .. A − 1, by decreasing basin: dimension scale
+    /attractors/label, n, p, q, motion, status, tle, count, fraction, first_start
+    /attractors/points               (attractor, sample, state)  representative Γn points (NaN-padded)
+    /attractors/point_count          (attractor,)  how many of them are real
+
+The attractors are identified when the file is complete (:func:`fill_basins`, in row order, with
+:func:`bevelsweep.analysis.attractors.identify`); for an incomplete file :func:`read_basins`
+identifies those of the starts done so far.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+
+import h5py
+import numpy as np
+
+from ..analysis.attractors import identify, signature_of
+from ..analysis.classify import MOTION_NAMES, Motion
+from ..config import STATE_NAMES, loads_config
+from ..errors import MESSAGES, Status
+from .files import STR, dataset
+from .read import TableFile, read_sweep
+
+GROUP, ATTRACTORS = "basins", "attractors"
+REPRESENTATIVE_POINTS = 256  # most Γn points stored per attractor (those of its first start, the last ones)
+BLOCK = 4096  # starts whose sections are read at once when the attractors are identified
+
+
+@dataclass(frozen=True, eq=False)
+class Grid:
+    """The starts of a basin map (as :class:`bevelsweep.sweeps.plan.BasinGrid`)."""
+
+    variables: tuple  # two names of STATE_NAMES
+    axes: tuple       # two ndarrays
+    base: np.ndarray  # (14,)
+
+    @property
+    def shape(self):
+        return (self.axes[0].size, self.axes[1].size)
+
+
+def create_basins(f, grid):
+    """Add the ``/basins`` group (every start not computed) to a new file of the sweep layout."""
+    g = f.create_group(GROUP)
+    g.attrs["description"] = (f"the starts on the grid of {grid.variables[0]} and {grid.variables[1]}, the other "
+                              "state variables at base_state, and the attractor each reaches")
+    g.attrs["variables"] = list(grid.variables)
+    scales = []
+    for k, (name, axis) in enumerate(zip(grid.variables, grid.axes)):
+        ds = dataset(g, name, np.asarray(axis, dtype=np.float64), units="1",
+                     description=f"initial {name} of the starts ({('first', 'second')[k]} axis of the grid)")
+        ds.make_scale(name)
+        scales.append(ds)
+    state = _state_scale(g)
+    dataset(g, "base_state", np.asarray(grid.base, dtype=np.float64), units="1", scales=(state,),
+            description="the initial state of every start, but for the two grid variables")
+    shape = (len(grid.axes[0]), len(grid.axes[1]))
+    dataset(g, "row", np.arange(shape[0] * shape[1], dtype=np.int64).reshape(shape), units="1", scales=scales,
+            description="the row of /sweep holding the start (its sections: /sections/*/point)")
+    dataset(g, "attractor", np.full(shape, -1, dtype=np.int32), units="1", scales=scales,
+            description="the attractor the start reaches: a row of /attractors (-1: not computed)")
+
+
+def _state_scale(g):
+    ds = dataset(g, "state", np.array(STATE_NAMES, dtype=object), dtype=STR, units="",
+                 description="the state variables, in the paper's order")
+    ds.make_scale("state")
+    return ds
+
+
+def grid_of(f):
+    """The :class:`Grid` of an open basin file."""
+    g = f[GROUP]
+    names = tuple(str(n) for n in g.attrs["variables"])
+    return Grid(variables=names, axes=tuple(g[n][()] for n in names), base=g["base_state"][()])
+
+
+def _columns(cfg):
+    from ..analysis.trajectory import active_columns  # the kernels are loaded only when attractors are identified
+
+    return active_columns(cfg)
+
+
+def _signatures(status, motion, label, n, drive, back, done, point, state, columns):
+    """The Signature of every start (None where not done), its Γn read in blocks from ``state`` (rows by ``point``)."""
+    rows = status.size
+    offsets = np.searchsorted(point, np.arange(rows + 1))
+    out = []
+    for a in range(0, rows, BLOCK):
+        b = min(rows, a + BLOCK)
+        block = state[offsets[a]:offsets[b]]
+        for row in range(a, b):
+            if not done[row]:
+                out.append(None)
+                continue
+            strobe = block[offsets[row] - offsets[a]:offsets[row + 1] - offsets[a]]
+            out.append(signature_of(status[row], motion[row], label[row], n[row], strobe, columns,
+                                    impacts=(drive[row] > 0, back[row] > 0)))
+    return out
+
+
+def _representative(strobe, n, motion):
+    """The Γn points that stand for an attractor: one period of an orbit, else the last ones of the record."""
+    if motion == Motion.PERIODIC and 0 < n <= strobe.shape[0]:
+        return strobe[-n:]
+    return strobe[-REPRESENTATIVE_POINTS:]
+
+
+@dataclass
+class Attractors:
+    """The attractors of a basin map, one entry per attractor id (arrays indexed by id)."""
+
+    label: np.ndarray        # str: n-p-q label, motion class, or "unbounded" / "failed"
+    n: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+    motion: np.ndarray
+    status: np.ndarray
+    tle: np.ndarray          # of its first start
+    count: np.ndarray        # starts that reach it
+    fraction: np.ndarray     # count / starts computed
+    first_start: np.ndarray  # the /sweep row of the first start (in row order) that reaches it
+    points: list             # (k, 14) representative Γn points of each
+
+    @property
+    def size(self):
+        return self.label.size
+
+
+def _attractors(table, ids, found, strobe_of):
+    """The :class:`Attractors` of ``found`` (from :func:`identify`) with the rows of ``table`` (a SweepFile)."""
+    first = np.array([a.first for a in found], dtype=np.int64)
+    count = np.array([a.count for a in found], dtype=np.int64)
+    total = max(int(np.count_nonzero(ids >= 0)), 1)
+    return Attractors(
+        label=np.array([a.label for a in found], dtype=object), n=table.n[first], p=table.p[first],
+        q=table.q[first], motion=table.motion[first], status=table.status[first], tle=table.tle[first], count=count,
+        fraction=count / total, first_start=first,
+        points=[_representative(strobe_of(r), table.n[r], table.motion[r]) for r in first])
+
+
+def fill_basins(f):
+    """Identify the attractors of a complete basin file and write ``/basins/attractor`` and ``/attractors``."""
+    cfg = loads_config(str(f.attrs["config_toml"]))
+    sw = f["sweep"]
+    col = {name: (sw[name].asstr()[()] if name == "label" else sw[name][()])
+           for name in ("status", "motion", "label", "n", "p", "q", "tle", "drive_impacts", "back_impacts")}
+    rows = col["status"].size
+    sec = f["sections/time"]
+    point, state = sec["point"][()], sec["state"]
+    sigs = _signatures(col["status"], col["motion"], col["label"], col["n"], col["drive_impacts"],
+                       col["back_impacts"], np.ones(rows, dtype=bool), point, state, _columns(cfg))
+    ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
+    offsets = np.searchsorted(point, np.arange(rows + 1))
+    att = _attractors(SimpleNamespace(**col), ids, found, lambda r: state[offsets[r]:offsets[r + 1]])
+    g = f[GROUP]
+    g["attractor"][...] = ids.reshape(g["attractor"].shape).astype(np.int32)
+    write_attractors(f, att)
+
+
+def write_attractors(f, att):
+    """The ``/attractors`` group of an open file from :class:`Attractors`."""
+    g = f.create_group(ATTRACTORS)
+    g.attrs["description"] = ("the attractors reached from the starts, by decreasing basin; one entry per id of "
+                              "/basins/attractor (docs/model.md §11 for when two starts reach the same one)")
+    a = dataset(g, "attractor", np.arange(att.size, dtype=np.int32), units="1", description="attractor id")
+    a.make_scale("attractor")
+    k = max([p.shape[0] for p in att.points], default=0)
+    sample = dataset(g, "sample", np.arange(k, dtype=np.int32), units="1",
+                     description="index of a representative stroboscopic point")
+    sample.make_scale("sample")
+    state = _state_scale(g)
+    columns = {
+        "label": (att.label, STR, "", "n-p-q label or motion class; unbounded or failed for starts that reach none"),
+        "n": (att.n, np.int32, "1", "period n (0: none)"),
+        "p": (att.p, np.int32, "1", "drive-side impacts per n periods"),
+        "q": (att.q, np.int32, "1", "back-side impacts per n periods"),
+        "motion": (att.motion, np.int8, "1", "Motion class; attr names"),
+        "status": (att.status, np.int8, "1", "Status code of its starts; attr names"),
+        "tle": (att.tle, np.float64, "1 / dimensionless time", "top Lyapunov exponent of its first start"),
+        "count": (att.count, np.int64, "1", "starts that reach it"),
+        "fraction": (att.fraction, np.float64, "1", "basin fraction: the share of the computed starts that reach it"),
+        "first_start": (att.first_start, np.int64, "1", "the /sweep row of the first start (in row order) reaching it"),
+        "point_count": (np.array([p.shape[0] for p in att.points], dtype=np.int64), np.int64, "1",
+                        "how many of the representative points are real (the others are NaN)"),
+    }
+    for name, (values, dtype, units, description) in columns.items():
+        data = np.asarray(values, dtype=object if dtype is STR else dtype)
+        dataset(g, name, data, dtype=dtype, units=units, description=description, scales=(a,))
+    g["motion"].attrs["names"] = [MOTION_NAMES[m] for m in Motion]
+    g["status"].attrs.update(names=[s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
+    points = np.full((att.size, k, len(STATE_NAMES)), np.nan)
+    for i, p in enumerate(att.points):
+        points[i, :p.shape[0]] = p
+    dataset(g, "points", points, units="1", scales=(a, sample, state),
+            description="representative stroboscopic points: one period of a periodic orbit, else the last "
+                        f"{REPRESENTATIVE_POINTS} of its first start's record (NaN beyond point_count)")
+
+
+def read_attractors(f):
+    """The :class:`Attractors` of an open complete basin file."""
+    g = f[ATTRACTORS]
+    count = g["point_count"][()]
+    points = [g["points"][i, :c] for i, c in enumerate(count)]
+    return Attractors(label=g["label"].asstr()[()].astype(object), n=g["n"][()], p=g["p"][()], q=g["q"][()],
+                      motion=g["motion"][()], status=g["status"][()], tle=g["tle"][()], count=g["count"][()],
+                      fraction=g["fraction"][()], first_start=g["first_start"][()], points=points)
+
+
+@dataclass
+class BasinsFile(TableFile):
+    """A basin file: its starts (``table``, one row each), the start grid, each start's attractor, the attractors."""
+
+    grid: Grid = None
+    ids: np.ndarray = None         # grid.shape, attractor id of each start (−1: not computed)
+    attractors: Attractors = None
+
+
+def read_basins(path):
+    """Read a basin file; for an incomplete one, identify the attractors of the starts done so far."""
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        complete = bool(f["chunks"].attrs["complete"]) and ATTRACTORS in f
+        grid = grid_of(f)
+        if complete:
+            ids = f[GROUP]["attractor"][()]
+            att = read_attractors(f)
+    table = read_sweep(path, sections=not complete, what="basins")
+    if complete:
+        return BasinsFile(table=table, grid=grid, ids=ids, attractors=att)
+    sec = table.sections["time"]
+    cfg = table.config
+    sigs = _signatures(table.status, table.motion, table.label, table.n, table.drive_impacts, table.back_impacts,
+                       table.done, sec.point, sec.state, _columns(cfg))
+    found_ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
+    offsets = np.searchsorted(sec.point, np.arange(table.points + 1))
+    att = _attractors(table, found_ids, found, lambda r: sec.state[offsets[r]:offsets[r + 1]])
+    return BasinsFile(table=table, grid=grid, ids=found_ids.reshape(grid.shape), attractors=att)

@@ -1,0 +1,67 @@
+"""Basins of attraction: which attractor each start of a grid of initial states reaches.
+
+Description
+-----------
+A basin map is a run of :func:`~bevelsweep.sweeps.run.run_plan` over the starts of ``[basins]``
+(:func:`~bevelsweep.sweeps.plan.plan_basins`): every start is a point of its own at the parameter
+point of ``[parameters]``, from its own initial state at t = 0, with the transient and record of
+``[integration]`` (with ``transient_mode = "converged"`` a start that settles is a Newton-refined
+periodic orbit, so two starts on one periodic attractor have the same orbit to about 1e-9).  The
+starts run in parallel and resume as a sweep's points do.  When the last one is on disk the file
+identifies the attractors in row order (:func:`bevelsweep.analysis.attractors.identify`; the
+criteria in docs/model.md §11), so the result depends on the configuration alone.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .plan import plan_basins
+from .run import run_plan
+
+
+@dataclass(frozen=True)
+class BasinsReport:
+    """What a basin run did, and the attractors the file now holds."""
+
+    path: Path
+    starts: int
+    done: int
+    chunks_skipped: int
+    chunks: int
+    attractors: list  # (label, fraction, count) by decreasing basin
+
+    def summary(self):
+        """One line: starts done and each attractor with its basin fraction."""
+        found = "; ".join(f"{label} {100 * fraction:.1f} %" for label, fraction, _ in self.attractors) or "none"
+        resumed = f", {self.chunks_skipped} of {self.chunks} chunks were already done" if self.chunks_skipped else ""
+        return (f"{self.path}: {self.done}/{self.starts} starts, {len(self.attractors)} "
+                f"attractor{'s' * (len(self.attractors) != 1)}: {found}{resumed}")
+
+
+def run_basins(cfg, *, path, **kw):
+    """Run (or resume) the basin map of ``cfg`` into the HDF5 file ``path``.
+
+    Parameters
+    ----------
+    cfg : Config, ``[basins]`` the grid of starts, ``[parameters]`` the point
+    path : path of the result file (layout in docs/hdf5.md)
+    kw : the keywords of :func:`~bevelsweep.sweeps.run.run_plan` (jobs, backend, scheduler, progress,
+        overwrite, on_chunk, note)
+
+    Returns
+    -------
+    BasinsReport
+    """
+    from ..io.basins import read_basins
+
+    plan = plan_basins(cfg)
+    report = run_plan(cfg, plan, path=path, **kw)
+    b = read_basins(path)
+    att = b.attractors
+    return BasinsReport(path=Path(path), starts=plan.rows, done=report.done, chunks_skipped=report.chunks_skipped,
+                        chunks=report.chunks,
+                        attractors=[(str(att.label[i]), float(att.fraction[i]), int(att.count[i]))
+                                    for i in range(att.size)])
+
+
+__all__ = ["BasinsReport", "run_basins"]
