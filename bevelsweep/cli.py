@@ -12,7 +12,7 @@ import traceback
 import click
 
 from bevelsweep import __version__
-from bevelsweep.commands import info, mesh, orbit, plot, run
+from bevelsweep.commands import basins, info, mesh, orbit, plot, run
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.errors import BevelsweepError, WorkerLost
 
@@ -48,5 +48,5 @@ def main(debug):
     """
 
 
-for _module in (mesh, orbit, run, plot, info):
+for _module in (mesh, orbit, run, basins, plot, info):
     main.add_command(_module.command)

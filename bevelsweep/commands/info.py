@@ -1,8 +1,10 @@
-"""``bevelsweep info``: what a sweep or orbit file holds.
+"""``bevelsweep info``: what a sweep, orbit, plane or basin file holds.
 
 Example::
 
     bevelsweep info omega.h5
+    bevelsweep info plane_omega_F.h5
+    bevelsweep info basins_backside.h5
 """
 
 import math
@@ -22,24 +24,38 @@ def label_intervals(value, label, done):
     return [(label[a], value[a], value[b - 1], b - a) for a, b in label_runs(label, done) if done[a]]
 
 
+def _grid_text(grid, unit="points"):
+    """"from 0.5 to 3 (100 points)" or "values [...]" for a [sweep] or [plane] grid."""
+    return f"values {_value(grid.values)}" if grid.values else f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
+
+
 def _config_lines(f):
     cfg = f.config
     if cfg is None:
         return [f"  configuration: does not load with this version ({f.config_error})"]
-    sw, m, it, par = cfg.sweep, cfg.model, cfg.integration, cfg.parameters
-    fixed = ", ".join(f"{name} = {_value(getattr(par, name))}" for name in par.__slots__
-                      if not (f.kind == "sweep" and name == sw.parameter))
+    sw, m, it, par, pl, b = cfg.sweep, cfg.model, cfg.integration, cfg.parameters, cfg.plane, cfg.basins
+    swept = {"sweep": (sw.parameter,), "plane": (sw.parameter, pl.parameter)}.get(f.kind, ())
+    fixed = ", ".join(f"{name} = {_value(getattr(par, name))}" for name in par.__slots__ if name not in swept)
     lines = []
-    if f.kind == "sweep":
-        grid = (f"values {_value(sw.values)}" if sw.values
-                else f"from {sw.start:g} to {sw.stop:g} ({sw.points} points)")
-        lines.append(f"  swept: {sw.parameter} {grid}, direction {sw.direction}, "
-                     f"continuation {'on' if sw.continuation else 'off'}, {f.chunk_start.size} chunks")
+    if f.kind in ("sweep", "plane"):
+        chunks = (f"{f.chunk_start.size} chunks" if f.kind == "sweep" else
+                  f"{f.chunk_start.size // max(pl.size, 1)} chunk{'s' * (f.chunk_start.size != pl.size)} per row")
+        lines.append(f"  swept: {sw.parameter} {_grid_text(sw)}, direction {sw.direction}, "
+                     f"continuation {'on' if sw.continuation else 'off'}, {chunks}")
+    if f.kind == "plane":
+        lines.append(f"  rows: {pl.parameter} {_grid_text(pl, 'rows')}, a chain of continuation each")
+    if f.kind == "basins":
+        axes = " x ".join(f"{v} from {a:g} to {z:g} ({n})" for v, a, z, n in zip(b.variables, b.start, b.stop, b.points))
+        lines.append(f"  starts: {axes}, the other state variables at [initial]; same orbit to {b.tolerance:g}, "
+                     f"boxes overlapping by {b.box_overlap:g}")
     friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
+    transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
+                 f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} recorded "
+                 "when settled)")
     lines += [
         f"  model: {m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling, friction {friction}",
         f"  parameters: {fixed}",
-        f"  integration: {it.transient_periods} transient + {it.record_periods} recorded periods, "
+        f"  integration: {transient} + {it.record_periods} recorded periods, "
         f"rtol {it.rtol:g}, atol {it.atol:g}; TLE {cfg.lyapunov.method if cfg.lyapunov.enabled else 'off'}",
     ]
     return lines
@@ -57,29 +73,42 @@ def _counts(names, codes):
 
 
 def info(path, echo=print):
-    """Print the summary of the sweep or orbit file ``path``.
+    """Print the summary of the sweep, orbit, plane or basin file ``path``.
 
-    Config summary, points done, counts per motion class and status, and the intervals of each
-    n-p-q label along the swept parameter (one list per direction).
+    Config summary, points done, counts per motion class and status; for a sweep the intervals of each
+    n-p-q label along the swept parameter (one list per direction), for a plane the share of the grid
+    of each label, for a basin map the attractors with their basin fractions.
     """
     from ..analysis.classify import MOTION_NAMES, Motion
-    from ..errors import Status
+    from ..errors import BevelsweepError, Status
+    from ..io.files import file_kind
     from ..io.read import read_sweep
     from ..sweeps.plan import DIRECTION_NAMES
 
-    f = read_sweep(path, sections=False)
+    kind = file_kind(path) if Path(path).is_file() else None
+    if kind == "mesh":
+        raise BevelsweepError(f"{path} is a bevelsweep mesh file; bevelsweep info reads sweep, orbit, plane and "
+                              "basins files (bevelsweep plot draws a mesh file)")
+    f = read_sweep(path, sections=False, what=kind if kind in ("plane", "basins") else None)
     state = "complete" if f.complete else "incomplete (run the same command again to resume)"
     echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
     for line in _config_lines(f):
         echo(line)
     done = f.done
-    echo(f"  points done: {int(done.sum())} / {f.points} ({int(f.chunk_done.sum())} / {f.chunk_done.size} chunks)")
+    what = "starts" if f.kind == "basins" else "points"
+    echo(f"  {what} done: {int(done.sum())} / {f.points} ({int(f.chunk_done.sum())} / {f.chunk_done.size} chunks)")
     if not done.any():
         return
     echo("  motion: " + _counts({int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]))
     echo("  status: " + _counts({int(s): s.name.lower() for s in Status}, f.status[done]))
     if f.kind == "orbit":
         _orbit_lines(f, echo)
+        return
+    if f.kind == "plane":
+        _plane_lines(path, echo)
+        return
+    if f.kind == "basins":
+        _basins_lines(path, echo)
         return
     directions = [None] if f.direction is None else list(DIRECTION_NAMES)
     for sign in directions:
@@ -89,6 +118,58 @@ def info(path, echo=print):
         for lab, lo, hi, count in label_intervals(f.value[rows], f.label[rows], done[rows]):
             span = f"{lo:g}" if count == 1 else f"{lo:g} – {hi:g}"
             echo(f"    {lab}: {span} ({count} point{'s' if count != 1 else ''})")
+
+
+PLANE_LABELS = 10  # labels listed with their share of a plane
+
+
+def _plane_lines(path, echo):
+    import numpy as np
+
+    from ..io.plane import read_plane
+    from ..sweeps.plan import DIRECTION_NAMES
+
+    pf = read_plane(path)
+    g = pf.grid
+    label, done, back = pf.on_grid("label"), pf.on_grid("done"), pf.on_grid("back_impacts")
+    for d, sign in enumerate(g.directions):
+        title = "label areas" if g.directions.size == 1 else f"label areas ({DIRECTION_NAMES[int(sign)]})"
+        computed = done[d]
+        if not computed.any():
+            continue
+        names, counts = np.unique(label[d][computed], return_counts=True)
+        order = np.argsort(-counts, kind="stable")
+        total = int(computed.sum())
+        shown = ", ".join(f"{names[i]} {100 * counts[i] / total:.1f} %" for i in order[:PLANE_LABELS])
+        rest = int(counts[order[PLANE_LABELS:]].sum())
+        more = f", {len(order) - PLANE_LABELS} others {100 * rest / total:.1f} %" if rest else ""
+        echo(f"  {title}, share of the {total} grid points: {shown}{more}")
+        echo(f"  back-side contact at {100 * np.count_nonzero(back[d][computed] > 0) / total:.1f} % of the grid points")
+    if g.directions.size == 2 and done.all():
+        echo(f"  up and down labels differ (hysteresis) at {100 * np.mean(label[0] != label[1]):.1f} % of the grid "
+             "points")
+
+
+def _basins_lines(path, echo):
+    from ..io.basins import read_basins
+
+    b = read_basins(path)
+    att, (v0, v1) = b.attractors, b.grid.variables
+    from ..config import STATE_NAMES
+
+    c0, c1 = STATE_NAMES.index(v0), STATE_NAMES.index(v1)
+    echo(f"  attractors ({att.size}, by decreasing basin):")
+    for i in range(att.size):
+        tle = "" if math.isnan(att.tle[i]) else f", TLE {att.tle[i]:.4g}"
+        pts = att.points[i]
+        if pts.shape[0] == 0:
+            where = ""
+        elif pts.shape[0] <= 2:
+            where = ", Γn " + "; ".join(f"({p[c0]:.6g}, {p[c1]:.6g})" for p in pts) + f" in ({v0}, {v1})"
+        else:
+            where = (f", Γn in {v0} [{pts[:, c0].min():.4g}, {pts[:, c0].max():.4g}], "
+                     f"{v1} [{pts[:, c1].min():.4g}, {pts[:, c1].max():.4g}] ({pts.shape[0]} points)")
+        echo(f"    {i}: {att.label[i]}{tle}, basin {100 * att.fraction[i]:.2f} % ({att.count[i]} starts){where}")
 
 
 def _orbit_lines(f, echo):
@@ -109,10 +190,14 @@ def _orbit_lines(f, echo):
 @click.command("info")
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
 def command(file):
-    """What a sweep or orbit file holds: configuration, points done, motion classes, label intervals.
+    """What a sweep, orbit, plane or basin file holds: configuration, points done, motion classes, labels.
+
+    A sweep: the intervals of each label; a plane: the share of the grid of each label; a basin map: the
+    attractors with their basin fractions.
 
     \b
     Example:
       bevelsweep info omega.h5
+      bevelsweep info basins_backside.h5
     """
     info(file, echo=click.echo)

@@ -45,3 +45,24 @@ def config_options(command):
 def echo_err(line):
     """One line for people, on stderr (stdout is data)."""
     click.echo(line, err=True)
+
+
+def run_options(command):
+    """The options of a command that runs points into a resumable file: output, jobs, backend, progress, overwrite."""
+    for option in reversed([
+        click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+                     help="The result file (default: [output] file, else <config stem>.h5, bevelsweep.h5 without "
+                          "CONFIG)."),
+        click.option("-j", "--jobs", type=int, default=-1, show_default=True,
+                     help="Parallel workers (-1: all cores, or all dask workers); the file does not depend on it."),
+        click.option("--backend", type=click.Choice(["loky", "dask"]), default="loky", show_default=True,
+                     help="Run the chunks on local processes (loky) or a dask.distributed cluster (pip install "
+                          "bevelsweep[cluster])."),
+        click.option("--scheduler", metavar="ADDRESS",
+                     help="Address of the dask scheduler, e.g. tcp://scheduler-host:8786 (default: a local "
+                          "cluster)."),
+        click.option("--progress/--no-progress", default=True, help="Show a progress bar on stderr."),
+        click.option("--overwrite", is_flag=True, help="Replace an existing result file instead of resuming it."),
+    ]):
+        command = option(command)
+    return command

@@ -1,9 +1,10 @@
-"""``bevelsweep run``: the sweep of ``[sweep]`` into a resumable HDF5 file.
+"""``bevelsweep run``: the sweep of ``[sweep]`` (or the plane of ``[plane]``) into a resumable HDF5 file.
 
 Example::
 
     bevelsweep run configs/omega.toml -j 8          # writes ./omega.h5; the same command resumes a stopped run
     bevelsweep run --set sweep.points=200 -o fig13.h5
+    bevelsweep run configs/plane_omega_F.toml       # a parameter plane: a sweep of omega per value of F
     bevelsweep run configs/load.toml --backend dask --scheduler tcp://scheduler-host:8786
 """
 
@@ -13,31 +14,19 @@ import click
 
 from ..config import load_config
 from ..errors import WorkerLost
-from .options import config_options, echo_err
+from .options import config_options, echo_err, run_options
 
 
-def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
-        echo=print):
-    """Run (or resume) the sweep of ``cfg`` and print the summary line.
+def launch(runner, cfg, *, output=None, echo=print, **kw):
+    """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary line, and stop the workers after it.
 
-    Parameters
-    ----------
-    cfg : Config
-    output : path, optional, the result file (default ``cfg.output_path()``)
-    jobs, backend, scheduler, progress, overwrite : as :func:`bevelsweep.sweeps.run.run_sweep`
-    echo : callable, receives each printed string
-
-    Returns
-    -------
-    SweepReport
+    An interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.
     """
-    from ..sweeps.run import run_sweep
     from ..sweeps.workers import release
 
     path = Path(output) if output is not None else cfg.output_path()
     try:
-        report = run_sweep(cfg, path=path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
-                           overwrite=overwrite, note=lambda text: echo_err(f"note: {text}"))
+        report = runner(cfg, path=path, note=lambda text: echo_err(f"note: {text}"), **kw)
     except KeyboardInterrupt:
         echo(f"interrupted: the points finished so far are in {path}; run the same command again to resume")
         raise
@@ -50,29 +39,46 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     return report
 
 
+def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
+        echo=print, runner=None):
+    """Run (or resume) the sweep or plane of ``cfg`` and print the summary line.
+
+    Parameters
+    ----------
+    cfg : Config
+    output : path, optional, the result file (default ``cfg.output_path()``)
+    jobs, backend, scheduler, progress, overwrite : as :func:`bevelsweep.sweeps.run.run_plan`
+    echo : callable, receives each printed string
+    runner : callable, optional, what runs: :func:`bevelsweep.sweeps.run.run_sweep` (the default) or
+        :func:`bevelsweep.sweeps.basins.run_basins`
+
+    Returns
+    -------
+    SweepReport (BasinsReport for run_basins)
+    """
+    if runner is None:
+        from ..sweeps.run import run_sweep as runner
+
+    return launch(runner, cfg, output=output, echo=echo, jobs=jobs, backend=backend, scheduler=scheduler,
+                  progress=progress, overwrite=overwrite)
+
+
 @click.command("run")
 @config_options
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="The result file (default: [output] file, else <config stem>.h5, bevelsweep.h5 without CONFIG).")
-@click.option("-j", "--jobs", type=int, default=-1, show_default=True,
-              help="Parallel workers (-1: all cores, or all dask workers); the file does not depend on it.")
-@click.option("--backend", type=click.Choice(["loky", "dask"]), default="loky", show_default=True,
-              help="Run the chunks on local processes (loky) or a dask.distributed cluster (pip install "
-                   "bevelsweep[cluster]).")
-@click.option("--scheduler", metavar="ADDRESS",
-              help="Address of the dask scheduler, e.g. tcp://scheduler-host:8786 (default: a local cluster).")
-@click.option("--progress/--no-progress", default=True, help="Show a progress bar on stderr.")
-@click.option("--overwrite", is_flag=True, help="Replace an existing result file instead of resuming it.")
+@run_options
 def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite):
-    """Sweep one parameter (the [sweep] section) into a resumable HDF5 file.
+    """Sweep one parameter (the [sweep] section) into a resumable HDF5 file; with [plane] parameter, a plane.
 
-    Without CONFIG the default sweep runs: omega from 0.5 to 3, the paper's Fig. 13. Run the same command again
-    after an interruption to resume; the points already finished are kept.
+    Without CONFIG the default sweep runs: omega from 0.5 to 3, the paper's Fig. 13. With a second, outer,
+    parameter ([plane] parameter) each of its values is a row, a sweep of [sweep], and the file is a plane
+    (bevelsweep plot draws its n-p-q, TLE and back-side maps). Run the same command again after an
+    interruption to resume; the points already finished are kept.
 
     \b
     Example:
       bevelsweep run configs/omega.toml -j 8
       bevelsweep run --set sweep.points=200 --set sweep.direction=both -o fig13.h5
+      bevelsweep run configs/plane_omega_F.toml
     """
     run(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
         progress=progress, overwrite=overwrite, echo=click.echo)

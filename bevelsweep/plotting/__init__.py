@@ -4,7 +4,10 @@
   diagram, the impact sections and the TLE (paper Figs. 13, 16, 18);
 * orbit files (``bevelsweep orbit``): :mod:`bevelsweep.plotting.orbit`, phase portrait with Poincaré
   points, F_m and the pair forces (Figs. 10–12);
-* mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8).
+* mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8);
+* plane files (``bevelsweep run`` with ``[plane] parameter``): :mod:`bevelsweep.plotting.plane`, the n-p-q,
+  TLE and back-side-contact maps, and with ``row`` the sweep plots of one outer row;
+* basin files (``bevelsweep basins``): :mod:`bevelsweep.plotting.basins`, the basin map.
 
 matplotlib is imported by the submodules only, so importing this package costs nothing.
 """
@@ -27,9 +30,9 @@ def default_out_dir(path):
 
 
 def file_kind(path):
-    """"sweep", "orbit" or "mesh"; raises :class:`BevelsweepError` for anything else."""
+    """"sweep", "orbit", "mesh", "plane" or "basins"; raises :class:`BevelsweepError` for anything else."""
     from ..errors import BevelsweepError
-    from ..io.files import file_kind
+    from ..io.files import FILE_KINDS, file_kind, kinds_text
 
     path = Path(path)
     if not path.exists():
@@ -37,15 +40,14 @@ def file_kind(path):
     if path.is_dir():
         raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
     kind = file_kind(path)
-    if kind not in ("sweep", "orbit", "mesh"):
+    if kind not in FILE_KINDS:
         what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
-        raise BevelsweepError(f"{path} is {what}; plot a sweep, orbit or mesh file "
-                              "(bevelsweep run, orbit or mesh -o)")
+        raise BevelsweepError(f"{path} is {what}; plot a {kinds_text()}")
     return kind
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
-    """Write the figures of a sweep, orbit or mesh file; returns the paths written.
+def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr):
+    """Write the figures of a sweep, orbit, mesh, plane or basin file; returns the paths written.
 
     Parameters
     ----------
@@ -54,6 +56,8 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
     fmt : "png", "pdf" or "svg" (mesh plots are PNG only)
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
         ``bevelsweep.config.STATE_NAMES``; default x_n)
+    row : float, optional, for a plane file: draw the sweep plots of the outer row nearest this value
+        (into ``<out_dir>/row_<parameter>=<value>/``) instead of the maps
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
 
     Returns
@@ -74,10 +78,26 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr):
         raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES)}")
     kind = file_kind(path)
     out = Path(out_dir) if out_dir is not None else default_out_dir(path)
-    if kind != "sweep" and var is not None:
-        warn(f"{path}: --var applies to sweep files only; ignored for {'an' if kind == 'orbit' else 'a'} {kind} file")
+    if kind not in ("sweep", "plane") and var is not None:
+        warn(f"{path}: --var applies to sweep and plane rows only; ignored for {'an' if kind == 'orbit' else 'a'} "
+             f"{kind} file")
+    if kind == "plane" and var is not None and row is None:
+        warn(f"{path}: --var applies to the bifurcation diagram of one row (--row VALUE); ignored")
+    if row is not None and kind != "plane":
+        raise BevelsweepError(f"{path}: --row applies to plane files only, not to a {kind} file")
     if kind == "sweep":
         return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, warn=warn)
+    if kind == "plane":
+        return _plot_plane(path, out, fmt=fmt, var=var or DEFAULT_VAR, row=row, warn=warn)
+    if kind == "basins":
+        from ..io.basins import read_basins
+        from .basins import write_basins_plots
+
+        b = read_basins(path)
+        if not b.table.done.all():
+            warn(f"{path}: {int(b.table.done.sum())} of {b.table.points} starts computed (a run still going, or "
+                 "interrupted: run the same command again to resume); drawing the attractors found so far")
+        return write_basins_plots(b, out, fmt=fmt)
     if kind == "orbit":
         from .orbit import plot_orbit_file
 
@@ -97,6 +117,36 @@ def _plot_sweep(path, out, *, fmt, var, warn):
         warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
              "drawing what is complete")
     return write_sweep_plots(f, out, fmt=fmt, var=var)
+
+
+def _plot_plane(path, out, *, fmt, var, row, warn):
+    import dataclasses
+
+    import numpy as np
+
+    from ..io.plane import read_plane
+    from .plane import write_plane_plots
+
+    pf = read_plane(path)
+    if not pf.table.done.all():
+        warn(f"{path}: {int(pf.table.done.sum())} of {pf.table.points} points computed (a run still going, or "
+             "interrupted: run the same command again to resume); drawing what is complete")
+    if row is None:
+        return write_plane_plots(pf, out, fmt=fmt)
+    from ..io.read import read_sweep
+    from .sweep import write_sweep_plots
+
+    g = pf.grid
+    index = int(np.argmin(np.abs(g.outer - row)))
+    value = float(g.outer[index])
+    if not np.isclose(value, row, rtol=1e-9, atol=1e-12):
+        warn(f"{path}: no row at {g.outer_parameter} = {row:g}; drawing the nearest, {g.outer_parameter} = {value:g}")
+    rows = np.sort(g.row[:, index, :].ravel())
+    full = read_sweep(path, what="plane", rows=rows)
+    from ..io.read import subset
+
+    one = dataclasses.replace(subset(full, rows), path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
+    return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=fmt, var=var)
 
 
 def _plot_mesh(path, out):

@@ -45,6 +45,26 @@ def axes_or_current(ax):
     return ax
 
 
+def cell_edges(values):
+    """The edges of the cells around grid values in increasing order (half a step beyond the ends), for pcolormesh."""
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
+
+
+def output_dir(out_dir, fmt):
+    """``out_dir`` as a Path, created if needed, after checking ``fmt`` (one of :data:`FORMATS`)."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def save(fig, path):
     """Write ``fig`` to ``path`` (format from the suffix); returns the path."""
     path = Path(path)

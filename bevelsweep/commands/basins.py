@@ -1,0 +1,44 @@
+"""``bevelsweep basins``: the basin map of ``[basins]`` at the point of ``[parameters]`` into a resumable HDF5 file.
+
+Example::
+
+    bevelsweep basins configs/basins_backside.toml -j 2     # writes ./basins_backside.h5
+    bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
+"""
+
+import click
+
+from ..config import load_config
+from .options import config_options, run_options
+from .run import run
+
+
+def basins(cfg, **kw):
+    """Run (or resume) the basin map of ``cfg`` and print the summary line (the attractors and their fractions).
+
+    The keywords are those of :func:`bevelsweep.commands.run.run` (output, jobs, backend, scheduler, progress,
+    overwrite, echo); returns the :class:`~bevelsweep.sweeps.basins.BasinsReport`.
+    """
+    from ..sweeps.basins import run_basins
+
+    return run(cfg, runner=run_basins, **kw)
+
+
+@click.command("basins")
+@config_options
+@run_options
+def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite):
+    """Which attractor each initial state reaches: a grid of starts over two state variables ([basins]).
+
+    Every start runs the transient and the record of [integration] at the point of [parameters], the state
+    variables other than the two of the grid at [initial]; the attractors are identified when the last start is
+    done (docs/model.md §11). bevelsweep plot draws the basin map, bevelsweep info lists the attractors. Run the
+    same command again after an interruption to resume.
+
+    \b
+    Example:
+      bevelsweep basins configs/basins_backside.toml -j 2
+      bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
+    """
+    basins(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+           progress=progress, overwrite=overwrite, echo=click.echo)

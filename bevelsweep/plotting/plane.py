@@ -1,0 +1,227 @@
+"""Parameter-plane maps: which motion, how chaotic and where the back flanks touch, at every grid point.
+
+Three maps share the axes of the inner ([sweep], horizontal) and outer ([plane], vertical) parameters:
+
+* the n-p-q map: a categorical colour per label; the most frequent periodic labels each have their
+  own colour and a legend entry with their share of the grid, the others are grouped as "other
+  periodic" (long periods included), and quasi-periodic, chaotic and not-settled motions have colours
+  of their own; failed and unbounded points are marked with a cross;
+* the TLE map, on a diverging colour map centred on 0 (blue: stable, red: chaotic);
+* the back-side-contact map: back-side impacts per mesh period (white: none).
+
+A plane run in both directions has each map for the up and the down sweep, and the n-p-q maps outline
+the region where the two differ (hysteresis: coexisting motions).  ``--row VALUE`` draws the
+bifurcation diagram of one outer row with :mod:`bevelsweep.plotting.sweep`.
+"""
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from matplotlib.colors import ListedColormap, TwoSlopeNorm
+from matplotlib.figure import Figure
+
+from ..analysis.classify import Motion
+from ..sweeps.plan import DIRECTION_NAMES
+from .common import axes_or_current, cell_edges, output_dir, parameter_label, save
+
+TOP_LABELS = 8  # periodic labels with a colour and a legend entry of their own
+LABEL_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#bcbd22", "#8c564b", "#e377c2", "#7f7f7f")
+OTHER_PERIODIC = ("other periodic", "#c5b0d5")
+CLASS_COLOURS = {Motion.QUASIPERIODIC: ("quasi-periodic", "#ff7f0e"), Motion.CHAOTIC: ("chaotic", "#d62728"),
+                 Motion.NOT_SETTLED: ("not settled / aperiodic", "#dddddd"),
+                 Motion.APERIODIC: ("not settled / aperiodic", "#dddddd")}
+FAILED = ("failed / unbounded", "#333333")  # colour of the cells, with a white cross
+MISSING = ("not computed", "#ffffff")
+HYSTERESIS_COLOUR = "black"
+
+
+class Categories(NamedTuple):
+    """The categories of an n-p-q map: the code of every grid point and (name, colour, share) per code."""
+
+    code: np.ndarray  # (direction, outer, inner) int, an index into names
+    names: list       # category names, the legend's order
+    colours: list
+    share: list       # share of the computed grid points in each category
+
+
+def categories(pf):
+    """Group the labels of a plane into the categories of its n-p-q map (see the module description)."""
+    label, motion, done = pf.on_grid("label"), pf.on_grid("motion"), pf.on_grid("done")
+    periodic = done & (motion == Motion.PERIODIC)
+    labels, counts = np.unique(label[periodic], return_counts=True)
+    top = [str(x) for x in labels[np.argsort(-counts, kind="stable")][:TOP_LABELS]]
+    names, colours = list(top), list(LABEL_COLOURS[:len(top)])
+    code = np.full(label.shape, -1, dtype=np.int64)
+    for i, lab in enumerate(top):
+        code[periodic & (label == lab)] = i
+
+    def add(name, colour, mask):
+        mask = mask & (code < 0)
+        if not np.any(mask):
+            return
+        if name not in names:
+            names.append(name)
+            colours.append(colour)
+        code[mask] = names.index(name)
+
+    add(*OTHER_PERIODIC, done & ((motion == Motion.PERIODIC) | (motion == Motion.LONG_PERIOD)))
+    for m, (name, colour) in CLASS_COLOURS.items():
+        add(name, colour, done & (motion == m))
+    add(*FAILED, done & ((motion == Motion.FAILED) | (motion == Motion.UNBOUNDED)))
+    add(*MISSING, ~done)
+    total = max(int(np.count_nonzero(done)), 1)
+    share = [float(np.count_nonzero(done & (code == i))) / total for i in range(len(names))]
+    return Categories(code=code, names=names, colours=colours, share=share)
+
+
+def _mesh(ax, pf, data, **kw):
+    """pcolormesh of (outer, inner) ``data`` on the parameter axes, the grids sorted increasing."""
+    g = pf.grid
+    oi, ii = np.argsort(g.outer, kind="stable"), np.argsort(g.inner, kind="stable")
+    mesh = ax.pcolormesh(cell_edges(g.inner[ii]), cell_edges(g.outer[oi]), data[np.ix_(oi, ii)], **kw)
+    ax.set_xlabel(parameter_label(g.inner_parameter))
+    ax.set_ylabel(parameter_label(g.outer_parameter))
+    return mesh
+
+
+def _failed_marks(ax, pf, direction):
+    motion, done = pf.on_grid("motion")[direction], pf.on_grid("done")[direction]
+    bad = done & ((motion == Motion.FAILED) | (motion == Motion.UNBOUNDED))
+    o, i = np.nonzero(bad)
+    (line,) = ax.plot(pf.grid.inner[i], pf.grid.outer[o], ls="none", marker="x", ms=3, mew=0.6, color="white")
+    return line
+
+
+def hysteresis(pf):
+    """(outer, inner) bool: the grid points whose up and down labels differ (None for one direction)."""
+    if pf.grid.directions.size < 2:
+        return None
+    label, done = pf.on_grid("label"), pf.on_grid("done")
+    return done[0] & done[1] & (label[0] != label[1])
+
+
+class LabelMapArtists(NamedTuple):
+    mesh: object     # QuadMesh of the category codes
+    legend: object   # the Legend
+    failed: object   # Line2D of the failure crosses
+    outline: object  # contour set of the hysteresis region (None without one)
+    categories: Categories
+
+
+def plot_label_map(pf, *, direction=0, ax=None, cats=None):
+    """The n-p-q map of one sweep direction (index into ``pf.grid.directions``).
+
+    Returns
+    -------
+    LabelMapArtists
+    """
+    ax = axes_or_current(ax)
+    cats = cats or categories(pf)
+    cmap = ListedColormap(cats.colours)
+    mesh = _mesh(ax, pf, cats.code[direction].astype(float), cmap=cmap, vmin=-0.5, vmax=len(cats.names) - 0.5)
+    failed = _failed_marks(ax, pf, direction)
+    outline = None
+    diff = hysteresis(pf)
+    if diff is not None and diff.any():
+        g = pf.grid
+        oi, ii = np.argsort(g.outer, kind="stable"), np.argsort(g.inner, kind="stable")
+        outline = ax.contourf(g.inner[ii], g.outer[oi], diff[np.ix_(oi, ii)].astype(float), levels=[0.5, 1.5],
+                              colors="none", hatches=["////"])
+        outline.set_edgecolor(HYSTERESIS_COLOUR)
+        outline.set_linewidth(0.0)
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor=c, edgecolor="0.4", lw=0.5, label=f"{n} ({100 * s:.1f} %)")
+               for n, c, s in zip(cats.names, cats.colours, cats.share) if n != MISSING[0] or s > 0]
+    if outline is not None:
+        handles.append(Patch(facecolor="none", edgecolor=HYSTERESIS_COLOUR, hatch="////", lw=0.5,
+                             label=f"up ≠ down ({100 * diff.mean():.1f} %)"))
+    legend = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
+                       title="n-p-q (share of the grid)", title_fontsize=7)
+    tag = "" if pf.grid.directions.size < 2 else f" ({DIRECTION_NAMES[int(pf.grid.directions[direction])]})"
+    ax.set_title(f"n-p-q motion{tag}", fontsize=9)
+    return LabelMapArtists(mesh, legend, failed, outline, cats)
+
+
+def plot_tle_map(pf, *, direction=0, ax=None):
+    """The TLE map of one direction on a diverging colour map centred on 0; returns (QuadMesh, Colorbar)."""
+    ax = axes_or_current(ax)
+    tle = pf.on_grid("tle")[direction].astype(float)
+    finite = tle[np.isfinite(tle)]
+    lo = float(min(finite.min(), -1e-6)) if finite.size else -1.0
+    hi = float(max(finite.max(), 1e-6)) if finite.size else 1.0
+    mesh = _mesh(ax, pf, np.ma.masked_invalid(tle), cmap="RdBu_r", norm=TwoSlopeNorm(vmin=lo, vcenter=0.0, vmax=hi))
+    bar = ax.figure.colorbar(mesh, ax=ax, label="TLE λ₁ (per unit dimensionless time)", shrink=0.9)
+    tag = "" if pf.grid.directions.size < 2 else f" ({DIRECTION_NAMES[int(pf.grid.directions[direction])]})"
+    ax.set_title(f"top Lyapunov exponent{tag}", fontsize=9)
+    return mesh, bar
+
+
+def plot_back_map(pf, *, direction=0, ax=None):
+    """Back-side impacts per mesh period of one direction (white: none); returns (QuadMesh, Colorbar)."""
+    ax = axes_or_current(ax)
+    back, rec = pf.on_grid("back_impacts")[direction].astype(float), pf.on_grid("recorded")[direction].astype(float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.where(pf.on_grid("done")[direction] & (rec > 0), back / rec, np.nan)
+    rate = np.ma.masked_where(~(rate > 0), rate)  # none (and not computed) stay white
+    top = float(rate.max()) if rate.count() else 1.0
+    mesh = _mesh(ax, pf, rate, cmap="Greens", vmin=0.0, vmax=max(top, 1e-9))
+    bar = ax.figure.colorbar(mesh, ax=ax, label="back-side impacts per mesh period", shrink=0.9)
+    share = float(np.mean(pf.on_grid("back_impacts")[direction] > 0))
+    tag = "" if pf.grid.directions.size < 2 else f" ({DIRECTION_NAMES[int(pf.grid.directions[direction])]})"
+    ax.set_title(f"back-side contact{tag}: {100 * share:.1f} % of the grid", fontsize=9)
+    return mesh, bar
+
+
+def title(pf):
+    head = f"{Path(pf.path).name}: plane of {parameter_label(pf.grid.outer_parameter)} × " \
+           f"{parameter_label(pf.grid.inner_parameter)}"
+    cfg = pf.table.config
+    if cfg is not None:
+        head += f" ({cfg.model.dofs}, {cfg.model.stiffness} stiffness)"
+    done = pf.table.done
+    if not done.all():
+        head += f"\nincomplete: {int(done.sum())} of {done.size} points computed"
+    return head
+
+
+def plane_figure(pf):
+    """The combined figure: n-p-q, TLE and back-side maps, one row of panels per sweep direction."""
+    dirs = pf.grid.directions.size
+    fig = Figure(figsize=(16.0, 4.6 * dirs), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(dirs, 3, squeeze=False))
+    cats = categories(pf)
+    for d in range(dirs):
+        plot_label_map(pf, direction=d, ax=axes[d, 0], cats=cats)
+        plot_tle_map(pf, direction=d, ax=axes[d, 1])
+        plot_back_map(pf, direction=d, ax=axes[d, 2])
+    fig.suptitle(title(pf), fontsize=11, color="tab:red" if not pf.table.done.all() else "black")
+    return fig
+
+
+PANELS = {"labels": plot_label_map, "tle": plot_tle_map, "back": plot_back_map}  # file stem: drawing function
+
+
+def panel_figure(pf, panel):
+    """One map on its own (every direction)."""
+    dirs = pf.grid.directions.size
+    fig = Figure(figsize=(7.5 if panel == "labels" else 6.0, 4.6 * dirs), layout="constrained")
+    axes = fig.subplots(dirs, 1, squeeze=False)[:, 0]
+    for d, ax in enumerate(axes):
+        PANELS[panel](pf, direction=d, ax=ax)
+    fig.suptitle(title(pf), fontsize=10)
+    return fig
+
+
+def write_plane_plots(pf, out_dir, *, fmt="png"):
+    """Write ``plane.<fmt>`` (the three maps) and each map on its own (labels, tle, back) into ``out_dir``."""
+    out = output_dir(out_dir, fmt)
+    paths = [save(plane_figure(pf), out / f"plane.{fmt}")]
+    for panel in PANELS:
+        paths.append(save(panel_figure(pf, panel), out / f"{panel}.{fmt}"))
+    return paths
+
+
+__all__ = ["Categories", "LabelMapArtists", "categories", "hysteresis", "plot_label_map", "plot_tle_map",
+           "plot_back_map", "plane_figure", "panel_figure", "write_plane_plots"]
