@@ -3,14 +3,17 @@
 Prints one line per figure and a final summary line
 
     bench: sweep_s=… per_point_ms=… speedup_vs_scipy=… parallel_efficiency=… cold_start_s=… warm_start_s=… peak_rss_mb=…
+           plane_s=… basins_s=…
 
 It asserts nothing about time: the figures are ratios and rates measured in the same run, to be
 read, not gated on.  ``parallel_efficiency`` is that of the sweep of (a), the same command with
 ``--jobs 1`` against ``--jobs N``; (c) prints it also for a short sweep (256 points, about 3 s),
 where the fixed costs of a run (the final merge of the file, 0.1 s) weigh more.  ``--quick`` runs
-a smaller version in under a minute.
+a smaller version in under a minute.  (e) runs the 100 x 100 (ω, F) plane of configs/plane_omega_F.toml
+(full model) and (f) a 100 x 100 basin map of the §4.3 case (configs/basins_backside.toml), each once, with
+where their time goes; ``--quick`` runs them on 10 x 10 and 20 x 20 grids.
 
-    python scripts/bench.py            # (a)-(d) at full size
+    python scripts/bench.py            # (a)-(f) at full size
     python scripts/bench.py --quick
 """
 
@@ -187,6 +190,52 @@ def part_d(tmp):
     return cold, warm
 
 
+def _breakdown(f, wall, jobs):
+    """Where the time of a plane or basin run went: per point, by motion class, transient periods, overhead."""
+    from collections import Counter
+
+    from bevelsweep.analysis.classify import MOTION_NAMES, Motion
+
+    done = f.done
+    cpu = float(np.nansum(f.wall_time[done]))
+    by = Counter()
+    for m, w in zip(f.motion[done], f.wall_time[done]):
+        by[MOTION_NAMES[Motion(int(m))]] += w
+    classes = ", ".join(f"{name} {100 * w / cpu:.0f} %" for name, w in by.most_common())
+    settled = f.transient[done][f.motion[done] == Motion.PERIODIC]
+    return (f"{1e3 * cpu / max(done.sum(), 1):.1f} ms of kernel per point; kernel time by class: {classes}; "
+            f"median transient of the periodic points {np.median(settled) if settled.size else 0:.0f} periods; "
+            f"outside the points (start-up, files, idle workers) {100 * max(0.0, 1 - cpu / (jobs * wall)):.0f} %")
+
+
+def part_e(tmp, quick, jobs):
+    """(e) the (ω, F) plane of configs/plane_omega_F.toml with the full model."""
+    from bevelsweep.io.read import read_sweep as read
+
+    size = ["--set", "sweep.points=10", "--set", "plane.points=10"] if quick else []
+    out = tmp / "plane.h5"
+    wall, rss = run_measured(["run", str(ROOT / "configs/plane_omega_F.toml"), "-o", str(out), "--jobs", str(jobs),
+                              "--no-progress", "--overwrite", *size])
+    f = read(out, sections=False, what="plane")
+    print(f"(e) plane {'10 x 10' if quick else '100 x 100'} (omega, F), full model, converged transients, "
+          f"jobs={jobs}: wall {wall:.1f} s, peak RSS {rss:.0f} MB; {_breakdown(f, wall, jobs)}")
+    return wall
+
+
+def part_f(tmp, quick, jobs):
+    """(f) a basin map of the §4.3 case (configs/basins_backside.toml) on a 100 x 100 grid."""
+    from bevelsweep.io.read import read_sweep as read
+
+    n = 20 if quick else 100
+    out = tmp / "basins.h5"
+    wall, rss = run_measured(["basins", str(ROOT / "configs/basins_backside.toml"), "-o", str(out), "--jobs",
+                              str(jobs), "--no-progress", "--overwrite", "--set", f"basins.points=[{n}, {n}]"])
+    f = read(out, sections=False, what="basins")
+    print(f"(f) basin map {n} x {n} of the 4.3 case, full model, converged transients, jobs={jobs}: wall {wall:.1f} s, "
+          f"peak RSS {rss:.0f} MB; {_breakdown(f, wall, jobs)}")
+    return wall
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a smaller version, under a minute")
@@ -202,8 +251,11 @@ def main():
         print(f"(a) peak RSS of a 20-point run {small:.0f} MB (results go to disk piece by piece)")
         part_c(tmp, args.quick)
         eff = sweep_jobs_1(tmp, *size, wall, args.jobs)
+        plane = part_e(tmp, args.quick, args.jobs)
+        basins = part_f(tmp, args.quick, args.jobs)
     print(f"bench: sweep_s={wall:.1f} per_point_ms={per_point:.1f} speedup_vs_scipy={speed:.0f} "
-          f"parallel_efficiency={eff:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} peak_rss_mb={rss:.0f}")
+          f"parallel_efficiency={eff:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} peak_rss_mb={rss:.0f} "
+          f"plane_s={plane:.1f} basins_s={basins:.1f}")
 
 
 if __name__ == "__main__":

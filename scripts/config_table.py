@@ -7,6 +7,8 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+KEY = re.compile(r"^()(\w+)\s*=\s*(.*?)\s*(#\s*(.*))?$")  # key = value  # comment
+DERIVED = re.compile(r"^(# )(\w+)\s*=\s*(\S+)\s+(#\s*(.*))$")  # # key = example  # comment: a derived default
 
 
 def rows(text):
@@ -18,11 +20,12 @@ def rows(text):
                 yield section, key, value, " ".join(comment)
             section, key = m.group(1), None
             continue
-        m = re.match(r"^(\w+)\s*=\s*(.*?)\s*(#\s*(.*))?$", line)
+        # a key, or a key commented out, followed by its comment: its default derives from other keys (x_n = D + F)
+        m = KEY.match(line) or DERIVED.match(line)
         if m and section:
             if key:
                 yield section, key, value, " ".join(comment)
-            key, value, comment = m.group(1), m.group(2), [m.group(4) or ""]
+            key, value, comment = m.group(2), "derived" if m.group(1) else m.group(3), [m.group(5) or ""]
             continue
         m = re.match(r"^\s{8,}#\s*(.*)$", line)
         if m and key:

@@ -2,9 +2,12 @@
 file comparison, and the installed console script."""
 
 import dataclasses
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import h5py
@@ -140,3 +143,34 @@ def _script():
 
 def bevelsweep(*args):
     return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=60)
+
+
+# --- interrupting runs ------------------------------------------------------------------------------------------
+
+class Stop(Exception):
+    """Raised by :func:`stop` to interrupt a run between two chunks (``on_chunk=stop``)."""
+
+
+def stop(index):
+    raise Stop
+
+
+_CHILD = """
+import sys
+from bevelsweep.config import load_config
+from bevelsweep.sweeps.run import run_sweep
+run_sweep(load_config(None, sys.argv[2:]), path=sys.argv[1], jobs=1, progress=False)
+"""
+
+
+def kill_after_a_chunk(path, overrides, chunks_done, timeout=120):
+    """Run the sweep (or plane) of the defaults with ``overrides`` into ``path`` in a child process and kill -9 it as
+    soon as ``chunks_done(path)`` reaches 1."""
+    child = subprocess.Popen([sys.executable, "-c", _CHILD, str(path), *overrides])
+    try:
+        deadline = time.monotonic() + timeout
+        while chunks_done(path) < 1 and child.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.002)
+        os.kill(child.pid, signal.SIGKILL)
+    finally:
+        child.wait()

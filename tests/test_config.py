@@ -271,3 +271,20 @@ def test_the_quadrature_default_is_the_stiffness_module_s():
     from bevelsweep.gear.stiffness import QUADRATURE_POINTS
 
     assert GearConfig().quadrature_points == QUADRATURE_POINTS
+
+
+@pytest.mark.parametrize("case", ["drive", "disengage", "backside"])
+def test_basin_configs_are_the_paper_cases(case):
+    """The basin map of each §4 case runs at the parameters of its orbit config."""
+    basins, orbit = load_config(CONFIGS / f"basins_{case}.toml"), load_config(CONFIGS / f"case_{case}.toml")
+    assert basins.parameters == orbit.parameters and basins.model == orbit.model
+    assert basins.basins.variables == ("x_n", "dx_n") and basins.integration.transient_mode == "converged"
+
+
+@pytest.mark.parametrize("name, outer, lo, hi", [("plane_omega_F", "F", 0.0, 0.5),
+                                                 ("plane_omega_epsilon", "epsilon", 0.0, 0.3)])
+def test_plane_configs(name, outer, lo, hi):
+    cfg = load_config(CONFIGS / f"{name}.toml")
+    assert (cfg.sweep.parameter, cfg.sweep.start, cfg.sweep.stop, cfg.sweep.points) == ("omega", 0.5, 3.0, 100)
+    assert (cfg.plane.parameter, cfg.plane.start, cfg.plane.stop, cfg.plane.points) == (outer, lo, hi, 100)
+    assert cfg.sweep.chunks == 1 and cfg.integration.transient_mode == "converged"

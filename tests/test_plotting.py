@@ -264,7 +264,8 @@ def test_mesh_file(tmp_path):
 def test_not_a_bevelsweep_file(tmp_path):
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
-    with pytest.raises(BevelsweepError, match=r"other\.h5 is not a bevelsweep file; plot a sweep, orbit, mesh, plane or basins file"):
+    with pytest.raises(BevelsweepError,
+                       match=r"other\.h5 is not a bevelsweep file; plot a sweep, orbit, mesh, plane or basins file"):
         plot_file(tmp_path / "other.h5", tmp_path)
     (tmp_path / "text.h5").write_text("hello")
     with pytest.raises(BevelsweepError, match="is not a readable HDF5 file"):

@@ -1,8 +1,6 @@
 """Sweeps: the grid and its chunks, continuation, determinism over jobs and backends, failures, resume."""
 
 import os
-import signal
-import subprocess
 import sys
 import time
 
@@ -21,7 +19,7 @@ from bevelsweep.sweeps import workers as workers_module
 from bevelsweep.sweeps.workers import workers
 from bevelsweep.sweeps.run import run_chunk, run_sweep
 
-from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, tiny
+from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, kill_after_a_chunk, tiny
 
 # --- the plan ----------------------------------------------------------------------------------
 
@@ -204,14 +202,6 @@ def test_resume_after_an_interruption_gives_the_uninterrupted_file(tmp_path):
     assert again.chunks_run == 0 and again.done == 16
 
 
-_CHILD = """
-import sys
-from bevelsweep.config import load_config
-from bevelsweep.sweeps.run import run_sweep
-run_sweep(load_config(None, sys.argv[2:]), path=sys.argv[1], jobs=1, progress=False)
-"""
-
-
 def _chunks_done(path):
     try:
         return int(read_sweep(path, sections=False).chunk_done.sum())
@@ -223,14 +213,7 @@ def test_kill_9_leaves_a_readable_file_that_resumes(tmp_path):
     overrides = [*FAST, "integration.transient_periods=100", "sweep.chunk_transient_periods=100",
                  "sweep.start=0.8", "sweep.stop=2.0", "sweep.points=12", "sweep.chunks=12"]
     path = tmp_path / "killed.h5"
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, str(path), *overrides])
-    try:
-        deadline = time.monotonic() + 120
-        while _chunks_done(path) < 1 and child.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.002)
-        os.kill(child.pid, signal.SIGKILL)
-    finally:
-        child.wait()
+    kill_after_a_chunk(path, overrides, _chunks_done)
     cut = read_sweep(path)  # readable, whatever the moment of the kill
     assert 1 <= cut.chunk_done.sum() < 12, "the child finished before it was killed: make the sweep longer"
     cfg = load_config(None, overrides)

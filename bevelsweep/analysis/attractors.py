@@ -171,12 +171,13 @@ def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
     attractors : list of Attractor, indexed by id
     """
     mapper = AttractorMapper(tolerance=tolerance, overlap=overlap)
-    found = np.array([-1 if sig is None else mapper(sig, row) for row, sig in enumerate(signatures)], dtype=np.int64)
-    order = sorted(range(len(mapper.attractors)), key=lambda i: (-mapper.attractors[i].count, mapper.attractors[i].first))
+    ids = np.array([-1 if sig is None else mapper(sig, row) for row, sig in enumerate(signatures)], dtype=np.int64)
+    found = mapper.attractors
+    order = sorted(range(len(found)), key=lambda i: (-found[i].count, found[i].first))
     renumber = np.empty(len(order) + 1, dtype=np.int64)
     renumber[np.array(order, dtype=np.int64)] = np.arange(len(order))
     renumber[-1] = -1
-    return renumber[found], [mapper.attractors[i] for i in order]
+    return renumber[ids], [found[i] for i in order]
 
 
 def basin_fractions(ids, count=None):

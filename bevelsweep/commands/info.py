@@ -26,7 +26,9 @@ def label_intervals(value, label, done):
 
 def _grid_text(grid, unit="points"):
     """"from 0.5 to 3 (100 points)" or "values [...]" for a [sweep] or [plane] grid."""
-    return f"values {_value(grid.values)}" if grid.values else f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
+    if grid.values:
+        return f"values {_value(grid.values)}"
+    return f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
 
 
 def _config_lines(f):
@@ -45,7 +47,8 @@ def _config_lines(f):
     if f.kind == "plane":
         lines.append(f"  rows: {pl.parameter} {_grid_text(pl, 'rows')}, a chain of continuation each")
     if f.kind == "basins":
-        axes = " x ".join(f"{v} from {a:g} to {z:g} ({n})" for v, a, z, n in zip(b.variables, b.start, b.stop, b.points))
+        axes = " x ".join(f"{v} from {a:g} to {z:g} ({n})"
+                          for v, a, z, n in zip(b.variables, b.start, b.stop, b.points))
         lines.append(f"  starts: {axes}, the other state variables at [initial]; same orbit to {b.tolerance:g}, "
                      f"boxes overlapping by {b.box_overlap:g}")
     friction = f"on ({m.friction_signs} signs)" if m.friction else "off"

@@ -12,8 +12,10 @@ their sections, written, merged and resumed as a sweep's points.  Two netCDF-sty
 
     /attractors/attractor            (attractor,)  ids 0 .. A − 1, by decreasing basin: dimension scale
     /attractors/label, n, p, q, motion, status, tle, count, fraction, first_start
+    /attractors/drive_side, back_side   impacts present in the first start's record (the impact signature)
     /attractors/points               (attractor, sample, state)  representative Γn points (NaN-padded)
     /attractors/point_count          (attractor,)  how many of them are real
+    /attractors/box                  (attractor, bound, state)  a non-periodic attractor's Γn bounding box
 
 The attractors are identified when the file is complete (:func:`fill_basins`, in row order, with
 :func:`bevelsweep.analysis.attractors.identify`); for an incomplete file :func:`read_basins`
@@ -27,7 +29,7 @@ from types import SimpleNamespace
 import h5py
 import numpy as np
 
-from ..analysis.attractors import identify, signature_of
+from ..analysis.attractors import FAILED, UNBOUNDED, Attractor, AttractorMapper, Signature, identify, signature_of
 from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES, loads_config
 from ..errors import MESSAGES, Status
@@ -134,22 +136,53 @@ class Attractors:
     fraction: np.ndarray     # count / starts computed
     first_start: np.ndarray  # the /sweep row of the first start (in row order) that reaches it
     points: list             # (k, 14) representative Γn points of each
+    impacts: np.ndarray      # (A, 2) bool: drive-side and back-side impacts in its first start's record
+    box: np.ndarray          # (A, 2, 14) a non-periodic attractor's Γn box (the union of its starts'), else NaN
 
     @property
     def size(self):
         return self.label.size
 
 
-def _attractors(table, ids, found, strobe_of):
+def _attractors(table, ids, found, strobe_of, columns):
     """The :class:`Attractors` of ``found`` (from :func:`identify`) with the rows of ``table`` (a SweepFile)."""
     first = np.array([a.first for a in found], dtype=np.int64)
     count = np.array([a.count for a in found], dtype=np.int64)
     total = max(int(np.count_nonzero(ids >= 0)), 1)
+    box = np.full((len(found), 2, len(STATE_NAMES)), np.nan)
+    for i, a in enumerate(found):
+        if a.outcome is None and a.signature.motion != Motion.PERIODIC and a.signature.points.shape[0] == 2:
+            box[i][:, list(columns)] = a.signature.points
     return Attractors(
         label=np.array([a.label for a in found], dtype=object), n=table.n[first], p=table.p[first],
         q=table.q[first], motion=table.motion[first], status=table.status[first], tle=table.tle[first], count=count,
         fraction=count / total, first_start=first,
-        points=[_representative(strobe_of(r), table.n[r], table.motion[r]) for r in first])
+        points=[_representative(strobe_of(r), table.n[r], table.motion[r]) for r in first],
+        impacts=np.array([a.signature.impacts or (False, False) for a in found], dtype=bool).reshape(-1, 2), box=box)
+
+
+def attractor_mapper(b):
+    """An :class:`~bevelsweep.analysis.attractors.AttractorMapper` that knows the attractors of the basin file ``b``.
+
+    ``mapper.match(signature)`` is then the id of the attractor a motion is on (−1: none of them), e.g. for a
+    start run on its own (its impact signature given, as :func:`signature_of` with ``impacts``).
+    """
+    cfg = b.table.config
+    columns = list(_columns(cfg))
+    att = b.attractors
+    mapper = AttractorMapper(tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
+    for i in range(att.size):
+        outcome = att.label[i] if att.label[i] in (UNBOUNDED, FAILED) else None
+        if att.motion[i] == Motion.PERIODIC:
+            points = att.points[i][:, columns]
+        else:
+            box = att.box[i][:, columns]
+            points = box if np.all(np.isfinite(box)) else np.zeros((0, len(columns)))
+        sig = Signature(status=int(att.status[i]), motion=int(att.motion[i]), label=str(att.label[i]), points=points,
+                        impacts=tuple(bool(x) for x in att.impacts[i]))
+        mapper.attractors.append(Attractor(signature=sig, first=int(att.first_start[i]), count=int(att.count[i]),
+                                           outcome=outcome))
+    return mapper
 
 
 def fill_basins(f):
@@ -165,7 +198,8 @@ def fill_basins(f):
                        col["back_impacts"], np.ones(rows, dtype=bool), point, state, _columns(cfg))
     ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
     offsets = np.searchsorted(point, np.arange(rows + 1))
-    att = _attractors(SimpleNamespace(**col), ids, found, lambda r: state[offsets[r]:offsets[r + 1]])
+    columns = _columns(cfg)
+    att = _attractors(SimpleNamespace(**col), ids, found, lambda r: state[offsets[r]:offsets[r + 1]], columns)
     g = f[GROUP]
     g["attractor"][...] = ids.reshape(g["attractor"].shape).astype(np.int32)
     write_attractors(f, att)
@@ -196,6 +230,8 @@ def write_attractors(f, att):
         "first_start": (att.first_start, np.int64, "1", "the /sweep row of the first start (in row order) reaching it"),
         "point_count": (np.array([p.shape[0] for p in att.points], dtype=np.int64), np.int64, "1",
                         "how many of the representative points are real (the others are NaN)"),
+        "drive_side": (att.impacts[:, 0], np.int8, "1", "1: drive-side impacts in the record of its first start"),
+        "back_side": (att.impacts[:, 1], np.int8, "1", "1: back-side impacts in the record of its first start"),
     }
     for name, (values, dtype, units, description) in columns.items():
         data = np.asarray(values, dtype=object if dtype is STR else dtype)
@@ -205,6 +241,12 @@ def write_attractors(f, att):
     points = np.full((att.size, k, len(STATE_NAMES)), np.nan)
     for i, p in enumerate(att.points):
         points[i, :p.shape[0]] = p
+    bound = dataset(g, "bound", np.array(["low", "high"], dtype=object), dtype=STR, units="",
+                    description="the lower and the upper end of a box")
+    bound.make_scale("bound")
+    dataset(g, "box", att.box, units="1", scales=(a, bound, state),
+            description="a non-periodic attractor's stroboscopic bounding box, the union of its starts' (NaN for a "
+                        "periodic one and for the variables the model does not move)")
     dataset(g, "points", points, units="1", scales=(a, sample, state),
             description="representative stroboscopic points: one period of a periodic orbit, else the last "
                         f"{REPRESENTATIVE_POINTS} of its first start's record (NaN beyond point_count)")
@@ -217,7 +259,9 @@ def read_attractors(f):
     points = [g["points"][i, :c] for i, c in enumerate(count)]
     return Attractors(label=g["label"].asstr()[()].astype(object), n=g["n"][()], p=g["p"][()], q=g["q"][()],
                       motion=g["motion"][()], status=g["status"][()], tle=g["tle"][()], count=g["count"][()],
-                      fraction=g["fraction"][()], first_start=g["first_start"][()], points=points)
+                      fraction=g["fraction"][()], first_start=g["first_start"][()], points=points,
+                      impacts=np.stack([g["drive_side"][()], g["back_side"][()]], axis=1).astype(bool),
+                      box=g["box"][()])
 
 
 @dataclass
@@ -247,5 +291,5 @@ def read_basins(path):
                        table.done, sec.point, sec.state, _columns(cfg))
     found_ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
     offsets = np.searchsorted(sec.point, np.arange(table.points + 1))
-    att = _attractors(table, found_ids, found, lambda r: sec.state[offsets[r]:offsets[r + 1]])
+    att = _attractors(table, found_ids, found, lambda r: sec.state[offsets[r]:offsets[r + 1]], _columns(cfg))
     return BasinsFile(table=table, grid=grid, ids=found_ids.reshape(grid.shape), attractors=att)

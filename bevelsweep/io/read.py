@@ -168,7 +168,8 @@ def _read(path, f, kind, sections, keep):
     row_done = None
     rows = {}  # section and history rows: from the file, then from the parts of an incomplete sweep
     if sections:
-        for group, columns in [(f"sections/{name}", ("state", "t")) for name in SECTIONS] + [("lyapunov", ("history",))]:
+        groups = [(f"sections/{name}", ("state", "t")) for name in SECTIONS] + [("lyapunov", ("history",))]
+        for group, columns in groups:
             if group not in f:
                 continue
             point = f[group]["point"][()]

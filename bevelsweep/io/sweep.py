@@ -105,8 +105,10 @@ def finish_sweep(path):
                       values=sw["value"][()], direction=sw["direction"][()] if "direction" in sw else None,
                       chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
                       chunk_chain=chunk_chains(src), store_history="lyapunov" in src,
-                      version=src.attrs["bevelsweep_version"], validate=bool(src["chunks"].attrs.get("validate", False)),
-                      value_units=sw["value"].attrs.get("units"), value_description=sw["value"].attrs.get("description"))
+                      version=src.attrs["bevelsweep_version"],
+                      validate=bool(src["chunks"].attrs.get("validate", False)),
+                      value_units=sw["value"].attrs.get("units"),
+                      value_description=sw["value"].attrs.get("description"))
         grid = KIND_GROUPS[kind][1](src) if kind in KIND_GROUPS else None
     rows = layout["values"].size
     done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"], layout["validate"])

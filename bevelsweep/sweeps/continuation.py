@@ -11,19 +11,20 @@ To run the chain in parallel it is cut into chunks that start *speculatively*: c
 runs from ``[initial]``, as if it had no predecessor.  Once chunk k − 1 is final, chunk k is
 *repaired* (:func:`repair`): its points are re-run from the final state of chunk k − 1, one after
 the other, until a point reaches the same attractor as its speculative twin
-(:func:`bevelsweep.analysis.attractors.same_attractor`);
-the re-run points replace the speculative ones, and the rest of the chunk, continued from a state on
-that attractor, stands.  Where the chain crosses a chunk boundary on the attractor the speculative
+(:func:`bevelsweep.analysis.attractors.same_attractor`); the re-run points replace the speculative
+ones, and the rest of the chunk, continued from a state on that attractor, stands.  Where the chain crosses a chunk boundary on the attractor the speculative
 run found (almost everywhere), the repair is one point; in a region of coexisting attractors it
 re-runs the chunk until the two runs meet again.
 
 What the results then depend on: the chunks decide which of the points after a repair were continued
 from the true predecessor and which from its speculative twin on the same attractor.  Periodic points
 agree with the one-chain run in their label and in their stroboscopic points to
-:data:`~bevelsweep.analysis.attractors.SAME_ORBIT`
-(relative; the Newton-refined orbits of both runs are the same orbit); quasi-periodic and chaotic
-points in their class and impact signature, not their individual section points.  For a given
-``chunks`` the results are bit-identical whatever the number of jobs or the backend.
+:data:`~bevelsweep.analysis.attractors.SAME_ORBIT` (relative; the Newton-refined orbits of both runs
+are the same orbit); quasi-periodic and chaotic points in their class, not their individual section
+points.  For a given ``chunks`` the results are bit-identical whatever the number of jobs or the backend.
+
+A plane (``[plane]``) is a chain per outer row; a basin map's starts are independent points
+(:func:`run_starts`).
 """
 
 from ..analysis.attractors import BOX_OVERLAP, SAME_ORBIT, Signature, same_attractor, signature_of  # noqa: F401

@@ -174,7 +174,7 @@ def _tables(cfg, plan):
 
 def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
              on_chunk=None, note=None):
-    """Run ``plan`` (of :mod:`bevelsweep.sweeps.plan`) for ``cfg`` into the HDF5 file ``path``, resuming it if it exists.
+    """Run ``plan`` (:mod:`bevelsweep.sweeps.plan`) for ``cfg`` into the HDF5 file ``path``, resuming it if it exists.
 
     Parameters
     ----------
