@@ -1,32 +1,24 @@
-"""Which motions a case reaches from a grid of initial states (coexisting attractors).
+"""Which motions a case reaches from a grid of initial states: a short form of ``bevelsweep basins``.
 
-For each start (x_n, dx_n) on an n x n grid over [-3, 3]^2, with every other state variable at
-its [initial] value, the point is integrated for the transient and recorded periods below and
-its motion label and whether it has back-side impacts are counted.
+For each start (x_n, dx_n) on an n x n grid over [-span, span]^2, with every other state variable at its [initial]
+value, the basin map of ``bevelsweep basins`` is run (fixed transient and record below, no TLE, as before) into a
+temporary file, and one line per attractor is printed: its label, whether it has back-side impacts, and the number of
+starts that reach it.
 
     python scripts/basins.py configs/case_backside.toml --set model.dofs=torsional
     python scripts/basins.py configs/case_disengage.toml --set model.coupling=as-printed --grid 13
 
-Prints one line per (label, back contact) with the number of starts that reach it.
+``bevelsweep basins CONFIG`` keeps the file (the basin map, the attractors, their Γn points) and resumes.
 """
 
 import argparse
-import collections
-import itertools
-
-import numpy as np
-from joblib import Parallel, delayed
+import tempfile
+from pathlib import Path
 
 from bevelsweep.config import load_config
-from bevelsweep.errors import Status
-from bevelsweep.analysis.point import simulate_point
-
-
-def outcome(path, sets, x0, v0, transient, record):
-    cfg = load_config(path, [*sets, "lyapunov.enabled=false", f"initial.x_n={x0!r}", f"initial.dx_n={v0!r}",
-                             f"integration.transient_periods={transient}", f"integration.record_periods={record}"])
-    res = simulate_point(cfg)
-    return res.label if res.status == Status.OK else Status(res.status).name.lower(), res.back.shape[0] > 0
+from bevelsweep.io.basins import read_basins
+from bevelsweep.sweeps.basins import run_basins
+from bevelsweep.sweeps.workers import release
 
 
 def main():
@@ -40,16 +32,22 @@ def main():
     ap.add_argument("--jobs", type=int, default=-1)
     args = ap.parse_args()
 
-    axis = np.linspace(-args.span, args.span, args.grid)
-    starts = list(itertools.product(axis, axis))
-    results = Parallel(n_jobs=args.jobs)(
-        delayed(outcome)(args.config, args.set, float(x0), float(v0), args.transient, args.record)
-        for x0, v0 in starts)
-    counts = collections.Counter(results)
-    print(f"{args.config} {' '.join(args.set)}: {len(starts)} starts, x_n and dx_n in "
-          f"[{-args.span:g}, {args.span:g}], {args.transient} + {args.record} periods")
-    for (label, back), n in counts.most_common():
-        print(f"  {label:>10s}  {'back-side impacts' if back else 'no back-side impact':20s} {n}")
+    n, s = args.grid, args.span
+    cfg = load_config(args.config, [*args.set, "lyapunov.enabled=false", "integration.transient_mode=fixed",
+                                    f"integration.transient_periods={args.transient}",
+                                    f"integration.record_periods={args.record}", "basins.variables=['x_n', 'dx_n']",
+                                    f"basins.points=[{n}, {n}]", f"basins.start=[{-s}, {-s}]", f"basins.stop=[{s}, {s}]"])
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            run_basins(cfg, path=Path(tmp) / "basins.h5", jobs=args.jobs, progress=False)
+        finally:
+            release()
+        att = read_basins(Path(tmp) / "basins.h5").attractors
+    print(f"{args.config} {' '.join(args.set)}: {n * n} starts, x_n and dx_n in [{-s:g}, {s:g}], "
+          f"{args.transient} + {args.record} periods")
+    for i in range(att.size):
+        back = "back-side impacts" if att.impacts[i, 1] else "no back-side impact"
+        print(f"  {att.label[i]:>14s}  {back:20s} {att.count[i]}")
 
 
 if __name__ == "__main__":

@@ -162,7 +162,8 @@ def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
 
     Parameters
     ----------
-    signatures : iterable of Signature or None, one per row (None: a start not computed, id −1)
+    signatures : iterable of Signature or None, one per row (None: a start not computed, id −1); read once, in
+        order (a generator keeps the memory flat)
     tolerance, overlap : as :func:`same_attractor`
 
     Returns
@@ -171,7 +172,7 @@ def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
     attractors : list of Attractor, indexed by id
     """
     mapper = AttractorMapper(tolerance=tolerance, overlap=overlap)
-    ids = np.array([-1 if sig is None else mapper(sig, row) for row, sig in enumerate(signatures)], dtype=np.int64)
+    ids = np.fromiter((-1 if sig is None else mapper(sig, row) for row, sig in enumerate(signatures)), dtype=np.int64)
     found = mapper.attractors
     order = sorted(range(len(found)), key=lambda i: (-found[i].count, found[i].first))
     renumber = np.empty(len(order) + 1, dtype=np.int64)

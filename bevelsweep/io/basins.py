@@ -39,6 +39,7 @@ from .read import TableFile, read_sweep
 GROUP, ATTRACTORS = "basins", "attractors"
 REPRESENTATIVE_POINTS = 256  # most Γn points stored per attractor (those of its first start, the last ones)
 BLOCK = 4096  # starts whose sections are read at once when the attractors are identified
+ROW_BLOCK = 1 << 20  # section rows whose start index is read at once when the rows of each start are counted
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,22 +97,27 @@ def _columns(cfg):
     return active_columns(cfg)
 
 
-def _signatures(status, motion, label, n, drive, back, done, point, state, columns):
-    """The Signature of every start (None where not done), its Γn read in blocks from ``state`` (rows by ``point``)."""
+def _offsets(point, rows):
+    """Where the section rows of each start begin in a section grouped by start: (rows + 1,), read in blocks."""
+    counts = np.zeros(rows, dtype=np.int64)
+    for a in range(0, point.shape[0], ROW_BLOCK):
+        counts += np.bincount(point[a:a + ROW_BLOCK], minlength=rows)
+    return np.r_[0, np.cumsum(counts)]
+
+
+def _signatures(status, motion, label, n, drive, back, done, offsets, state, columns):
+    """The Signature of every start in row order (None where not done), its Γn read in blocks from ``state``."""
     rows = status.size
-    offsets = np.searchsorted(point, np.arange(rows + 1))
-    out = []
     for a in range(0, rows, BLOCK):
         b = min(rows, a + BLOCK)
         block = state[offsets[a]:offsets[b]]
         for row in range(a, b):
             if not done[row]:
-                out.append(None)
+                yield None
                 continue
             strobe = block[offsets[row] - offsets[a]:offsets[row + 1] - offsets[a]]
-            out.append(signature_of(status[row], motion[row], label[row], n[row], strobe, columns,
-                                    impacts=(drive[row] > 0, back[row] > 0)))
-    return out
+            yield signature_of(status[row], motion[row], label[row], n[row], strobe, columns,
+                               impacts=(drive[row] > 0, back[row] > 0))
 
 
 def _representative(strobe, n, motion):
@@ -193,12 +199,11 @@ def fill_basins(f):
            for name in ("status", "motion", "label", "n", "p", "q", "tle", "drive_impacts", "back_impacts")}
     rows = col["status"].size
     sec = f["sections/time"]
-    point, state = sec["point"][()], sec["state"]
-    sigs = _signatures(col["status"], col["motion"], col["label"], col["n"], col["drive_impacts"],
-                       col["back_impacts"], np.ones(rows, dtype=bool), point, state, _columns(cfg))
-    ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
-    offsets = np.searchsorted(point, np.arange(rows + 1))
+    offsets, state = _offsets(sec["point"], rows), sec["state"]
     columns = _columns(cfg)
+    sigs = _signatures(col["status"], col["motion"], col["label"], col["n"], col["drive_impacts"],
+                       col["back_impacts"], np.ones(rows, dtype=bool), offsets, state, columns)
+    ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
     att = _attractors(SimpleNamespace(**col), ids, found, lambda r: state[offsets[r]:offsets[r + 1]], columns)
     g = f[GROUP]
     g["attractor"][...] = ids.reshape(g["attractor"].shape).astype(np.int32)
@@ -287,9 +292,9 @@ def read_basins(path):
         return BasinsFile(table=table, grid=grid, ids=ids, attractors=att)
     sec = table.sections["time"]
     cfg = table.config
+    offsets = _offsets(sec.point, table.points)
     sigs = _signatures(table.status, table.motion, table.label, table.n, table.drive_impacts, table.back_impacts,
-                       table.done, sec.point, sec.state, _columns(cfg))
+                       table.done, offsets, sec.state, _columns(cfg))
     found_ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
-    offsets = np.searchsorted(sec.point, np.arange(table.points + 1))
     att = _attractors(table, found_ids, found, lambda r: sec.state[offsets[r]:offsets[r + 1]], _columns(cfg))
     return BasinsFile(table=table, grid=grid, ids=found_ids.reshape(grid.shape), attractors=att)

@@ -5,7 +5,7 @@ computed yet); the legend names each attractor by its label with its basin fract
 representative Γn points are drawn over the map in the two grid variables, as stars in its colour edged
 in black.
 The starts and the Γn points lie in the same section (t = 0 modulo the mesh period), so a periodic
-attractor's points sit inside its own basin.
+attractor's points sit inside its own basin; a non-periodic attractor's points are drawn as small dots.
 """
 
 from pathlib import Path
@@ -16,8 +16,9 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 from ..analysis.attractors import FAILED, UNBOUNDED
+from ..analysis.classify import Motion
 from ..config import STATE_NAMES
-from .common import axes_or_current, cell_edges, output_dir, save, state_label
+from .common import axes_or_current, cell_edges, output_dir, save, share_text, state_label
 
 ATTRACTOR_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
                      "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94", "#f7b6d2")
@@ -66,11 +67,14 @@ def plot_basins(b, *, ax=None):
     points = []
     for i in range(att.size):
         p = att.points[i]
-        (line,) = ax.plot(p[:, c0], p[:, c1], ls="none", marker="*", ms=12, mfc=colours[i], mec="black", mew=1.0,
-                          zorder=3)
+        if att.motion[i] == Motion.PERIODIC:  # one period of the orbit: stars over everything
+            style = dict(marker="*", ms=12, mfc=colours[i], mec="black", mew=1.0, zorder=4)
+        else:  # a cloud of points: small dots under the stars
+            style = dict(marker="o", ms=2.0, mfc=colours[i], mec="black", mew=0.3, zorder=3)
+        (line,) = ax.plot(p[:, c0], p[:, c1], ls="none", **style)
         points.append(line)
     handles = [Patch(facecolor=colours[i], edgecolor="0.4", lw=0.5,
-                     label=f"{i}: {att.label[i]} ({100 * att.fraction[i]:.1f} %)")
+                     label=f"{i}: {att.label[i]} ({share_text(att.fraction[i])})")
                for i in range(min(att.size, LEGEND_ENTRIES))]
     if att.size > LEGEND_ENTRIES:
         rest = float(np.sum(att.fraction[LEGEND_ENTRIES:]))
@@ -87,9 +91,9 @@ def title(b):
     cfg = b.table.config
     head = f"{Path(b.path).name}: basins of attraction"
     if cfg is not None:
-        p = cfg.parameters
-        head += (f" at ω = {p.omega:g}, F = {p.F:g}, ε = {p.epsilon:g}, ζ = {p.zeta:g} "
-                 f"({cfg.model.dofs}, {cfg.model.stiffness} stiffness)")
+        p, m = cfg.parameters, cfg.model
+        head += (f" at ω = {p.omega:g}, F = {p.F:g}, ε = {p.epsilon:g}, ζ = {p.zeta:g}\n"
+                 f"({m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling)")
     done = b.table.done
     if not done.all():
         head += f"\nincomplete: {int(done.sum())} of {done.size} starts computed"

@@ -56,6 +56,11 @@ def cell_edges(values):
     return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
 
 
+def share_text(share):
+    """A share as a percentage for a legend: "42.6 %", "< 0.1 %" for a small one that is not zero."""
+    return "< 0.1 %" if 0 < share < 0.0005 else f"{100 * share:.1f} %"
+
+
 def output_dir(out_dir, fmt):
     """``out_dir`` as a Path, created if needed, after checking ``fmt`` (one of :data:`FORMATS`)."""
     if fmt not in FORMATS:

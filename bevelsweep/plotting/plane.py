@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from ..analysis.classify import Motion
 from ..sweeps.plan import DIRECTION_NAMES
-from .common import axes_or_current, cell_edges, output_dir, parameter_label, save
+from .common import axes_or_current, cell_edges, output_dir, parameter_label, save, share_text
 
 TOP_LABELS = 8  # periodic labels with a colour and a legend entry of their own
 LABEL_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#bcbd22", "#8c564b", "#e377c2", "#7f7f7f")
@@ -132,11 +132,11 @@ def plot_label_map(pf, *, direction=0, ax=None, cats=None):
         outline.set_linewidth(0.0)
     from matplotlib.patches import Patch
 
-    handles = [Patch(facecolor=c, edgecolor="0.4", lw=0.5, label=f"{n} ({100 * s:.1f} %)")
+    handles = [Patch(facecolor=c, edgecolor="0.4", lw=0.5, label=f"{n} ({share_text(s)})")
                for n, c, s in zip(cats.names, cats.colours, cats.share) if n != MISSING[0] or s > 0]
     if outline is not None:
         handles.append(Patch(facecolor="none", edgecolor=HYSTERESIS_COLOUR, hatch="////", lw=0.5,
-                             label=f"up ≠ down ({100 * diff.mean():.1f} %)"))
+                             label=f"up ≠ down ({share_text(diff.mean())})"))
     legend = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                        title="n-p-q (share of the grid)", title_fontsize=7)
     tag = "" if pf.grid.directions.size < 2 else f" ({DIRECTION_NAMES[int(pf.grid.directions[direction])]})"
@@ -168,9 +168,10 @@ def plot_back_map(pf, *, direction=0, ax=None):
     top = float(rate.max()) if rate.count() else 1.0
     mesh = _mesh(ax, pf, rate, cmap="Greens", vmin=0.0, vmax=max(top, 1e-9))
     bar = ax.figure.colorbar(mesh, ax=ax, label="back-side impacts per mesh period", shrink=0.9)
-    share = float(np.mean(pf.on_grid("back_impacts")[direction] > 0))
+    done = pf.on_grid("done")[direction]
+    share = np.count_nonzero(done & (pf.on_grid("back_impacts")[direction] > 0)) / max(int(done.sum()), 1)
     tag = "" if pf.grid.directions.size < 2 else f" ({DIRECTION_NAMES[int(pf.grid.directions[direction])]})"
-    ax.set_title(f"back-side contact{tag}: {100 * share:.1f} % of the grid", fontsize=9)
+    ax.set_title(f"back-side contact{tag}: {share_text(share)} of the grid", fontsize=9)
     return mesh, bar
 
 
