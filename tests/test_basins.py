@@ -253,3 +253,19 @@ def test_basins_config_errors(sets, message):
 
     with pytest.raises(ConfigError, match=message):
         load_config(None, sets)
+
+
+def test_the_basin_map_draws_the_file_s_data(basins_41):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from bevelsweep.plotting.basins import plot_basins
+
+    _, _, b = basins_41
+    art = plot_basins(b, ax=Figure().subplots())
+    assert np.array_equal(art.mesh.get_array().reshape(41, 41), (b.ids + 1).T.astype(float))  # rows: dx_n
+    for line, points in zip(art.points, b.attractors.points):
+        assert np.array_equal(line.get_xdata(), points[:, 12]) and np.array_equal(line.get_ydata(), points[:, 13])
+    assert [t.get_text() for t in art.legend.get_texts()] == ["0: 1-1-0 (58.4 %)", "1: 1-0-0 (41.6 %)"]

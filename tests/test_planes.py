@@ -152,3 +152,46 @@ def test_the_command_info_and_plots(tmp_path):
     row = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs", "--row", "0.15")
     assert row.returncode == 0 and "no row at F = 0.15; drawing the nearest, F = 0.14" in row.stderr
     assert (tmp_path / "figs" / "row_F=0.14" / "sweep.png").exists()
+
+
+def test_the_maps_draw_the_file_s_data(tmp_path):
+    """The n-p-q map's cells are the categories of the labels, the TLE map's the exponents (centred on 0), the
+    back-side map's the impacts per period; both directions hatch where they differ; a partial plane draws too."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from bevelsweep.plotting import plane as pp
+    from helpers import Stop, stop
+
+    cfg = tiny(*PLANE, "sweep.direction=both", "sweep.chunks=1")
+    run_sweep(cfg, path=tmp_path / "both.h5", jobs=2, progress=False)
+    pf = read_plane(tmp_path / "both.h5")
+    cats = pp.categories(pf)
+    label = pf.on_grid("label")
+    for i, name in enumerate(cats.names):
+        if name in set(label.ravel()):
+            assert np.all(label[cats.code == i] == name)
+    ax = Figure().subplots()
+    art = pp.plot_label_map(pf, direction=1, ax=ax)
+    assert np.array_equal(art.mesh.get_array().reshape(3, 8), cats.code[1].astype(float))  # the grids are increasing
+    assert [t.get_text().split(" (")[0] for t in art.legend.get_texts()][:len(cats.names)] == cats.names
+    diff = pp.hysteresis(pf)
+    assert diff.shape == (3, 8) and (art.outline is not None) == bool(diff.any())
+    mesh, _ = pp.plot_tle_map(pf, ax=Figure().subplots())
+    assert np.array_equal(mesh.get_array().filled(np.nan).reshape(3, 8), pf.on_grid("tle")[0], equal_nan=True)
+    assert mesh.norm.vcenter == 0.0
+    mesh, _ = pp.plot_back_map(pf, ax=Figure().subplots())
+    rate = pf.on_grid("back_impacts")[0] / pf.on_grid("recorded")[0]
+    shown = mesh.get_array().reshape(3, 8)
+    assert np.allclose(shown[rate > 0], rate[rate > 0]) and np.all(shown.mask[rate == 0])
+    assert len(pp.plane_figure(pf).axes) == 2 * 3 + 2 * 2  # two rows of three maps, two with a colour bar
+    with pytest.raises(Stop):
+        run_sweep(tiny(*PLANE), path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=stop)
+    from bevelsweep.plotting import plot_file
+
+    warnings = []
+    paths = plot_file(tmp_path / "cut.h5", tmp_path / "figs", warn=warnings.append)
+    assert [p.name for p in paths] == ["plane.png", "labels.png", "tle.png", "back.png"]
+    assert "points computed" in warnings[0]

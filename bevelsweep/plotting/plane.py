@@ -32,7 +32,7 @@ CLASS_COLOURS = {Motion.QUASIPERIODIC: ("quasi-periodic", "#ff7f0e"), Motion.CHA
                  Motion.NOT_SETTLED: ("not settled / aperiodic", "#dddddd"),
                  Motion.APERIODIC: ("not settled / aperiodic", "#dddddd")}
 FAILED = ("failed / unbounded", "#333333")  # colour of the cells, with a white cross
-MISSING = ("not computed", "#ffffff")
+MISSING = ("not computed", "#f7f7f7")
 HYSTERESIS_COLOUR = "black"
 
 
@@ -42,7 +42,7 @@ class Categories(NamedTuple):
     code: np.ndarray  # (direction, outer, inner) int, an index into names
     names: list       # category names, the legend's order
     colours: list
-    share: list       # share of the computed grid points in each category
+    share: list       # share of the computed grid points in each category (over every direction)
 
 
 def categories(pf):
@@ -132,8 +132,12 @@ def plot_label_map(pf, *, direction=0, ax=None, cats=None):
         outline.set_linewidth(0.0)
     from matplotlib.patches import Patch
 
-    handles = [Patch(facecolor=c, edgecolor="0.4", lw=0.5, label=f"{n} ({share_text(s)})")
-               for n, c, s in zip(cats.names, cats.colours, cats.share) if n != MISSING[0] or s > 0]
+    code, done = cats.code[direction], pf.on_grid("done")[direction]
+    total = max(int(done.sum()), 1)
+    share = [np.count_nonzero(done & (code == i)) / total for i in range(len(cats.names))]  # of this direction
+    handles = [Patch(facecolor=c, edgecolor="0.4", lw=0.5,
+                     label=f"{n} ({np.count_nonzero(code == i)} points)" if n == MISSING[0] else f"{n} ({share_text(s)})")
+               for i, (n, c, s) in enumerate(zip(cats.names, cats.colours, share)) if np.any(cats.code == i)]
     if outline is not None:
         handles.append(Patch(facecolor="none", edgecolor=HYSTERESIS_COLOUR, hatch="////", lw=0.5,
                              label=f"up ≠ down ({share_text(diff.mean())})"))
