@@ -13,7 +13,9 @@ import h5py
 import numpy as np
 import pytest
 
-from bevelsweep.analysis.attractors import AttractorMapper, basin_fractions, identify, same_attractor, signature_of
+from bevelsweep.analysis.attractors import (
+    AttractorMapper, basin_fractions, identify, same_attractor, signature_of, signature_of_result,
+)
 from bevelsweep.analysis.classify import START_GRID, Motion
 from bevelsweep.analysis.point import active_columns, model_tables, simulate_point
 from bevelsweep.config import load_config
@@ -80,8 +82,7 @@ def test_every_start_s_attractor_is_that_of_a_direct_run_from_it(basins_41):
     direct = np.empty(b.table.points, dtype=np.int64)
     for row, start in enumerate(starts):
         r = simulate_point(cfg, start, tables=tables)
-        direct[row] = mapper.match(signature_of(r.status, r.motion, r.label, r.n, r.strobe, active_columns(cfg),
-                                                impacts=(r.drive.shape[0] > 0, r.back.shape[0] > 0)))
+        direct[row] = mapper.match(signature_of_result(r, active_columns(cfg)))
     assert np.array_equal(direct.reshape(b.grid.shape), b.ids)
 
 

@@ -5,7 +5,8 @@ Description
 The *signature* of a point's motion (:class:`Signature`) is what identifies its attractor: its status,
 its motion class and n-p-q label, its impact signature (drive-side and back-side impacts present or
 not) and its stroboscopic points Γn on the model's active variables — for a periodic motion the n
-distinct points of one period, for any other motion their bounding box.
+points of its Newton-refined orbit (a record that ends while still converging onto the orbit can lie
+1e-3 from it), for any other motion the bounding box of its Γn points.
 
 Two motions of the same parameter point are on the same attractor (:func:`same_attractor`) when they
 have the same status, class, label and impact signature, and
@@ -74,6 +75,15 @@ def signature_of(status, motion, label, n, strobe, columns, impacts=()):
         points = np.zeros((0, len(columns)))
     return Signature(status=int(status), motion=int(motion), label=str(label), points=points,
                      impacts=tuple(bool(i) for i in impacts))
+
+
+def signature_of_result(result, columns):
+    """The :class:`Signature` a basin map gives a :class:`~bevelsweep.analysis.point.PointResult`: a periodic motion by
+    the points of its Newton-refined orbit (``result.orbit``), any other by its Γn box; with its impact signature."""
+    periodic = result.motion == Motion.PERIODIC and result.orbit.shape[0] > 0
+    return signature_of(result.status, result.motion, result.label, result.n,
+                        result.orbit if periodic else result.strobe, columns,
+                        impacts=(result.drive.shape[0] > 0, result.back.shape[0] > 0))
 
 
 def same_attractor(a, b, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
@@ -191,5 +201,5 @@ def basin_fractions(ids, count=None):
     return np.bincount(ids, minlength=count)[:count] / ids.size
 
 
-__all__ = ["Signature", "signature_of", "same_attractor", "Attractor", "AttractorMapper", "identify",
+__all__ = ["Signature", "signature_of", "signature_of_result", "same_attractor", "Attractor", "AttractorMapper", "identify",
            "basin_fractions", "SAME_ORBIT", "BOX_OVERLAP", "UNBOUNDED", "FAILED"]

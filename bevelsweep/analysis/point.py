@@ -59,6 +59,8 @@ class PointResult:
     final_period: int               # mesh-period index at the end
     tle_error: float = math.nan     # uncertainty of tle (0 for a Floquet exponent)
     multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))  # Floquet, largest first
+    orbit: np.ndarray = field(default_factory=lambda: np.zeros((0, N_STATE)))  # (m, 14) the Newton-refined orbit's
+                                    # stroboscopic points P^1(x*) .. P^m(x*) = x* (empty: no periodic orbit)
     orbit_residual: float = math.nan  # |P^n(x*) − x*| / (1 + |x*|) of the refined orbit
     transient: int = 0              # transient periods integrated
     x_n_max: float = math.nan       # largest x_n over the record (dense samples, Hermite-refined; NaN: not sampled)
@@ -289,6 +291,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         n=n, p=p_count, q=q_count, label=label(n, p_count, q_count, mot), motion=int(mot),
         tle=tle, tle_history=history, final_state=final.state, final_period=final.cycle,
         tle_error=tle_error, multipliers=orbit.multipliers if orbit is not None else np.zeros(0, dtype=complex),
+        orbit=orbit.strobe[:, :N_STATE].copy() if orbit is not None else np.zeros((0, N_STATE)),
         orbit_residual=orbit.residual if orbit is not None else math.nan, transient=transient_done,
         x_n_max=x_n_max, x_n_min=x_n_min,
         steps=int(w["steps"]), rejected=int(w["rejected"]), events=int(w["events"]),

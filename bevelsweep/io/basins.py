@@ -105,25 +105,40 @@ def _offsets(point, rows):
     return np.r_[0, np.cumsum(counts)]
 
 
-def _signatures(status, motion, label, n, drive, back, done, offsets, state, columns):
-    """The Signature of every start in row order (None where not done), its Γn read in blocks from ``state``."""
-    rows = status.size
-    for a in range(0, rows, BLOCK):
-        b = min(rows, a + BLOCK)
-        block = state[offsets[a]:offsets[b]]
-        for row in range(a, b):
-            if not done[row]:
-                yield None
-                continue
-            strobe = block[offsets[row] - offsets[a]:offsets[row + 1] - offsets[a]]
-            yield signature_of(status[row], motion[row], label[row], n[row], strobe, columns,
-                               impacts=(drive[row] > 0, back[row] > 0))
+class _Points:
+    """The section rows of each start, read in blocks of starts from a section grouped by start."""
+
+    def __init__(self, section, rows):
+        self.state = section["state"]
+        self.offsets = _offsets(section["point"], rows)
+        self._block, self._first = None, -1
+
+    def of(self, row):
+        """The (k, 14) section rows of start ``row``."""
+        a = row - row % BLOCK
+        if self._first != a:
+            b = min(a + BLOCK, self.offsets.size - 1)
+            self._block, self._first = self.state[self.offsets[a]:self.offsets[b]], a
+        base = self.offsets[a]
+        return self._block[self.offsets[row] - base:self.offsets[row + 1] - base]
 
 
-def _representative(strobe, n, motion):
-    """The Γn points that stand for an attractor: one period of an orbit, else the last ones of the record."""
-    if motion == Motion.PERIODIC and 0 < n <= strobe.shape[0]:
-        return strobe[-n:]
+def _signatures(status, motion, label, n, drive, back, done, strobe, orbit, columns):
+    """The Signature of every start in row order (None where not done): a periodic start by its Newton-refined orbit
+    (its Γn record while the orbit is still converging can lie 1e-3 from it), any other by its Γn box."""
+    for row in range(status.size):
+        if not done[row]:
+            yield None
+            continue
+        points = orbit.of(row) if motion[row] == Motion.PERIODIC else np.zeros((0, len(STATE_NAMES)))
+        yield signature_of(status[row], motion[row], label[row], n[row], points if points.shape[0] else strobe.of(row),
+                           columns, impacts=(drive[row] > 0, back[row] > 0))
+
+
+def _representative(strobe, orbit, motion):
+    """The Γn points that stand for an attractor: its refined orbit, else the last ones of the record."""
+    if motion == Motion.PERIODIC and orbit.shape[0]:
+        return orbit
     return strobe[-REPRESENTATIVE_POINTS:]
 
 
@@ -150,7 +165,7 @@ class Attractors:
         return self.label.size
 
 
-def _attractors(table, ids, found, strobe_of, columns):
+def _attractors(table, ids, found, strobe, orbit, columns):
     """The :class:`Attractors` of ``found`` (from :func:`identify`) with the rows of ``table`` (a SweepFile)."""
     first = np.array([a.first for a in found], dtype=np.int64)
     count = np.array([a.count for a in found], dtype=np.int64)
@@ -163,7 +178,7 @@ def _attractors(table, ids, found, strobe_of, columns):
         label=np.array([a.label for a in found], dtype=object), n=table.n[first], p=table.p[first],
         q=table.q[first], motion=table.motion[first], status=table.status[first], tle=table.tle[first], count=count,
         fraction=count / total, first_start=first,
-        points=[_representative(strobe_of(r), table.n[r], table.motion[r]) for r in first],
+        points=[_representative(strobe.of(r), orbit.of(r), table.motion[r]) for r in first],
         impacts=np.array([a.signature.impacts or (False, False) for a in found], dtype=bool).reshape(-1, 2), box=box)
 
 
@@ -171,7 +186,7 @@ def attractor_mapper(b):
     """An :class:`~bevelsweep.analysis.attractors.AttractorMapper` that knows the attractors of the basin file ``b``.
 
     ``mapper.match(signature)`` is then the id of the attractor a motion is on (−1: none of them), e.g. for a
-    start run on its own (its impact signature given, as :func:`signature_of` with ``impacts``).
+    start run on its own (:func:`bevelsweep.analysis.attractors.signature_of_result`).
     """
     cfg = b.table.config
     columns = list(_columns(cfg))
@@ -198,13 +213,12 @@ def fill_basins(f):
     col = {name: (sw[name].asstr()[()] if name == "label" else sw[name][()])
            for name in ("status", "motion", "label", "n", "p", "q", "tle", "drive_impacts", "back_impacts")}
     rows = col["status"].size
-    sec = f["sections/time"]
-    offsets, state = _offsets(sec["point"], rows), sec["state"]
+    strobe, orbit = _Points(f["sections/time"], rows), _Points(f["sections/orbit"], rows)
     columns = _columns(cfg)
     sigs = _signatures(col["status"], col["motion"], col["label"], col["n"], col["drive_impacts"],
-                       col["back_impacts"], np.ones(rows, dtype=bool), offsets, state, columns)
+                       col["back_impacts"], np.ones(rows, dtype=bool), strobe, orbit, columns)
     ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
-    att = _attractors(SimpleNamespace(**col), ids, found, lambda r: state[offsets[r]:offsets[r + 1]], columns)
+    att = _attractors(SimpleNamespace(**col), ids, found, strobe, orbit, columns)
     g = f[GROUP]
     g["attractor"][...] = ids.reshape(g["attractor"].shape).astype(np.int32)
     write_attractors(f, att)
@@ -292,9 +306,11 @@ def read_basins(path):
         return BasinsFile(table=table, grid=grid, ids=ids, attractors=att)
     sec = table.sections["time"]
     cfg = table.config
-    offsets = _offsets(sec.point, table.points)
+    strobe = _Points({"point": sec.point, "state": sec.state}, table.points)
+    orb = table.sections["orbit"]
+    orbit = _Points({"point": orb.point, "state": orb.state}, table.points)
     sigs = _signatures(table.status, table.motion, table.label, table.n, table.drive_impacts, table.back_impacts,
-                       table.done, offsets, sec.state, _columns(cfg))
+                       table.done, strobe, orbit, _columns(cfg))
     found_ids, found = identify(sigs, tolerance=cfg.basins.tolerance, overlap=cfg.basins.box_overlap)
-    att = _attractors(table, found_ids, found, lambda r: sec.state[offsets[r]:offsets[r + 1]], _columns(cfg))
+    att = _attractors(table, found_ids, found, strobe, orbit, _columns(cfg))
     return BasinsFile(table=table, grid=grid, ids=found_ids.reshape(grid.shape), attractors=att)

@@ -25,7 +25,7 @@ from ..errors import MESSAGES, Status
 from .files import STR, dataset
 
 KINDS = ("sweep", "orbit", "plane", "basins")  # the kinds of this layout (a plane or basin map adds its own groups)
-SECTIONS = ("time", "drive", "back")  # /sections groups: Γn, Γp, Γq
+SECTIONS = ("time", "drive", "back", "orbit")  # /sections groups: Γn, Γp, Γq, the refined periodic orbit
 SECTION_ROWS = 4096  # HDF5 chunk length of the growing section datasets
 VOLATILE = ("sweep/wall_time",)  # datasets that differ between two runs of the same sweep
 NOT_COMPUTED = -1  # fill of the integer /sweep fields of a point not on disk yet
@@ -121,6 +121,8 @@ _SECTION_DESCRIPTION = {
     "time": "stroboscopic section Γn: the state at t = 2πj/ω, one row per recorded mesh period",
     "drive": "impact section Γp: the state when x_n crosses D upward (drive-side impact)",
     "back": "impact section Γq: the state when x_n crosses -D downward (back-side impact)",
+    "orbit": "the stroboscopic points of the Newton-refined periodic orbit of a periodic point (its n points, the "
+             "last at the record's end modulo n periods; none without an orbit)",
 }
 
 
@@ -203,8 +205,11 @@ def _section_rows(result, omega):
     def rows(state, t):
         return (np.asarray(state, dtype=np.float64).reshape(-1, len(STATE_NAMES)), np.asarray(t, dtype=np.float64))
 
-    return {"time": rows(result.strobe, strobe_times(result, omega)),
-            "drive": rows(result.drive, result.drive_t), "back": rows(result.back, result.back_t)}
+    times = strobe_times(result, omega)
+    m = result.orbit.shape[0]
+    return {"time": rows(result.strobe, times), "drive": rows(result.drive, result.drive_t),
+            "back": rows(result.back, result.back_t),
+            "orbit": rows(result.orbit, times[times.size - m:] if times.size >= m else np.full(m, np.nan))}
 
 
 def point_rows(start, points, omegas, history):

@@ -6,7 +6,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..config import loads_config
+from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, file_kind
 from .layout import FIELDS, KINDS, SECTIONS, empty_field
@@ -200,6 +200,10 @@ def _read(path, f, kind, sections, keep):
         return out
     joined = {key: np.concatenate(pieces) for key, pieces in rows.items()}
     for name in SECTIONS:
+        if f"sections/{name}/point" not in joined:  # a file from before the section
+            out.sections[name] = Section(state=np.zeros((0, len(STATE_NAMES))), point=np.zeros(0, dtype=np.int64),
+                                         t=np.zeros(0))
+            continue
         out.sections[name] = _sorted(Section(state=joined[f"sections/{name}/state"],
                                              point=joined[f"sections/{name}/point"], t=joined[f"sections/{name}/t"]))
     if "lyapunov" in f:
