@@ -120,17 +120,6 @@ class PlaneFile(TableFile):
         values = self.table.done if name == "done" else getattr(self.table, name)
         return np.asarray(values)[self.grid.row]
 
-    def row_file(self, index, direction=0):
-        """Outer row ``index`` as a :class:`SweepFile` of its own (with its sections, if read), for one-row plots.
-
-        ``direction``: the index into ``grid.directions`` (both directions when the plane has two: None).
-        """
-        from .read import subset
-
-        rows = self.grid.row[:, index, :] if direction is None else self.grid.row[direction, index, :]
-        rows = np.sort(rows.ravel())
-        return subset(self.table, rows)
-
 
 def read_plane(path, *, sections=False):
     """Read a plane file (merging the part files of an incomplete run).
@@ -138,8 +127,7 @@ def read_plane(path, *, sections=False):
     Parameters
     ----------
     path : path
-    sections : bool, also read the section rows (all of them: for one row, read without and use
-        :func:`read_plane_row`)
+    sections : bool, also read the section rows (all of them; :func:`read_plane_row` reads those of one row)
 
     Returns
     -------
@@ -150,3 +138,20 @@ def read_plane(path, *, sections=False):
         grid = grid_of(f)
         outer_value = f["sweep/outer"][()]
     return PlaneFile(table=table, grid=grid, outer_value=outer_value)
+
+
+def read_plane_row(path, value):
+    """The outer row of a plane file nearest ``value``, as a sweep file of its own (with its sections).
+
+    Returns
+    -------
+    (float, SweepFile)
+        The outer value of the row, and its points (both directions for ``"both"``), renumbered 0 ...
+    """
+    from .read import subset
+
+    with h5py.File(Path(path), "r") as f:
+        grid = grid_of(f)
+    index = int(np.argmin(np.abs(grid.outer - value)))
+    rows = np.sort(grid.row[:, index, :].ravel())
+    return float(grid.outer[index]), subset(read_sweep(path, what="plane", rows=rows), rows)

@@ -133,19 +133,14 @@ def _plot_plane(path, out, *, fmt, var, row, warn):
              "interrupted: run the same command again to resume); drawing what is complete")
     if row is None:
         return write_plane_plots(pf, out, fmt=fmt)
-    from ..io.read import read_sweep
+    from ..io.plane import read_plane_row
     from .sweep import write_sweep_plots
 
     g = pf.grid
-    index = int(np.argmin(np.abs(g.outer - row)))
-    value = float(g.outer[index])
+    value, one = read_plane_row(path, row)
     if not np.isclose(value, row, rtol=1e-9, atol=1e-12):
         warn(f"{path}: no row at {g.outer_parameter} = {row:g}; drawing the nearest, {g.outer_parameter} = {value:g}")
-    rows = np.sort(g.row[:, index, :].ravel())
-    full = read_sweep(path, what="plane", rows=rows)
-    from ..io.read import subset
-
-    one = dataclasses.replace(subset(full, rows), path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
+    one = dataclasses.replace(one, path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
     return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=fmt, var=var)
 
 
