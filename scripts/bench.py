@@ -13,9 +13,12 @@ reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jo
 ``--jobs N``, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
 prints it also for a short sweep (256 points), where the fixed costs of a run weigh more.  On a
 machine shared with other work every wall time varies by 10 % or more from run to run.  ``--quick``
-runs a smaller version in about a minute.
+runs a smaller version in a few minutes.  (f) runs the 100 x 100 (ω, F) plane of
+configs/plane_omega_F.toml (full model) and (g) a 100 x 100 basin map of the §4.3 case
+(configs/basins_backside.toml), each once, with where their time goes; ``--quick`` runs them on
+10 x 10 and 20 x 20 grids.
 
-    python scripts/bench.py            # (a)-(e) at full size
+    python scripts/bench.py            # (a)-(g) at full size
     python scripts/bench.py --quick
 """
 
@@ -224,6 +227,52 @@ def part_d(tmp):
     return cold, warm
 
 
+def _breakdown(f, wall, jobs):
+    """Where the time of a plane or basin run went: per point, by motion class, transient periods, overhead."""
+    from collections import Counter
+
+    from bevelsweep.analysis.classify import MOTION_NAMES, Motion
+
+    done = f.done
+    cpu = float(np.nansum(f.wall_time[done]))
+    by = Counter()
+    for m, w in zip(f.motion[done], f.wall_time[done]):
+        by[MOTION_NAMES[Motion(int(m))]] += w
+    classes = ", ".join(f"{name} {100 * w / cpu:.0f} %" for name, w in by.most_common())
+    settled = f.transient[done][f.motion[done] == Motion.PERIODIC]
+    return (f"{1e3 * cpu / max(done.sum(), 1):.1f} ms of kernel per point; kernel time by class: {classes}; "
+            f"median transient of the periodic points {np.median(settled) if settled.size else 0:.0f} periods; "
+            f"outside the points (start-up, files, idle workers) {100 * max(0.0, 1 - cpu / (jobs * wall)):.0f} %")
+
+
+def part_f(tmp, quick, jobs):
+    """(f) the (ω, F) plane of configs/plane_omega_F.toml with the full model."""
+    from bevelsweep.io.read import read_sweep as read
+
+    size = ["--set", "sweep.points=10", "--set", "plane.points=10"] if quick else []
+    out = tmp / "plane.h5"
+    wall, rss = run_measured(["run", str(ROOT / "configs/plane_omega_F.toml"), "-o", str(out), "--jobs", str(jobs),
+                              "--no-progress", "--overwrite", *size])
+    f = read(out, sections=False, what="plane")
+    print(f"(f) plane {'10 x 10' if quick else '100 x 100'} (omega, F), full model, converged transients, "
+          f"jobs={jobs}: wall {wall:.1f} s, peak RSS {rss:.0f} MB; {_breakdown(f, wall, jobs)}")
+    return wall
+
+
+def part_g(tmp, quick, jobs):
+    """(g) a basin map of the §4.3 case (configs/basins_backside.toml) on a 100 x 100 grid."""
+    from bevelsweep.io.read import read_sweep as read
+
+    n = 20 if quick else 100
+    out = tmp / "basins.h5"
+    wall, rss = run_measured(["basins", str(ROOT / "configs/basins_backside.toml"), "-o", str(out), "--jobs",
+                              str(jobs), "--no-progress", "--overwrite", "--set", f"basins.points=[{n}, {n}]"])
+    f = read(out, sections=False, what="basins")
+    print(f"(g) basin map {n} x {n} of the 4.3 case, full model, converged transients, jobs={jobs}: wall {wall:.1f} s, "
+          f"peak RSS {rss:.0f} MB; {_breakdown(f, wall, jobs)}")
+    return wall
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a smaller version, about a minute")
@@ -243,11 +292,12 @@ def main():
         eff = sweep_jobs_1(tmp, *size, conv_wall, args.jobs, "converged", repeats)
         eff_fixed = sweep_jobs_1(tmp, *size, fixed_wall, args.jobs, "fixed")
         agree = part_e(tmp, conv_file, size[0], args.jobs)
-    plane = basins = "not-available"  # planes and basin maps: not yet in this version
+        plane = part_f(tmp, args.quick, args.jobs)
+        basins = part_g(tmp, args.quick, args.jobs)
     print(f"bench: converged_sweep_s={conv_wall:.1f} sweep_s={fixed_wall:.1f} label_agreement={agree:.3f} "
           f"per_point_ms={per_point:.1f} speedup_vs_scipy={speed:.0f} parallel_efficiency={eff:.2f} "
           f"parallel_efficiency_fixed={eff_fixed:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} "
-          f"peak_rss_mb={rss:.0f} plane_s={plane} basins_s={basins}")
+          f"peak_rss_mb={rss:.0f} plane_s={plane:.1f} basins_s={basins:.1f}")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""``bevelsweep plot``: the figures of a sweep, orbit, mesh or branch file.
+"""``bevelsweep plot``: the figures of a sweep, orbit, mesh, branch, plane or basin file.
 
 Example::
 
@@ -6,6 +6,9 @@ Example::
     bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
     bevelsweep plot drive.h5                      # an orbit file: orbit.png, phase.png, force.png, ...
     bevelsweep plot branch.h5 --sweep omega.h5    # a branch file over a sweep: branch.png
+    bevelsweep plot plane.h5                      # a plane: plane.png, labels.png, tle.png, back.png
+    bevelsweep plot plane.h5 --row 0.14           # the sweep plots of the row F = 0.14
+    bevelsweep plot basins.h5                     # a basin map: basins.png
 """
 
 from pathlib import Path
@@ -17,18 +20,20 @@ from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, echo=print, warn=echo_err, style=None):
+def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=print, warn=echo_err, style=None):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
     ----------
-    path : path of a sweep, orbit, mesh or branch file
+    path : path of a sweep, orbit, mesh, branch, plane or basin file
     out_dir : path, optional (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
     var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n)
     sweep : path, optional, a sweep drawn under the branches of a branch file
+    row : float, optional, for a plane: the sweep plots of the outer row nearest this value
     echo : callable, receives each ``wrote <path>`` line (stdout)
     warn : callable, receives warnings such as "412 of 1000 points computed" (stderr)
+    style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
 
     Returns
     -------
@@ -36,7 +41,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, echo=print, war
     """
     from ..plotting import plot_file
 
-    paths = plot_file(path, out_dir, fmt=fmt, var=var, warn=warn, sweep=sweep, style=style)
+    paths = plot_file(path, out_dir, fmt=fmt, var=var, row=row, warn=warn, sweep=sweep, style=style)
     for p in paths:
         echo(f"wrote {p}")
     return paths
@@ -49,26 +54,32 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, echo=print, war
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="png", show_default=True,
               help="File format of the figures (pdf and svg are vector files).")
 @click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
-              help="State variable of the bifurcation diagram of a sweep (default x_n; one of "
+              help="State variable of the bifurcation diagram of a sweep or plane row (default x_n; one of "
                    + ", ".join(STATE_NAMES) + ").")
 @click.option("--sweep", type=click.Path(dir_okay=False, path_type=Path), metavar="SWEEP",
               help="For a branch file: draw the branches over this sweep of the same parameter (default: the "
                    "sweep the branch started from, if any).")
+@click.option("--row", type=float, metavar="VALUE",
+              help="A plane: draw the sweep plots of the row at this value of the outer parameter (the nearest).")
 @click.option("--dpi", type=click.IntRange(20, 2400), help="Resolution of PNG files (and of the point clouds in pdf/svg).")
 @click.option("--title/--no-title", default=True, show_default=True,
               help="A title above each figure (journal figures carry captions instead).")
 @click.option("--xlim", type=float, nargs=2, metavar="LOW HIGH",
-              help="Limits of the parameter axis of a sweep, or of x_n in an orbit's phase portrait.")
+              help="Limits of the parameter axis of a sweep, branch or plane (inner parameter), or of x_n in an "
+                   "orbit's phase portrait.")
 @click.option("--ylim", type=float, nargs=2, metavar="LOW HIGH",
-              help="Limits of the bifurcation diagram of a sweep, or of dx_n in an orbit's phase portrait.")
-def command(file, out_dir, fmt, var, sweep, dpi, title, xlim, ylim):
-    """Figures of a sweep, orbit, mesh or branch file; the kind is read from the file.
+              help="Limits of the bifurcation diagram of a sweep or branch, of a plane's outer parameter, or of "
+                   "dx_n in an orbit's phase portrait.")
+def command(file, out_dir, fmt, var, sweep, row, dpi, title, xlim, ylim):
+    """Figures of a sweep, orbit, mesh, branch, plane or basin file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
     figure and each on its own (paper Figs. 13, 16, 18). An orbit: phase portrait with Poincaré points, F_m and
-    the pair forces (Figs. 10-12). A mesh file: the mesh plots. A sweep still running or interrupted is drawn
-    as far as it is complete, with a note on stderr and in the figures. A branch file (bevelsweep continue): its
-    branches over the bifurcation diagram of a sweep (--sweep), stable solid, unstable dashed, special points marked.
+    the pair forces (Figs. 10-12). A mesh file: the mesh plots. A branch file (bevelsweep continue): its
+    branches over the bifurcation diagram of a sweep (--sweep), stable solid, unstable dashed, special points
+    marked. A plane: the n-p-q, TLE and back-side-contact maps (--row VALUE: the sweep plots of one row). A basin
+    map: the attractor of every start, with the attractors' stroboscopic points. A run still going or
+    interrupted is drawn as far as it is complete, with a note on stderr and in the figures.
 
     \b
     Example:
@@ -76,8 +87,9 @@ def command(file, out_dir, fmt, var, sweep, dpi, title, xlim, ylim):
       bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
       bevelsweep plot omega.h5 --no-title --dpi 300 --xlim 1.0 1.5
       bevelsweep plot branch.h5 --sweep omega.h5
+      bevelsweep plot plane_omega_F.h5 --row 0.14
     """
     from ..plotting.common import Style
 
     style = Style(dpi=dpi, title=title, xlim=tuple(xlim) if xlim else None, ylim=tuple(ylim) if ylim else None)
-    plot(file, out_dir=out_dir, fmt=fmt, var=var, sweep=sweep, echo=click.echo, warn=echo_err, style=style)
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, sweep=sweep, row=row, echo=click.echo, warn=echo_err, style=style)

@@ -7,6 +7,9 @@
 * mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8);
 * branch files (``bevelsweep continue``): :mod:`bevelsweep.plotting.branch`, the branches over the
   brute-force diagram of a sweep, stable solid and unstable dashed, special points by type.
+* plane files (``bevelsweep run`` with ``[plane] parameter``): :mod:`bevelsweep.plotting.plane`, the n-p-q,
+  TLE and back-side-contact maps, and with ``row`` the sweep plots of one outer row;
+* basin files (``bevelsweep basins``): :mod:`bevelsweep.plotting.basins`, the basin map.
 
 matplotlib is imported by the submodules only, so importing this package costs nothing.
 """
@@ -29,9 +32,9 @@ def default_out_dir(path):
 
 
 def file_kind(path):
-    """"sweep", "orbit", "mesh" or "branch"; raises :class:`BevelsweepError` for anything else."""
+    """"sweep", "orbit", "mesh", "branch", "plane" or "basins"; raises :class:`BevelsweepError` for anything else."""
     from ..errors import BevelsweepError
-    from ..io.files import file_kind
+    from ..io.files import FILE_KINDS, file_kind, kinds_text
 
     path = Path(path)
     if not path.exists():
@@ -39,15 +42,14 @@ def file_kind(path):
     if path.is_dir():
         raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
     kind = file_kind(path)
-    if kind not in ("sweep", "orbit", "mesh", "branch"):
+    if kind not in FILE_KINDS:
         what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
-        raise BevelsweepError(f"{path} is {what}; plot a sweep, orbit, mesh or branch file "
-                              "(bevelsweep run, orbit, mesh -o or continue)")
+        raise BevelsweepError(f"{path} is {what}; plot a {kinds_text()}")
     return kind
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr, sweep=None, style=None):
-    """Write the figures of a sweep, orbit, mesh or branch file; returns the paths written.
+def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr, sweep=None, style=None):
+    """Write the figures of a sweep, orbit, mesh, branch, plane or basin file; returns the paths written.
 
     Parameters
     ----------
@@ -56,6 +58,8 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr, sweep=No
     fmt : "png", "pdf" or "svg"
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
         ``bevelsweep.config.STATE_NAMES``; default x_n)
+    row : float, optional, for a plane file: draw the sweep plots of the outer row nearest this value
+        (into ``<out_dir>/row_<parameter>=<value>/``) instead of the maps
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
     style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
     sweep : path, optional, for a branch file: the sweep drawn underneath (default: the sweep the
@@ -84,14 +88,30 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, warn=_stderr, sweep=No
     style = style or DEFAULT_STYLE
     if sweep is not None and kind != "branch":
         warn(f"{path}: --sweep applies to branch files only; ignored")
+    if row is not None and kind != "plane":
+        raise BevelsweepError(f"{path}: --row applies to plane files only, not to a {kind} file")
     if kind == "branch":
         return _plot_branch(path, out, fmt=fmt, var=var or DEFAULT_VAR, sweep=sweep, warn=warn, style=style)
-    if kind != "sweep" and var is not None:
-        warn(f"{path}: --var applies to sweep files only; ignored for {'an' if kind == 'orbit' else 'a'} {kind} file")
-    if kind == "mesh" and (style.xlim or style.ylim):
-        warn(f"{path}: --xlim and --ylim apply to sweep and orbit figures; ignored for a mesh file")
+    if kind not in ("sweep", "plane") and var is not None:
+        warn(f"{path}: --var applies to sweep files and plane rows only; ignored for "
+             f"{'an' if kind == 'orbit' else 'a'} {kind} file")
+    if kind == "plane" and var is not None and row is None:
+        warn(f"{path}: --var applies to the bifurcation diagram of one row (--row VALUE); ignored")
+    if kind in ("mesh", "basins") and (style.xlim or style.ylim):
+        warn(f"{path}: --xlim and --ylim apply to sweep, orbit, branch and plane figures; ignored for a {kind} file")
     if kind == "sweep":
         return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, warn=warn, style=style)
+    if kind == "plane":
+        return _plot_plane(path, out, fmt=fmt, var=var or DEFAULT_VAR, row=row, warn=warn, style=style)
+    if kind == "basins":
+        from ..io.basins import read_basins
+        from .basins import write_basins_plots
+
+        b = read_basins(path)
+        if not b.table.done.all():
+            warn(f"{path}: {int(b.table.done.sum())} of {b.table.points} starts computed (a run still going, or "
+                 "interrupted: run the same command again to resume); drawing the attractors found so far")
+        return write_basins_plots(b, out, fmt=fmt, style=style)
     if kind == "orbit":
         from .orbit import plot_orbit_file
 
@@ -127,6 +147,31 @@ def _plot_branch(path, out, *, fmt, var, sweep, warn, style):
     if swept is not None and swept.parameter != f.parameter:
         raise BevelsweepError(f"{sweep} sweeps {swept.parameter}, the branches follow {f.parameter}")
     return write_branch_plots(f, out, sweep=swept, fmt=fmt, var=var, style=style)
+
+
+def _plot_plane(path, out, *, fmt, var, row, warn, style):
+    import dataclasses
+
+    import numpy as np
+
+    from ..io.plane import read_plane
+    from .plane import write_plane_plots
+
+    pf = read_plane(path)
+    if not pf.table.done.all():
+        warn(f"{path}: {int(pf.table.done.sum())} of {pf.table.points} points computed (a run still going, or "
+             "interrupted: run the same command again to resume); drawing what is complete")
+    if row is None:
+        return write_plane_plots(pf, out, fmt=fmt, style=style)
+    from ..io.plane import read_plane_row
+    from .sweep import write_sweep_plots
+
+    g = pf.grid
+    value, one = read_plane_row(path, row)
+    if not np.isclose(value, row, rtol=1e-9, atol=1e-12):
+        warn(f"{path}: no row at {g.outer_parameter} = {row:g}; drawing the nearest, {g.outer_parameter} = {value:g}")
+    one = dataclasses.replace(one, path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
+    return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=fmt, var=var, style=style)
 
 
 def _plot_mesh(path, out, *, fmt, style):

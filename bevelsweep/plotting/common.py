@@ -65,6 +65,31 @@ class Style:
 DEFAULT_STYLE = Style()
 
 
+def cell_edges(values):
+    """The edges of the cells around grid values in increasing order (half a step beyond the ends), for pcolormesh."""
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
+
+
+def share_text(share):
+    """A share as a percentage for a legend: "42.6 %", "< 0.1 %" for a small one that is not zero."""
+    return "< 0.1 %" if 0 < share < 0.0005 else f"{100 * share:.1f} %"
+
+
+def output_dir(out_dir, fmt):
+    """``out_dir`` as a Path, created if needed, after checking ``fmt`` (one of :data:`FORMATS`)."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def save(fig, path, style=DEFAULT_STYLE):
     """Write ``fig`` to ``path`` (format from the suffix) at the style's resolution; returns the path."""
     path = Path(path)
