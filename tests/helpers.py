@@ -2,9 +2,11 @@
 file comparison, and the installed console script."""
 
 import dataclasses
+import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import h5py
@@ -140,3 +142,54 @@ def _script():
 
 def bevelsweep(*args):
     return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=60)
+
+
+def start_bevelsweep(*args, logs, cwd=None):
+    """The console script started in a session of its own (its process group is its PID).
+
+    Its stdout and stderr go to the files ``<logs>.stdout`` and ``<logs>.stderr`` (not pipes, which a process
+    left behind would hold open); read them with :func:`output_of`.
+    """
+    with open(f"{logs}.stdout", "w") as out, open(f"{logs}.stderr", "w") as err:
+        return subprocess.Popen([_script(), *map(str, args)], cwd=cwd, stdout=out, stderr=err, text=True,
+                                start_new_session=True)
+
+
+def output_of(logs):
+    """(stdout, stderr) of a process started by :func:`start_bevelsweep` with ``logs``."""
+    return Path(f"{logs}.stdout").read_text(), Path(f"{logs}.stderr").read_text()
+
+
+# --- processes (Linux: /proc) ------------------------------------------------------------------
+
+def group_processes(pgid):
+    """PIDs of the live processes of the process group ``pgid`` (zombies, which hold nothing, left out)."""
+    found = []
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat") as f:
+                stat = f.read()
+        except OSError:  # ended meanwhile
+            continue
+        state, _, _, group = stat[stat.rindex(")") + 2:].split()[:4]
+        if int(group) == pgid and state != "Z":
+            found.append(int(name))
+    return found
+
+
+def semaphores_of(pid):
+    """The named semaphores loky made for the process ``pid`` that are still in /dev/shm."""
+    shm = Path("/dev/shm")
+    return sorted(p.name for p in shm.glob(f"sem.loky-{pid}-*")) if shm.is_dir() else []
+
+
+def wait_until(condition, timeout, step=0.01):
+    """Poll ``condition`` until it is true or ``timeout`` seconds have passed; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(step)

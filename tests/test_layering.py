@@ -2,7 +2,7 @@
 
 The layers, bottom to top (docs: README "The model in brief"):
 
-    config, errors (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
+    config, errors, interrupts (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
 
 A module may import bevelsweep modules of its own layer or below.  numba is for dynamics/ only;
 h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only; joblib and dask
@@ -18,7 +18,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
 
-RANKS = {"config": 0, "errors": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "gear": 1, "dynamics": 2,
+RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "gear": 1, "dynamics": 2,
          "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
 LIBRARIES = {  # third-party module -> the only places that may import it
     "numba": ("dynamics",),

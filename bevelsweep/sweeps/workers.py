@@ -4,12 +4,25 @@
 tasks run at once), ``submit(fn, *args)`` (a future), ``wait(futures)`` (the done ones),
 ``result(future)`` (raising :class:`~bevelsweep.errors.WorkerLost` for a worker that died) and
 ``abort()``.
+
+A loky worker lives exactly as long as the process that started it (:func:`worker_setup`, its
+initializer): it ignores Ctrl-C and SIGTERM, which the main process handles for the whole run (it
+stops its workers itself, and a worker never prints a traceback of its own), and on Linux it asks the
+kernel with ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` to be killed the moment its parent dies, ``kill -9``
+included; elsewhere a thread checks its parent every :data:`PARENT_CHECK_S` seconds.  With the workers
+gone, the resource trackers see their pipes close, remove the semaphores and exit.
 """
 
+import os
+import queue
+import signal
+import sys
+import threading
 from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
 from contextlib import contextmanager
 
 from ..errors import BevelsweepError, WorkerLost
+from ..interrupts import uninterrupted
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
@@ -23,6 +36,46 @@ def warm_up():
 
     simulate_point(load_config(None, ["model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled=false",
                                       "integration.transient_periods=0", "integration.record_periods=1"]))
+
+
+PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): the signal a process gets when its parent dies
+PARENT_CHECK_S = 1.0  # without prctl: how often a worker checks that its parent is alive
+
+
+def worker_setup(parent):
+    """The initializer of every loky worker: ignore Ctrl-C and SIGTERM, and die with the process ``parent``.
+
+    The worker is killed by the kernel (Linux: ``PR_SET_PDEATHSIG``, which acts even while a numba
+    kernel holds the interpreter lock) or exits from a watchdog thread (elsewhere) once ``parent``, the
+    process that runs the sweep, is gone.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if not _die_with_parent():
+        threading.Thread(target=_watch_parent, args=(parent,), name="bevelsweep-parent-watch", daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+
+def _die_with_parent():
+    """Ask the kernel to SIGKILL this process when its parent dies; False where that cannot be asked."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent):
+    import time
+
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
 
 
 class _InProcess:
@@ -58,12 +111,15 @@ class _Loky(_InProcess):
 
         self.slots = n
         self.overlaps = True
-        self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD)
-        # start the workers now, each loading the kernels, while this process prepares the run
-        self._warm = [self._executor.submit(warm_up) for _ in range(n)]
+        with uninterrupted():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
+            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD,
+                                                   initializer=worker_setup, initargs=(os.getpid(),))
+            # start the workers now, each loading the kernels, while this process prepares the run
+            self._warm = [self._executor.submit(warm_up) for _ in range(n)]
 
     def submit(self, fn, *args):
-        return self._executor.submit(fn, *args)
+        with uninterrupted():
+            return self._executor.submit(fn, *args)
 
     @staticmethod
     def result(future):
@@ -75,7 +131,7 @@ class _Loky(_InProcess):
             raise WorkerLost(f"a worker process died ({detail}): killed, out of memory, or a crash") from exc
 
     def abort(self):
-        self._executor.shutdown(wait=False, kill_workers=True)
+        _stop(self._executor, wait=False)
 
 
 class _Dask:
@@ -131,7 +187,21 @@ def release():
     from joblib.externals.loky.reusable_executor import _executor
 
     if _executor is not None:
-        _executor.shutdown(wait=True, kill_workers=True)
+        _stop(_executor, wait=True)
+
+
+def _stop(executor, wait):
+    """Kill the workers of a loky executor; the tasks not started are dropped."""
+    with uninterrupted():
+        # loky's manager thread, shutting down with kill_workers, forgets the tasks not yet handed to a worker
+        # but not their ids (a KeyError and a traceback on stderr): take the ids back first
+        ids = getattr(executor, "_work_ids", None)
+        while ids is not None:
+            try:
+                ids.get_nowait()
+            except queue.Empty:
+                break
+        executor.shutdown(wait=wait, kill_workers=True)
 
 
 _ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
@@ -157,7 +227,7 @@ def workers(backend="loky", jobs=-1, scheduler=None):
         from joblib import effective_n_jobs
 
         n = effective_n_jobs(jobs)
-        pool = _InProcess() if n == 1 else _Loky(n)
+        pool = _InProcess() if n == 1 else _Loky(n)  # a stop while it starts: release() stops the workers
     else:
         try:
             from dask.distributed import Client
@@ -177,4 +247,4 @@ def workers(backend="loky", jobs=-1, scheduler=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "BACKENDS", "CLUSTER_HINT"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "BACKENDS", "CLUSTER_HINT"]

@@ -1,0 +1,91 @@
+"""A run stopped at any moment: no process left behind, nothing finished lost, the resumed file the same.
+
+The main process of ``bevelsweep run -j 2`` is killed (SIGKILL) or terminated (SIGTERM) while its workers
+start, after its first piece is on disk, and half-way; then, after a short grace period, no process of its
+process group may be alive and none of its semaphores left, and the same sweep resumed gives the file of an
+uninterrupted run.
+"""
+
+import os
+import signal
+import sys
+
+import pytest
+
+from bevelsweep.config import load_config
+from bevelsweep.io.parts import parts_dir
+from bevelsweep.sweeps.run import run_sweep
+from helpers import assert_same_file, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+KILL_SWEEP = ["integration.transient_periods=100", "integration.record_periods=20", "sweep.chunk_transient_periods=100",
+              "sweep.start=0.8", "sweep.stop=2.0", "sweep.points=48", "sweep.chunks=16"]
+ROWS = 48
+GRACE_S = 10  # the longest wait for the processes of a stopped run to go (they go at once; a loaded machine is slow)
+
+
+def _rows_on_disk(path):
+    """Rows in the part files of ``path`` (from their names: no file is opened)."""
+    done = 0
+    for part in parts_dir(path).glob("rows_*_*.h5"):
+        start, stop = (int(x) for x in part.stem.split("_")[1:])
+        done += stop - start
+    return done
+
+
+MOMENTS = {
+    "starting": lambda pid, path: len(group_processes(pid)) > 1,  # the workers are being started
+    "first piece": lambda pid, path: _rows_on_disk(path) > 0,
+    "half-way": lambda pid, path: _rows_on_disk(path) >= ROWS // 2,
+}
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    path = tmp_path_factory.mktemp("whole") / "whole.h5"
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=1, progress=False)
+    return path
+
+
+def _sets():
+    return [arg for s in KILL_SWEEP for arg in ("--set", s)]
+
+
+STOPS = [(signal.SIGKILL, "main", moment) for moment in MOMENTS]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, whom, moment", STOPS,
+                         ids=[f"{signal.Signals(s).name} to the {w}, {m}" for s, w, m in STOPS])
+def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, uninterrupted, sig, whom, moment):
+    path = tmp_path / "cut.h5"
+    child = start_bevelsweep("run", *_sets(), "-o", path, "-j", "2", "--no-progress", logs=tmp_path / "run")
+    try:
+        reached = wait_until(lambda: MOMENTS[moment](child.pid, path) or child.poll() is not None, 120)
+        assert reached and child.poll() is None, "the run ended before the moment: make the sweep longer"
+        if whom == "main":
+            os.kill(child.pid, sig)  # the main process only, as the OOM killer or `kill PID` does
+        else:
+            os.killpg(child.pid, sig)
+        child.wait(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    out, err = output_of(tmp_path / "run")
+    left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)
+    if left is not True:
+        os.killpg(child.pid, signal.SIGKILL)  # not to leave them to the next test
+    assert left is True, f"processes left behind: {left}"
+    assert semaphores_of(child.pid) == []
+    if sig == signal.SIGKILL:
+        assert child.returncode == -signal.SIGKILL
+    else:
+        assert child.returncode == 128 + sig
+        assert "Traceback" not in err and len(err.splitlines()) == 1, err
+        assert err.startswith("terminated (SIGTERM): " if sig == signal.SIGTERM else "interrupted: ")
+        assert f"the points finished so far are in {path}; run the same command again to resume" in err
+        assert out == ""
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=1, progress=False, note=lambda text: None)
+    assert_same_file(uninterrupted, path)
