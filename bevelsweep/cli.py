@@ -2,19 +2,32 @@
 
 Each command lives in its own module (``bevelsweep/commands/<name>.py``): its click options, then one
 call into the library, imported inside the command so that ``bevelsweep --version`` and ``--help``
-answer at once.  Bad input (:class:`~bevelsweep.errors.BevelsweepError`, or a file that cannot be
-read or written) raised by any command becomes one line ``Error: ...`` on stderr and exit status 2
-here; ``--debug`` adds the traceback.
+answer at once.  What every command shares is here, in the group, so that a command added to the loop
+at the end inherits it:
+
+* bad input (:class:`~bevelsweep.errors.BevelsweepError`, or a file that cannot be read or written)
+  becomes one line ``Error: ...`` on stderr and exit status 2; a lost worker, exit status 1;
+* Ctrl-C and SIGTERM stop the command through its cleanup, then one line and exit status 130 or 143
+  (:mod:`bevelsweep.commands.stopping`);
+* a reader that closes the pipe early (``bevelsweep info f.h5 | head -3``) ends the command quietly,
+  exit status 0;
+* ``--debug``, before or after the command's name, adds the traceback of an error.
 """
 
+import errno
+import os
+import sys
 import traceback
 
 import click
 
 from bevelsweep import __version__
 from bevelsweep.commands import info, mesh, orbit, plot, run
-from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
+from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
+from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
 from bevelsweep.errors import BevelsweepError, WorkerLost
+
+DEBUG = "bevelsweep.debug"  # the key of ctx.meta that --debug sets, wherever it is given
 
 
 def _one_line(exc):
@@ -23,24 +36,55 @@ def _one_line(exc):
     return " ".join(str(exc).splitlines())
 
 
+def _broken_pipe(exc):
+    return isinstance(exc, OSError) and exc.errno == errno.EPIPE
+
+
+def _quiet_stdout():
+    """Point stdout at /dev/null, so that the interpreter's final flush to a closed pipe says nothing."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+
+
 class _Group(click.Group):
     """A click group that turns bad input raised by any command into a clean :class:`BadInput`."""
 
     def invoke(self, ctx):
         try:
-            return super().invoke(ctx)
+            with stop_signals(echo_err):
+                return super().invoke(ctx)
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Terminated)
+            if ctx.meta.get(DEBUG):
+                traceback.print_exc()
+            echo_err(stop_line(exc))
+            ctx.exit(exit_status(exc))
         except (BevelsweepError, OSError) as exc:
-            if ctx.params.get("debug"):
+            if _broken_pipe(exc):
+                _quiet_stdout()
+                ctx.exit(0)
+            if ctx.meta.get(DEBUG):
                 traceback.print_exc()
             if isinstance(exc, WorkerLost):
                 raise click.ClickException(_one_line(exc)) from exc  # exit status 1: a failure, not bad input
             raise BadInput(_one_line(exc)) from exc
 
 
+def _set_debug(ctx, param, value):
+    if value:
+        ctx.meta[DEBUG] = True
+
+
+def _debug_option():
+    return click.Option(["--debug"], is_flag=True, expose_value=False, callback=_set_debug,
+                        help="Show the full traceback of an error.")
+
+
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "-V", "--version", prog_name="bevelsweep")
-@click.option("--debug", is_flag=True, help="Show the full traceback of an error.")
-def main(debug):
+@click.option("--debug", is_flag=True, expose_value=False, callback=_set_debug,
+              help="Show the full traceback of an error.")
+def main():
     """Multi-state meshing dynamics of straight bevel gear drives (Gou, Li & Zhu, MMT 171 (2022) 104779).
 
     Every command takes an optional CONFIG file (TOML; configs/default.toml documents every key; without one the
@@ -49,4 +93,5 @@ def main(debug):
 
 
 for _module in (mesh, orbit, run, plot, info):
+    _module.command.params.append(_debug_option())  # --debug after the command's name too
     main.add_command(_module.command)

@@ -20,6 +20,14 @@ class WorkerLost(BevelsweepError):
     """
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread while a command runs: it stops the command exactly as Ctrl-C does.
+
+    A :class:`KeyboardInterrupt`, so that every cleanup written for Ctrl-C (workers stopped, a file being
+    written removed, the output's lock released) runs for it too; the command line then exits with 143.
+    """
+
+
 class ConfigError(BevelsweepError):
     """A configuration key has a bad value.
 

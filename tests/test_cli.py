@@ -12,7 +12,7 @@ from bevelsweep import __version__
 from bevelsweep.cli import main
 from bevelsweep.config import load_config
 
-from helpers import bevelsweep
+from helpers import FAST, TINY, TORSIONAL, _script, bevelsweep
 
 
 def test_version():
@@ -96,3 +96,54 @@ def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):
     assert result.output.strip().splitlines() == [
         "Error: a worker process died (The exit codes of the workers are {SIGKILL(-9)}): killed, out of memory, "
         f"or a crash; the points finished so far are in {tmp_path / 'x.h5'}: run the same command again to resume"]
+
+
+def _cli_sweep(tmp_path):
+    out = tmp_path / "s.h5"
+    done = bevelsweep("run", "-o", out, "--no-progress", "-j", "1", *[a for s in (*FAST, *TORSIONAL, *TINY)
+                                                                     for a in ("--set", s)])
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_a_reader_that_closes_the_pipe_early_ends_info_quietly(tmp_path):
+    """``bevelsweep info f.h5 | head -3``: no "Broken pipe" error, exit status 0."""
+    reader_gone = subprocess.Popen([_script(), "info", str(_cli_sweep(tmp_path))], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)
+    reader_gone.stdout.close()  # before the command writes its first line: every write fails with EPIPE
+    err = reader_gone.stderr.read()
+    assert (reader_gone.wait(), err) == (0, "")
+
+
+def test_debug_after_the_command_name(write_config):
+    path = write_config("[parameters]\nomgea = 1.3\n")
+    done = bevelsweep("mesh", path, "--debug")
+    assert done.returncode == 2
+    assert "Traceback (most recent call last)" in done.stderr and "ConfigError" in done.stderr
+    assert "--debug" in bevelsweep("info", "--help").stdout
+
+
+def test_ctrl_c_and_sigterm_raise_in_the_main_thread_and_wait_for_a_step_to_end():
+    import os
+    import signal
+
+    from bevelsweep.commands.stopping import EXIT_INTERRUPTED, EXIT_TERMINATED, exit_status, stop_line, stop_signals
+    from bevelsweep.errors import Terminated
+    from bevelsweep.interrupts import uninterrupted
+
+    before = signal.getsignal(signal.SIGTERM)
+    steps = []
+    with pytest.raises(Terminated) as stopped:
+        with stop_signals(steps.append):
+            with uninterrupted():
+                os.kill(os.getpid(), signal.SIGTERM)
+                steps.append("the step ends")  # the signal waits for the end of the step
+            steps.append("never")
+    assert steps == ["the step ends"] and signal.getsignal(signal.SIGTERM) is before
+    stopped.value.add_note("the points finished so far are in x.h5")
+    assert stop_line(stopped.value) == "terminated (SIGTERM): the points finished so far are in x.h5"
+    assert exit_status(stopped.value) == EXIT_TERMINATED == 143
+    with pytest.raises(KeyboardInterrupt) as stopped:
+        with stop_signals(steps.append):
+            os.kill(os.getpid(), signal.SIGINT)
+    assert stop_line(stopped.value) == "interrupted" and exit_status(stopped.value) == EXIT_INTERRUPTED == 130

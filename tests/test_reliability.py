@@ -52,7 +52,10 @@ def _sets():
     return [arg for s in KILL_SWEEP for arg in ("--set", s)]
 
 
-STOPS = [(signal.SIGKILL, "main", moment) for moment in MOMENTS]
+STOPS = [(signal.SIGKILL, "main", moment) for moment in MOMENTS] + [(signal.SIGTERM, "main", moment) for moment in MOMENTS] + [
+    (signal.SIGTERM, "group", "first piece"),  # systemd, a batch system: every process of the job
+    (signal.SIGINT, "group", "first piece"),   # Ctrl-C in a terminal: the whole foreground group
+]
 
 
 @pytest.mark.slow

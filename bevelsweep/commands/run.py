@@ -38,8 +38,8 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     try:
         report = run_sweep(cfg, path=path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
                            overwrite=overwrite, note=lambda text: echo_err(f"note: {text}"))
-    except KeyboardInterrupt:
-        echo(f"interrupted: the points finished so far are in {path}; run the same command again to resume")
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the line the command line prints says what is kept
+        exc.add_note(f"the points finished so far are in {path}; run the same command again to resume")
         raise
     except WorkerLost as exc:
         raise WorkerLost(f"{exc}; the points finished so far are in {path}: run the same command again to "

@@ -16,6 +16,7 @@ import h5py
 import numpy as np
 
 from ..config import STATE_NAMES
+from ..interrupts import uninterrupted
 from .files import STR, new_file
 
 PARTS_SUFFIX = ".parts"  # the folder of the finished chunks of a sweep not yet complete
@@ -103,7 +104,7 @@ def write_part(path, start, rows, states, kind="rows"):
     stop = start + len(states)
     part = part_path(path, start, stop, kind)
     part.parent.mkdir(exist_ok=True)
-    with new_file(part) as g:
+    with uninterrupted(), new_file(part) as g:  # Ctrl-C waits for the piece to be on disk: nothing finished is lost
         g.attrs["start"] = start
         for key, data in rows.items():
             g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
