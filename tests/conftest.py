@@ -13,3 +13,13 @@ def write_config(tmp_path):
         return path
 
     return write
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The figures of the reliability battery (tests/test_bad_input.py, tests/test_reliability.py), when they ran."""
+    from helpers import BATTERY, RELIABILITY
+
+    if BATTERY["invocations"]:
+        terminalreporter.write_line("bad-input battery: " + ", ".join(f"{v} {k}" for k, v in BATTERY.items()))
+    if RELIABILITY["stops"] or RELIABILITY["races"]:
+        terminalreporter.write_line("stops and races: " + ", ".join(f"{v} {k}" for k, v in RELIABILITY.items()))

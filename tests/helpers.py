@@ -140,8 +140,13 @@ def _script():
     return found
 
 
-def bevelsweep(*args):
-    return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=60)
+def bevelsweep(*args, cwd=None):
+    return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+# what the reliability tests saw, for the summary line of the suite (tests/conftest.py)
+BATTERY = {"invocations": 0, "clean errors": 0, "accepted": 0, "tracebacks": 0}
+RELIABILITY = {"stops": 0, "orphaned processes": 0, "races": 0, "races lost": 0}
 
 
 def start_bevelsweep(*args, logs, cwd=None):

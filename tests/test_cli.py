@@ -79,7 +79,8 @@ def test_mesh_passes_the_config_to_the_library(write_config, monkeypatch):
     cfg = load_config(path, sets)
     assert gear == cfg.gear and gear.slices == 7
     assert kwargs == dict(mu_d=0.1, mu_k=0.05, friction=True, friction_signs="as-printed", output=Path("m.h5"),
-                          plot_dir=Path("figs"), as_json=True, config_toml=cfg.to_toml(), echo=click.echo)
+                          plot_dir=Path("figs"), as_json=True, config_toml=cfg.to_toml(), echo=click.echo,
+                          overwrite=False, protect=(path,))
 
 
 def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):

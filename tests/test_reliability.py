@@ -6,8 +6,10 @@ process group may be alive and none of its semaphores left, and the same sweep r
 uninterrupted run.
 """
 
+import json
 import os
 import signal
+import socket
 import sys
 
 import pytest
@@ -15,7 +17,9 @@ import pytest
 from bevelsweep.config import load_config
 from bevelsweep.io.parts import parts_dir
 from bevelsweep.sweeps.run import run_sweep
-from helpers import assert_same_file, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until
+from helpers import (
+    RELIABILITY, assert_same_file, bevelsweep, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until,
+)
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
@@ -78,7 +82,9 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
             child.wait()
     out, err = output_of(tmp_path / "run")
     left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)
+    RELIABILITY["stops"] += 1
     if left is not True:
+        RELIABILITY["orphaned processes"] += len(left)
         os.killpg(child.pid, signal.SIGKILL)  # not to leave them to the next test
     assert left is True, f"processes left behind: {left}"
     assert semaphores_of(child.pid) == []
@@ -91,4 +97,60 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
         assert f"the points finished so far are in {path}; run the same command again to resume" in err
         assert out == ""
     run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=1, progress=False, note=lambda text: None)
+    assert_same_file(uninterrupted, path)
+
+
+# --- two writers on one file ---------------------------------------------------------------------
+
+def _holder_pid(path):
+    from bevelsweep.io.output import lock_path
+
+    try:
+        return json.loads(lock_path(path).read_text()).get("pid")
+    except (OSError, ValueError):
+        return None
+
+
+@pytest.mark.slow
+def test_a_second_run_on_the_same_file_is_refused_at_once_and_the_first_goes_on(tmp_path, uninterrupted):
+    path = tmp_path / "one.h5"
+    first = start_bevelsweep("run", *_sets(), "-o", path, "-j", "2", "--no-progress", logs=tmp_path / "first")
+    try:
+        assert wait_until(lambda: _holder_pid(path) == first.pid or first.poll() is not None, 120)
+        assert first.poll() is None, "the first run ended before the second started: make the sweep longer"
+        for command in (["run", *_sets(), "-o", path, "-j", "1", "--no-progress"],
+                        ["run", *_sets(), "-o", path, "--overwrite", "--no-progress"],
+                        ["orbit", "-o", path, "--overwrite"], ["mesh", "-o", path, "--overwrite"]):
+            second = bevelsweep(*command)
+            RELIABILITY["races"] += 1
+            RELIABILITY["races lost"] += second.returncode != 2 or first.poll() is not None
+            assert second.returncode == 2 and second.stdout == "" and "Traceback" not in second.stderr
+            assert second.stderr == (f"Error: {path} is in use by PID {first.pid} on {socket.gethostname()} "
+                                     f"(bevelsweep {' '.join(map(str, first.args[1:]))}, since "
+                                     f"{second.stderr.split(', since ')[1].split(')')[0]}): one file takes one "
+                                     "writer; wait for that run to end or stop it, or choose another output file\n")
+            assert first.poll() is None  # refused while the first still runs: at once, not after computing
+        assert first.wait(timeout=300) == 0
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+    out, err = output_of(tmp_path / "first")
+    assert err == "" and out.startswith(f"{path}: {ROWS}/{ROWS} points")
+    assert_same_file(uninterrupted, path)
+    assert not (tmp_path / "one.h5.lock").exists() and not (tmp_path / "one.h5.parts").exists()
+
+
+@pytest.mark.slow
+def test_two_runs_started_together_one_writes_the_file(tmp_path, uninterrupted):
+    path = tmp_path / "two.h5"
+    runs = [start_bevelsweep("run", *_sets(), "-o", path, "-j", "1", "--no-progress", logs=tmp_path / f"run{i}")
+            for i in range(2)]
+    codes = sorted(run.wait(timeout=300) for run in runs)
+    errors = [output_of(tmp_path / f"run{i}")[1] for i in range(2)]
+    RELIABILITY["races"] += 1
+    RELIABILITY["races lost"] += codes not in ([0, 2], [0, 0])
+    assert all("Traceback" not in e for e in errors)
+    # one took the lock; the other was refused at once, or (started after the first had finished) found it done
+    assert codes == [0, 2] and any("is in use by PID" in e for e in errors) or codes == [0, 0]
     assert_same_file(uninterrupted, path)

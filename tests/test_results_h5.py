@@ -215,12 +215,19 @@ def test_orbit_file(tmp_path, orbit_point):
         assert h["trajectory/t"].is_scale and list(h["trajectory/state"].attrs["columns"]) == list(STATE_NAMES)
 
 
-def test_orbit_replaces_an_orbit_file_but_not_a_sweep(tmp_path, orbit_point, swept):
+def test_orbit_replaces_a_bevelsweep_file_with_overwrite_only(tmp_path, orbit_point, swept):
     cfg, r = orbit_point
     path = tmp_path / "orbit.h5"
     write_orbit(path, cfg, r, value=1.3, tables=mesh_tables(cfg))
-    write_orbit(path, cfg, r, value=1.3, tables=mesh_tables(cfg))
-    with pytest.raises(BevelsweepError, match="exists and is a sweep file; choose another output file"):
+    with pytest.raises(BevelsweepError, match=r"exists \(a bevelsweep orbit file\): use --overwrite to replace it"):
+        write_orbit(path, cfg, r, value=1.3, tables=mesh_tables(cfg))
+    write_orbit(path, cfg, r, value=1.3, tables=mesh_tables(cfg), overwrite=True)
+    with pytest.raises(BevelsweepError, match=r"exists \(a bevelsweep sweep file\): use --overwrite"):
         write_orbit(swept[1], cfg, r, value=1.3, tables=mesh_tables(cfg))
+    text = tmp_path / "notes.txt"
+    text.write_text("keep me")
+    with pytest.raises(BevelsweepError, match="exists and is not a bevelsweep file: it stays as it is"):
+        write_orbit(text, cfg, r, value=1.3, tables=mesh_tables(cfg), overwrite=True)
+    assert text.read_text() == "keep me"
     with pytest.raises(BevelsweepError, match="is a bevelsweep orbit file, not a sweep file"):
         read_sweep(path, what="sweep")

@@ -272,15 +272,18 @@ def test_a_key_left_to_its_derived_default_is_a_config_difference(tmp_path):
 
 
 def test_a_file_of_another_kind_is_refused(tmp_path):
+    """Not a bevelsweep file: refused even with overwrite, and left as it was."""
     path = tmp_path / "plain.h5"
     with h5py.File(path, "w") as f:
         f["x"] = 1
-    with pytest.raises(BevelsweepError, match="is not a bevelsweep file, not a sweep file"):
-        run_sweep(tiny(), path=path, progress=False)
     text = tmp_path / "text.h5"
     text.write_text("hello")
-    with pytest.raises(BevelsweepError, match="not a readable HDF5 file"):
-        run_sweep(tiny(), path=text, progress=False)
+    for other in (path, text):
+        before = other.read_bytes()
+        for overwrite in (False, True):
+            with pytest.raises(BevelsweepError, match="exists and is not a bevelsweep file: it stays as it is"):
+                run_sweep(tiny(), path=other, progress=False, overwrite=overwrite)
+        assert other.read_bytes() == before
 
 
 def test_zero_jobs_is_refused(tmp_path):

@@ -77,7 +77,7 @@ def _text(s, cfg_gear):
 
 
 def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=None, plot_dir=None, as_json=False,
-        echo=print, config_toml=None, overwrite=True):
+        echo=print, config_toml=None, overwrite=False, protect=()):
     """Build the mesh tables of ``cfg_gear``; print a summary, optionally write HDF5 and PNGs.
 
     Parameters
@@ -91,8 +91,20 @@ def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=N
     as_json : bool, print one JSON object instead of the readable summary
     echo : callable, receives each printed string
     config_toml : str, optional, stored in the file's ``config_toml`` attribute
-    overwrite : bool, replace an existing output file
+    overwrite : bool, replace an existing bevelsweep file at ``output`` (never another file)
+    protect : paths ``output`` must not be (the configuration file)
     """
+    from contextlib import nullcontext
+
+    from ..io.output import claim
+
+    with nullcontext() if output is None else claim(output, overwrite=overwrite, protect=protect):
+        _run(cfg_gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs, output=output,
+             plot_dir=plot_dir, as_json=as_json, echo=echo, config_toml=config_toml, overwrite=overwrite)
+
+
+def _run(cfg_gear, *, mu_d, mu_k, friction, friction_signs, output, plot_dir, as_json, echo, config_toml,
+         overwrite):
     from ..gear.geometry import pair_geometry
     from ..gear.tables import build_tables
 
@@ -130,7 +142,8 @@ def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=N
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Write PNG figures of k(t) and L(t) into DIR.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the summary.")
-def command(config, overrides, output, plot_dir, as_json):
+@click.option("--overwrite", is_flag=True, help="Replace an existing bevelsweep file at -o (never another file).")
+def command(config, overrides, output, plot_dir, as_json, overwrite):
     """Mesh stiffness k(t) and load sharing L(t) of the gear pair (paper §2).
 
     \b
@@ -141,4 +154,4 @@ def command(config, overrides, output, plot_dir, as_json):
     cfg = load_config(config, overrides)
     run(cfg.gear, mu_d=cfg.parameters.mu_d, mu_k=cfg.parameters.mu_k, friction=cfg.model.friction,
         friction_signs=cfg.model.friction_signs, output=output, plot_dir=plot_dir, as_json=as_json,
-        config_toml=cfg.to_toml(), echo=click.echo)
+        config_toml=cfg.to_toml(), echo=click.echo, overwrite=overwrite, protect=(config,))

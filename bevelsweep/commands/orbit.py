@@ -43,32 +43,51 @@ def summary_lines(result, cfg):
     return lines
 
 
-def orbit(cfg, *, output=None, plot_dir=None, echo=print):
+def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print):
     """Simulate the point of ``cfg`` with its dense trajectory; print a summary, write the file, plot.
 
     Parameters
     ----------
     cfg : Config
-    output : path, optional, the orbit file (layout in docs/hdf5.md); with ``plot_dir`` and no
-        ``output`` the file is written as ``plot_dir/orbit.h5``
+    output : path, optional, the orbit file (layout in docs/hdf5.md); default ``[output] file`` when set;
+        with ``plot_dir`` and neither, the file is written as ``plot_dir/orbit.h5`` (an orbit file there is
+        replaced: it goes with the figures)
     plot_dir : path, optional, figures from ``bevelsweep.plotting.orbit.plot_orbit_file``
+    overwrite : bool, replace an existing bevelsweep file at ``output`` (never anything else)
     echo : callable, receives each printed string
 
     Returns
     -------
     PointResult
+
+    Raises
+    ------
+    BevelsweepError
+        For an output that cannot be written or may not be replaced, before the point is computed.
     """
+    from contextlib import nullcontext
+
+    from ..io.output import claim, config_file
+
+    if output is None and cfg.output.file:
+        output = Path(cfg.output.file)
+    if output is None and plot_dir is not None:
+        Path(plot_dir).mkdir(parents=True, exist_ok=True)
+        output, overwrite = Path(plot_dir) / ORBIT_FILE, True
+    owned = nullcontext() if output is None else claim(output, overwrite=overwrite, protect=(config_file(cfg),))
+    with owned:  # checked and locked before the point is computed
+        return _orbit(cfg, output, plot_dir, overwrite, echo)
+
+
+def _orbit(cfg, output, plot_dir, overwrite, echo):
     from ..io.orbit import write_orbit
     from ..analysis.point import mesh_tables, simulate_point
 
     result = simulate_point(cfg, trajectory=True)
     for line in summary_lines(result, cfg):
         echo(line)
-    if output is None and plot_dir is not None:
-        Path(plot_dir).mkdir(parents=True, exist_ok=True)
-        output = Path(plot_dir) / ORBIT_FILE
     if output is not None:
-        write_orbit(output, cfg, result, value=swept_value(cfg), tables=mesh_tables(cfg))
+        write_orbit(output, cfg, result, value=swept_value(cfg), tables=mesh_tables(cfg), overwrite=overwrite)
         echo(f"  wrote {output}")
     if plot_dir is not None:
         if importlib.util.find_spec(PLOT_MODULE) is None:
@@ -85,10 +104,13 @@ def orbit(cfg, *, output=None, plot_dir=None, echo=print):
 @click.command("orbit")
 @config_options
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write the orbit file (trajectory, sections, label) to this HDF5 file.")
+              help="Write the orbit file (trajectory, sections, label) to this HDF5 file (default: [output] file "
+                   "when set).")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Write PNG figures of the orbit into DIR (and the orbit file, as DIR/orbit.h5 without -o).")
-def command(config, overrides, output, plot_dir):
+@click.option("--overwrite", is_flag=True, help="Replace an existing bevelsweep file at the output (never another "
+                                                 "file).")
+def command(config, overrides, output, plot_dir, overwrite):
     """One operating point: trajectory, Poincaré sections, n-p-q label and TLE (paper §4).
 
     \b
@@ -96,4 +118,4 @@ def command(config, overrides, output, plot_dir):
       bevelsweep orbit configs/case_drive.toml -o drive.h5 --plot figures/
       bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
     """
-    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, echo=click.echo)
+    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo)

@@ -5,6 +5,7 @@ with :func:`os.replace` once it is closed and synced (:func:`new_file`), so a re
 killed at any moment, only ever sees complete files.
 """
 
+import errno
 import os
 from contextlib import contextmanager
 from pathlib import Path
@@ -43,13 +44,30 @@ def partial(path):
     return path.with_name(path.name + PARTIAL_SUFFIX)
 
 
+def cannot_write(path, exc):
+    """The error for an OSError met creating a file of the output ``path`` (h5py's text left out)."""
+    reason = os.strerror(exc.errno) if exc.errno else str(exc).split(" (", 1)[0]
+    where = Path(path).parent
+    hint = {errno.EACCES: f": no permission to write in {where}", errno.EPERM: f": no permission to write in {where}",
+            errno.EROFS: f": {where} is on a read-only file system", errno.ENOSPC: ": the disk is full",
+            errno.EDQUOT: ": the disk quota is exceeded"}.get(exc.errno, f" ({reason.lower()})")
+    return BevelsweepError(f"cannot write {path}{hint}")
+
+
 @contextmanager
 def new_file(path):
-    """An h5py file that appears at ``path`` complete, or not at all (a failed session leaves ``path`` as it was)."""
+    """An h5py file that appears at ``path`` complete, or not at all (a failed session leaves ``path`` as it was).
+
+    A file that cannot be created is a :class:`BevelsweepError` naming ``path`` and the reason (not h5py's text).
+    """
     path = Path(path)
     tmp = partial(path)
     try:
-        with h5py.File(tmp, "w") as f:
+        try:
+            f = h5py.File(tmp, "w")
+        except OSError as exc:
+            raise cannot_write(path, exc) from None
+        with f:
             yield f
         fsync(tmp)
         os.replace(tmp, path)
@@ -66,4 +84,7 @@ def file_kind(path):
                 return None
             return str(f.attrs.get("kind", ""))
     except OSError as exc:
-        raise BevelsweepError(f"{path} is not a readable HDF5 file ({exc})") from None
+        if Path(path).is_dir():
+            raise BevelsweepError(f"{path} is a directory, not a bevelsweep file") from None
+        why = f" ({os.strerror(exc.errno).lower()})" if exc.errno else ""  # without h5py's text
+        raise BevelsweepError(f"{path} is not a readable HDF5 file{why}") from None

@@ -17,7 +17,8 @@ from ..gear.geometry import BACK, DRIVE
 from ..gear.loadshare import face_load
 from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness
 from ..gear.tables import QUANTITIES, MeshTables
-from .files import dataset
+from .files import dataset, new_file
+from .output import claim
 
 GRID_POINTS = 1001  # phases of the fine grid, 0 and 1 included
 _SIDES = {DRIVE: "drive", BACK: "back"}
@@ -26,9 +27,10 @@ _UNITS = {"k": "1 (k_mean_N_per_m)", "k1": "1 (k_mean_N_per_m)", "k2": "1 (k_mea
 
 
 def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRATURE_POINTS, overwrite=False,
-               grid_points=GRID_POINTS):
-    """Write a mesh file.  ``overwrite=False`` refuses to replace an existing file (mode 'w-')."""
-    with h5py.File(path, "w" if overwrite else "w-") as f:
+               grid_points=GRID_POINTS, protect=()):
+    """Write a mesh file, atomically; an existing bevelsweep file is replaced only with ``overwrite``, and a
+    file that is not a bevelsweep file never is (:func:`bevelsweep.io.output.claim`)."""
+    with claim(path, overwrite=overwrite, protect=protect), new_file(path) as f:
         f.attrs["bevelsweep_version"] = __version__
         f.attrs["kind"] = "mesh"
         if config_toml is not None:

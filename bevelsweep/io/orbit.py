@@ -5,16 +5,17 @@ from pathlib import Path
 import numpy as np
 
 from ..config import STATE_NAMES
-from ..errors import BevelsweepError
 from ..gear.tables import pair_loads
-from .files import dataset, file_kind, new_file
+from .files import dataset, new_file
+from .output import claim, config_file
 from .layout import create_layout, point_rows, put_rows
 
 
-def write_orbit(path, cfg, result, *, value, tables):
+def write_orbit(path, cfg, result, *, value, tables, overwrite=False):
     """Write the orbit file of one point: the sweep layout with one row, plus ``/trajectory``.
 
-    An existing orbit file is replaced; any other existing file is refused.
+    An existing bevelsweep file is replaced only with ``overwrite``; a file that is not a bevelsweep file
+    never is (:func:`bevelsweep.io.output.claim`).
 
     Parameters
     ----------
@@ -23,14 +24,10 @@ def write_orbit(path, cfg, result, *, value, tables):
     result : PointResult, from ``simulate_point(cfg, trajectory=True)``
     value : float, the value of ``[sweep] parameter`` at the point
     tables : MeshTables, the tables of the point (for the load shares L1, L2)
+    overwrite : bool, replace an existing bevelsweep file
     """
     path = Path(path)
-    if path.exists():
-        kind = file_kind(path)
-        if kind != "orbit":
-            what = f"a {kind} file" if kind else "not a bevelsweep orbit file"
-            raise BevelsweepError(f"{path} exists and is {what}; choose another output file")
-    with new_file(path) as f:
+    with claim(path, overwrite=overwrite, protect=(config_file(cfg),)), new_file(path) as f:
         create_layout(f, kind="orbit", config_toml=cfg.to_toml(), parameter=cfg.sweep.parameter,
                        values=[value], direction=None, chunk_start=[0], chunk_stop=[1],
                        store_history=cfg.output.store_lyapunov_history)

@@ -9,6 +9,7 @@ is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts ar
 merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import h5py
 import numpy as np
 
 from ..config import STATE_NAMES
+from ..errors import BevelsweepError
 from ..interrupts import uninterrupted
 from .files import STR, new_file
 
@@ -31,6 +33,35 @@ def parts_dir(path):
 def part_path(path, start, stop, kind="rows"):
     """The part file of kind ``kind`` holding rows ``start`` to ``stop - 1`` of the sweep file ``path``."""
     return parts_dir(path) / f"{kind}_{start:09d}_{stop:09d}.h5"
+
+
+def remove_parts(path, *, strict=True):
+    """Remove the part files of the sweep file ``path`` and their folder; anything else there stays.
+
+    Raises
+    ------
+    BevelsweepError
+        When ``<file>.parts`` is not a folder, or (``strict``) holds files that are not part files: then
+        nothing is removed.  Without ``strict`` the part files go and the folder stays with the rest.
+    """
+    folder = parts_dir(path)
+    if not folder.exists() and not folder.is_symlink():
+        return
+    if folder.is_symlink() or not folder.is_dir():
+        raise BevelsweepError(f"{folder} is not the folder of the part files of {path}: move it away")
+    own = [p for p in folder.iterdir() if _PART_NAME.fullmatch(p.name) and p.is_file() and not p.is_symlink()]
+    foreign = sorted({p.name for p in folder.iterdir()} - {p.name for p in own})
+    if foreign and strict:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise BevelsweepError(f"{folder} holds files that are not part files ({shown}): bevelsweep removes only its "
+                              "own; move them away")
+    for part in own:
+        part.unlink(missing_ok=True)
+    if not foreign:
+        folder.rmdir()
+
+
+_PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.partial)?")
 
 
 @dataclass(frozen=True)

@@ -7,14 +7,13 @@ and its grid and chunks follow from it.
 """
 
 import dataclasses
-import shutil
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import BevelsweepError
-from .parts import parts_dir
+from .parts import remove_parts
 from .read import read_sweep
 from .sweep import create_sweep
 
@@ -58,7 +57,7 @@ def prepare_sweep(path, cfg, *, values, direction, chunk_start, chunk_stop, over
                 and np.array_equal(old.chunk_stop, chunk_stop)):
             raise BevelsweepError(f"{path}: its grid or chunks do not follow from its configuration; {hint}")
         return old.chunk_done.copy()
-    shutil.rmtree(parts_dir(path), ignore_errors=True)  # parts of an older sweep at this path
+    remove_parts(path)  # parts of an older sweep at this path
     create_sweep(path, config_toml=cfg.to_toml(), parameter=cfg.sweep.parameter, values=values,
                  direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
                  store_history=cfg.output.store_lyapunov_history, validate=validate)

@@ -3,7 +3,6 @@
 Each point is written once and read once, whatever the number of points or chunks.
 """
 
-import shutil
 from pathlib import Path
 
 import h5py
@@ -12,7 +11,7 @@ import numpy as np
 from ..errors import BevelsweepError
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import parts_dir, read_part, rows_done, sources, validated, write_part
+from .parts import read_part, remove_parts, rows_done, sources, validated, write_part
 
 
 def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history,
@@ -91,7 +90,7 @@ def finish_sweep(path):
     path = Path(path)
     with h5py.File(path, "r") as src:
         if src["chunks"].attrs["complete"]:
-            shutil.rmtree(parts_dir(path), ignore_errors=True)
+            remove_parts(path, strict=False)
             return
         sw = src["sweep"]
         layout = dict(kind=src.attrs["kind"], config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
@@ -133,4 +132,4 @@ def finish_sweep(path):
             dst[key][...] = np.concatenate(pieces)
         dst["chunks/done"][...] = True
         dst["chunks"].attrs["complete"] = True
-    shutil.rmtree(parts_dir(path), ignore_errors=True)
+    remove_parts(path, strict=False)

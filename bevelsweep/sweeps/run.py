@@ -169,15 +169,27 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
     Raises
     ------
     BevelsweepError
-        When ``path`` holds another configuration (unless ``overwrite``), or for a bad backend.
+        When ``path`` holds another configuration (unless ``overwrite``), is not a bevelsweep file (even with
+        ``overwrite``), is the configuration file, or for a bad backend; all before anything is written.
+    FileInUse
+        When another run writes ``path`` (:func:`bevelsweep.io.output.claim`: one writer per file).
     """
+    from ..io.output import claim, config_file
+
+    path = Path(path)
+    with claim(path, overwrite=overwrite, resumes=("sweep",), protect=(config_file(cfg),), note=note):
+        return _run_sweep(cfg, path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
+                          overwrite=overwrite, on_chunk=on_chunk, note=note)
+
+
+def _run_sweep(cfg, path, *, jobs, backend, scheduler, progress, overwrite, on_chunk, note):
+    """The body of :func:`run_sweep`, run while it holds the output file."""
     from tqdm import tqdm
 
     from ..io.parts import rows_done, validated
     from ..io.resume import prepare_sweep
     from ..io.sweep import finish_sweep, write_points
 
-    path = Path(path)
     plan = plan_sweep(cfg.sweep)
     chunks = plan.chunks
     validate = cfg.sweep.continuation and len(chunks) > 1

@@ -1,0 +1,325 @@
+"""What every command that writes a file shares: the checks of the target, the lock, the overwrite policy.
+
+:func:`claim` owns an output file for the whole of a command, before anything is computed:
+
+* **the target**: a directory, a missing or unwritable directory, or the run's own configuration file
+  is refused at once, with one line that names it;
+* **the lock**: ``<file>.lock`` next to the file, an exclusive ``flock`` held until the command ends on
+  any path (the kernel drops it if the process dies, even by ``kill -9``); the lock file holds the PID,
+  the host, the start time and the command line of its holder, so that a second writer is refused at
+  once with ``<file> is in use by PID n on <host> ...``.  A lock file whose lock nobody holds was left by
+  a run that died: it is *stale*, taken over, and said so in a note.  A lock held from another host
+  (a shared file system) cannot be checked from here: the message says how to clear it if that run is
+  gone;
+* **the overwrite policy**: ``--overwrite`` replaces a bevelsweep file (any kind) and nothing else; a file
+  that is not a bevelsweep file (a config, a plain HDF5 file, text) stays, with or without ``--overwrite``.
+
+The lock is re-entrant within a thread, so the library writers (:func:`bevelsweep.sweeps.run.run_sweep`,
+:func:`~bevelsweep.io.orbit.write_orbit`, :func:`~bevelsweep.io.mesh.write_mesh`) claim their file too,
+and protect a library caller as well as a command.
+"""
+
+import datetime
+import errno
+import json
+import os
+import socket
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..errors import BevelsweepError
+from ..interrupts import uninterrupted
+from .files import cannot_write, file_kind
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: the PID in the lock file is the only check
+    fcntl = None
+
+LOCK_SUFFIX = ".lock"
+LOCK_FORMAT = "bevelsweep-lock-1"  # the "format" key of a lock file's JSON
+HOLDER_WAIT_S = 0.5  # how long to wait for a lock's new holder to write its PID
+NEW, RESUME, REPLACE = "new", "resume", "replace"  # what claim() found at the path
+
+
+class FileInUse(BevelsweepError):
+    """Another process holds the lock of the output file."""
+
+
+def lock_path(path):
+    """``<file>.lock``, next to the file."""
+    path = Path(path)
+    return path.with_name(path.name + LOCK_SUFFIX)
+
+
+# --- the target -----------------------------------------------------------------------------------
+
+def check_target(path, *, protect=()):
+    """Refuse an output path that cannot be written as a bevelsweep file.
+
+    Parameters
+    ----------
+    path : path of the output file
+    protect : paths that must never be written (the configuration file of the run)
+
+    Raises
+    ------
+    BevelsweepError
+        For a directory, one of ``protect``, something other than a regular file, or a parent that is
+        missing or not a directory.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise BevelsweepError(f"{path} is a directory: the output must be a file, e.g. {path / 'run.h5'}")
+    for other in protect:
+        if other is not None and path.exists() and Path(other).exists() and os.path.samefile(path, other):
+            raise BevelsweepError(f"{path} is the configuration file of this run: choose another output file "
+                                  "(bevelsweep never writes over its input)")
+    if path.exists() and not path.is_file():
+        raise BevelsweepError(f"{path} is not a regular file: choose another output file")
+    parent = path.parent
+    if not parent.exists():
+        raise BevelsweepError(f"cannot write {path}: the directory {parent} does not exist")
+    if not parent.is_dir():
+        raise BevelsweepError(f"cannot write {path}: {parent} is not a directory")
+
+
+# --- the lock -------------------------------------------------------------------------------------
+
+_held = {}  # real path of a lock file -> [thread id, depth, fd]: the locks this process holds
+_held_lock = threading.Lock()
+
+
+def _identity():
+    return {"format": LOCK_FORMAT, "pid": os.getpid(), "host": socket.gethostname(),
+            "started": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv and sys.argv[0] else "python"}
+
+
+def _read(fd):
+    """The holder recorded in an open lock file: a dict, {} for an empty file, None for a foreign file."""
+    text = os.pread(fd, 65536, 0).decode("utf-8", "replace")
+    if not text.strip():
+        return {}
+    try:
+        holder = json.loads(text)
+    except json.JSONDecodeError:
+        return None
+    return holder if isinstance(holder, dict) and holder.get("format") == LOCK_FORMAT else None
+
+
+def _describe(holder):
+    since = f", since {holder['started']}" if holder.get("started") else ""
+    command = f" ({holder['command']}{since})" if holder.get("command") else since
+    return f"PID {holder.get('pid', '?')} on {holder.get('host', '?')}{command}"
+
+
+def _alive(pid):
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, ValueError, TypeError, OverflowError):
+        return True
+    return True
+
+
+def _in_use(path, lock, holder):
+    """The error for a lock held by another process, with what to do."""
+    if not holder:
+        return FileInUse(f"{path} is in use by another bevelsweep run (it is starting): one file takes one writer; "
+                         f"wait for it to end, or choose another output file")
+    here = holder.get("host") == socket.gethostname()
+    if here and not _alive(holder.get("pid")):
+        gone = (f"; PID {holder.get('pid')} has ended, but a process it started still holds the lock: stop that "
+                f"process, or delete {lock}")
+    elif here:
+        gone = ""
+    else:
+        gone = f"; if no such run is going on on {holder.get('host')}, delete {lock}"
+    return FileInUse(f"{path} is in use by {_describe(holder)}: one file takes one writer; wait for that run to "
+                     f"end or stop it, or choose another output file{gone}")
+
+
+def _open_lock(path, lock):
+    try:
+        return os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise cannot_write(path, exc) from None
+
+
+def _take(path, lock):
+    """Take the lock file ``lock`` of ``path``: (fd, the previous holder's record or {})."""
+    while True:
+        fd = _open_lock(path, lock)
+        try:
+            if fcntl is not None:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    holder = _read(fd)
+                    deadline = time.monotonic() + HOLDER_WAIT_S
+                    while holder == {} and time.monotonic() < deadline:  # its holder is writing its record
+                        time.sleep(0.02)
+                        holder = _read(fd)
+                    raise _in_use(path, lock, holder) from None
+                except OSError as exc:
+                    if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                        raise cannot_write(path, exc) from None
+                    # a file system without locks: the recorded PID is the only check (below)
+            previous = _read(fd)
+            if previous is None:
+                raise BevelsweepError(f"{lock} exists and is not a bevelsweep lock file: move it away (bevelsweep "
+                                      f"keeps the lock of {path} there)")
+            if fcntl is None and previous and previous.get("host") == socket.gethostname() and _alive(
+                    previous.get("pid")) and int(previous.get("pid", -1)) != os.getpid():
+                raise _in_use(path, lock, previous)
+            try:  # the file locked must still be the one at the path (a holder that ends removes it)
+                same = os.path.samestat(os.fstat(fd), os.stat(lock))
+            except FileNotFoundError:
+                same = False
+        except BaseException:
+            os.close(fd)
+            raise
+        if same:
+            break
+        os.close(fd)
+    record = (json.dumps(_identity()) + "\n").encode()
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, record, 0)
+    os.fsync(fd)
+    return fd, previous
+
+
+def _give_back(lock, fd):
+    try:
+        if os.path.samestat(os.fstat(fd), os.stat(lock)):
+            os.unlink(lock)  # while still locked: a run waiting on this file sees it gone and retries
+    except OSError:
+        pass
+    os.close(fd)
+
+
+@contextmanager
+def output_lock(path, *, note=None):
+    """Hold the exclusive lock of the output ``path`` for the block (re-entrant within a thread).
+
+    Parameters
+    ----------
+    path : path of the output file
+    note : callable, optional, receives the one-line note about a stale lock taken over
+
+    Raises
+    ------
+    FileInUse
+        When another process (or another thread of this one) holds it.
+    BevelsweepError
+        When the lock file cannot be written (the output's directory is not writable), or a file of that
+        name is not a bevelsweep lock file.
+    """
+    lock = lock_path(path)
+    key = os.path.realpath(lock)
+    me = threading.get_ident()
+    with _held_lock:
+        entry = _held.get(key)
+        if entry is not None:
+            if entry[0] != me:
+                raise FileInUse(f"{path} is in use by another thread of this process: one file takes one writer")
+            entry[1] += 1
+    if entry is not None:
+        try:
+            yield
+        finally:
+            with _held_lock:
+                entry[1] -= 1
+        return
+    with uninterrupted():
+        fd, previous = _take(path, lock)
+        with _held_lock:
+            _held[key] = entry = [me, 0, fd]
+    if previous and note is not None:
+        note(f"{lock} was left by {_describe(previous)}, which ended without releasing it: taken over")
+    try:
+        yield
+    finally:
+        with uninterrupted():
+            with _held_lock:
+                del _held[key]
+            _give_back(lock, fd)
+
+
+# --- the overwrite policy -------------------------------------------------------------------------
+
+def existing_kind(path):
+    """What is at ``path``: None (nothing), "" (a file that is not a bevelsweep file), or a bevelsweep kind."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        kind = file_kind(path)
+    except BevelsweepError:  # not HDF5
+        return ""
+    return kind or ""
+
+
+def decide(path, *, overwrite, resumes=()):
+    """What to do with the output ``path``: NEW (nothing there), RESUME (a file of a kind in ``resumes``,
+    no ``overwrite``) or REPLACE (a bevelsweep file, ``overwrite``); anything else is refused.
+
+    Raises
+    ------
+    BevelsweepError
+        For a file that is not a bevelsweep file (whatever ``overwrite``), or another bevelsweep file
+        without ``overwrite``.
+    """
+    kind = existing_kind(path)
+    if kind is None:
+        return NEW
+    if kind == "":
+        raise BevelsweepError(f"{path} exists and is not a bevelsweep file: it stays as it is (--overwrite replaces "
+                              "only files bevelsweep wrote); choose another output file")
+    if overwrite:
+        return REPLACE
+    if kind in resumes:
+        return RESUME
+    raise BevelsweepError(f"{path} exists (a bevelsweep {kind} file): use --overwrite to replace it, or choose "
+                          "another output file")
+
+
+@contextmanager
+def claim(path, *, overwrite=False, resumes=(), protect=(), note=None):
+    """Own the output ``path`` for the block: the target checked, the lock held, the overwrite policy applied.
+
+    Parameters
+    ----------
+    path : path of the output file
+    overwrite : bool, an existing bevelsweep file may be replaced
+    resumes : kinds of bevelsweep file that a run continues rather than replaces ("sweep" for ``run``)
+    protect : paths never to write (the run's configuration file)
+    note : callable, optional, receives one-line notes (a stale lock taken over)
+
+    Yields
+    ------
+    NEW, RESUME or REPLACE
+
+    Raises
+    ------
+    BevelsweepError, FileInUse
+        Before anything is written.
+    """
+    check_target(path, protect=protect)
+    with output_lock(path, note=note):
+        yield decide(path, overwrite=overwrite, resumes=resumes)
+
+
+def config_file(cfg):
+    """The configuration file a Config was read from, or None (defaults, code)."""
+    source = getattr(cfg, "source", None)
+    return source if source and Path(source).is_file() else None
+
+
+__all__ = ["claim", "check_target", "config_file", "decide", "existing_kind", "output_lock",
+           "lock_path", "FileInUse", "NEW", "RESUME", "REPLACE", "LOCK_SUFFIX"]

@@ -1,0 +1,165 @@
+"""The bad-input battery: what a hostile user tries, through the installed console script.
+
+Every case is one invocation, run in a fresh directory holding a few sample files (a finished sweep, an
+orbit file, a plain HDF5 file, a text file, a config).  Each asserts the exit status, that no traceback
+is printed, that an error is one line naming what is wrong (its key words), and, where the case is about
+a file, that the file is left as it was.  The suite's summary line counts them (tests/conftest.py).
+"""
+
+import shutil
+import socket
+from dataclasses import dataclass
+
+import h5py
+import pytest
+
+from bevelsweep.sweeps.run import run_sweep
+from helpers import BATTERY, FAST, TINY, TORSIONAL, bevelsweep, tiny
+
+SWEEP = [arg for s in (*FAST, *TORSIONAL, *TINY) for arg in ("--set", s)]  # a tiny sweep, seconds to run
+CONTACT_4 = ["--set", "gear.teeth=[40,60]", "--set", "gear.pressure_angle_deg=10",
+             "--set", "gear.addendum_coefficient=1.5"]  # the issue's pair: contact ratio 3.757
+SELF_TOML = "[sweep]\npoints = 3\nchunks = 1\n[integration]\ntransient_periods = 5\nrecord_periods = 5\n"
+
+
+@dataclass
+class Case:
+    """One invocation: its arguments (run in the sample directory), what it must do, and what it must not touch."""
+
+    name: str
+    args: list
+    status: int = 2                      # the exit status
+    words: tuple = ()                    # in stderr (an error: its one line)
+    lines: int = 1                       # lines on stderr (click's usage errors: 4, with the usage)
+    untouched: tuple = ()                # sample files that must be left byte for byte
+    absent: tuple = ()                   # paths that must not exist afterwards
+    prepare: object = None               # callable(directory): more files for this case
+
+
+def _write(name, text):
+    return lambda d: (d / name).write_text(text)
+
+
+CASES = [
+    # --- the configuration (the cases that were clean already) ---
+    Case("unknown key in a file", ["mesh", "bad.toml"], words=("bad.toml: [parameters] omgea = 1.3", "did you mean"),
+         prepare=_write("bad.toml", "[parameters]\nomgea = 1.3\n")),
+    Case("bad --set value", ["mesh", "--set", "sweep.points=0"], words=("--set: [sweep] points = 0", ">= 1")),
+    Case("malformed --set", ["mesh", "--set", "points=3"], words=("must have the form section.key=value",), lines=4),
+    Case("missing config", ["mesh", "absent.toml"], words=("absent.toml: No such file or directory",)),
+    Case("config not UTF-8", ["mesh", "latin.toml"], words=("not UTF-8",),
+         prepare=lambda d: (d / "latin.toml").write_bytes(b"[gear]\n# \xe9\n")),
+    Case("config not TOML", ["mesh", "broken.toml"], words=("broken.toml", "invalid TOML"),
+         prepare=_write("broken.toml", "[gear\nslices = 3\n")),
+    Case("unknown swept parameter", ["run", "--set", "sweep.parameter=omgea"], words=("must be one of",)),
+    Case("empty range", ["run", "--set", "sweep.start=1.0", "--set", "sweep.stop=1.0"],
+         words=("[sweep] stop = 1.0: must differ from start",)),
+    Case("start outside the parameter's range", ["run", "--set", "sweep.parameter=zeta", "--set", "sweep.start=-1"],
+         words=("(the range of [parameters] zeta)",)),
+    Case("zero jobs", ["run", "--set", "sweep.points=2", "-j", "0"], words=("jobs = 0",)),
+    Case("scheduler without dask", ["run", *SWEEP, "--scheduler", "tcp://127.0.0.1:1"],
+         words=("--scheduler needs --backend dask",), absent=("bevelsweep.h5",)),
+    # --- the output: where, what is there, who else writes it ---
+    Case("output.file a directory", ["run", *SWEEP, "--set", "output.file=subdir"],
+         words=("subdir is a directory: the output must be a file",)),
+    Case("-o in a missing directory", ["run", *SWEEP, "-o", "nowhere/x.h5"],
+         words=("cannot write nowhere/x.h5: the directory nowhere does not exist",)),
+    Case("-o below a file", ["run", *SWEEP, "-o", "notes.txt/x.h5"],
+         words=("cannot write notes.txt/x.h5: notes.txt is not a directory",)),
+    Case("run: the config as output, --overwrite", ["run", "self.toml", "-o", "self.toml", "--overwrite"],
+         words=("self.toml is the configuration file of this run",), untouched=("self.toml",)),
+    Case("run: the config as output", ["run", "self.toml", "-o", "self.toml"],
+         words=("self.toml is the configuration file of this run",), untouched=("self.toml",)),
+    Case("orbit: the config as output, --overwrite", ["orbit", "self.toml", "-o", "self.toml", "--overwrite"],
+         words=("self.toml is the configuration file of this run",), untouched=("self.toml",)),
+    Case("mesh: the config as output, --overwrite", ["mesh", "self.toml", "-o", "self.toml", "--overwrite"],
+         words=("self.toml is the configuration file of this run",), untouched=("self.toml",)),
+    Case("run --overwrite on a text file", ["run", *SWEEP, "-o", "notes.txt", "--overwrite"],
+         words=("notes.txt exists and is not a bevelsweep file: it stays as it is",), untouched=("notes.txt",)),
+    Case("run --overwrite on a plain HDF5 file", ["run", *SWEEP, "-o", "plain.h5", "--overwrite"],
+         words=("plain.h5 exists and is not a bevelsweep file",), untouched=("plain.h5",)),
+    Case("orbit --overwrite on a text file", ["orbit", "-o", "notes.txt", "--overwrite"],
+         words=("notes.txt exists and is not a bevelsweep file",), untouched=("notes.txt",)),
+    Case("mesh --overwrite on a text file", ["mesh", "-o", "notes.txt", "--overwrite"],
+         words=("notes.txt exists and is not a bevelsweep file",), untouched=("notes.txt",)),
+    Case("orbit -o an existing file", ["orbit", "-o", "done.h5"],
+         words=("done.h5 exists (a bevelsweep sweep file): use --overwrite",), untouched=("done.h5",)),
+    Case("mesh -o an existing file", ["mesh", "-o", "done.h5"],
+         words=("done.h5 exists (a bevelsweep sweep file): use --overwrite",), untouched=("done.h5",)),
+    Case("run -o an orbit file", ["run", *SWEEP, "-o", "orbit.h5"],
+         words=("orbit.h5 exists (a bevelsweep orbit file): use --overwrite",), untouched=("orbit.h5",)),
+    Case("run on a sweep of another config", ["run", *SWEEP, "--set", "parameters.F=0.1", "-o", "done.h5"],
+         words=("done.h5 holds a sweep of a different configuration", "use --overwrite"), untouched=("done.h5",)),
+    Case("a lock file that is not a lock", ["run", *SWEEP, "-o", "x.h5"],
+         words=("x.h5.lock exists and is not a bevelsweep lock file: move it away",), untouched=("x.h5.lock",),
+         absent=("x.h5",), prepare=_write("x.h5.lock", "my notes\n")),
+    Case("a lock left by a killed run", ["run", *SWEEP, "-o", "x.h5", "--no-progress"], status=0,
+         words=("note: x.h5.lock was left by PID 999999999 on", "which ended without releasing it: taken over"),
+         absent=("x.h5.lock",),
+         prepare=_write("x.h5.lock", '{"format": "bevelsweep-lock-1", "pid": 999999999, "host": "%s", '
+                                     '"started": "2026-01-01T00:00:00+00:00", "command": "bevelsweep run"}\n'
+                        % socket.gethostname())),
+    Case("foreign files in the parts folder, --overwrite", ["run", *SWEEP, "-o", "done.h5", "--overwrite",
+                                                            "--set", "parameters.F=0.1"],
+         words=("done.h5.parts holds files that are not part files (mine.txt)", "move them away"),
+         untouched=("done.h5",), prepare=lambda d: ((d / "done.h5.parts").mkdir(),
+                                                    (d / "done.h5.parts" / "mine.txt").write_text("keep"))),
+    Case("the parts folder is a file", ["run", *SWEEP, "-o", "y.h5"],
+         words=("y.h5.parts is not the folder of the part files of y.h5",), prepare=_write("y.h5.parts", "x")),
+    # --- files that are not what they seem ---
+    Case("info: no such file", ["info", "missing.h5"], words=("missing.h5: no such file",)),
+    Case("info: a text file", ["info", "notes.txt"], words=("notes.txt is not a readable HDF5 file",)),
+    Case("info: a directory", ["info", "subdir"], words=("File 'subdir' is a directory",), lines=4),
+    Case("info: a plain HDF5 file", ["info", "plain.h5"], words=("plain.h5 is not a bevelsweep file",)),
+    Case("plot: a text file", ["plot", "notes.txt"], words=("notes.txt is not a readable HDF5 file",)),
+    Case("plot: a plain HDF5 file", ["plot", "plain.h5"], words=("plain.h5 is not a bevelsweep file",)),
+    Case("plot -o a file", ["plot", "done.h5", "-o", "notes.txt"], words=("'notes.txt' is a file",), lines=4),
+]
+
+
+@pytest.fixture(scope="module")
+def samples(tmp_path_factory):
+    """The sample files every case starts from."""
+    d = tmp_path_factory.mktemp("samples")
+    run_sweep(tiny(), path=d / "done.h5", jobs=1, progress=False)
+    done = bevelsweep("orbit", *SWEEP, "--set", "parameters.omega=0.8", "-o", d / "orbit.h5")
+    assert done.returncode == 0, done.stderr
+    with h5py.File(d / "plain.h5", "w") as f:
+        f["x"] = 1
+    (d / "notes.txt").write_text("my notes, not a result\n")
+    (d / "self.toml").write_text(SELF_TOML)
+    (d / "subdir").mkdir()
+    return d
+
+
+def _run_case(case, samples, tmp_path):
+    work = tmp_path / "work"
+    shutil.copytree(samples, work)
+    if case.prepare is not None:
+        case.prepare(work)
+    before = {name: (work / name).read_bytes() for name in case.untouched}
+    done = bevelsweep(*case.args, cwd=work)
+    BATTERY["invocations"] += 1
+    traceback = "Traceback" in done.stderr
+    BATTERY["tracebacks"] += traceback
+    ok = done.returncode == case.status and not traceback
+    if ok:
+        BATTERY["clean errors" if case.status else "accepted"] += 1
+    return work, done, before
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+def test_bad_invocation(case, samples, tmp_path):
+    work, done, before = _run_case(case, samples, tmp_path)
+    assert "Traceback" not in done.stderr, done.stderr
+    assert done.returncode == case.status, done.stderr
+    assert len(done.stderr.splitlines()) == case.lines, done.stderr
+    if case.status == 2 and case.lines == 1:
+        assert done.stderr.startswith("Error: ") and done.stdout == ""
+    for word in case.words:
+        assert word in done.stderr, done.stderr
+    for name, data in before.items():
+        assert (work / name).read_bytes() == data, f"{name} was changed"
+    for name in case.absent:
+        assert not (work / name).exists(), f"{name} was left"
+    assert not list(work.glob("*.partial")), "a .partial file was left"
