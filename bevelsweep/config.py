@@ -168,13 +168,20 @@ class _List:
     item: object
     size: int | None = None
     names: str = ""  # what the items are, e.g. "x, y, z"
+    broadcast: bool = False  # one number stands for all ``size`` items
 
     def allowed(self):
         count = f"{self.size} " if self.size is not None else ""
         names = f" ({self.names})" if self.names else ""
-        return f"a list of {count}items{names}, each {self.item.allowed()}"
+        one = f", or one number for all {self.size}" if self.broadcast else ""
+        return f"a list of {count}items{names}, each {self.item.allowed()}{one}"
 
     def __call__(self, value):
+        if self.broadcast and isinstance(value, numbers.Real) and not isinstance(value, bool):
+            try:
+                return (self.item(value),) * self.size
+            except _Invalid as bad:
+                raise _Invalid(f"{bad.reason} ({self.names}: one number for all {self.size})") from None
         if isinstance(value, str) or not isinstance(value, Sequence):
             raise _Invalid(f"must be {self.allowed()}, not {_kind(value)}")
         if self.size is not None and len(value) != self.size:
@@ -287,15 +294,79 @@ class GearConfig(_Section):
         delta_p = math.atan2(math.sin(sigma), z_g / z_p + math.cos(sigma))
         return self.module_mm * z_p / (2.0 * math.sin(delta_p))
 
+    def contact_path(self):
+        """(contact ratio, mesh-in point N1A in base pitches, why there is no path) of the virtual spur pair.
+
+        Paper §2.1, Eqs. 28-31, in plain floating point: the values :func:`bevelsweep.gear.geometry.pair_geometry`
+        computes for every slice (the same in all, every length scaling with the slice's module), here to
+        check the pair when the configuration is read.  NaN, NaN and the reason where the pair has no path
+        of contact (a tip circle inside its base circle, no working pressure angle); else the reason is "".
+        """
+        sigma = math.radians(self.shaft_angle_deg)
+        z_p, z_g = self.teeth
+        delta_p = math.atan2(math.sin(sigma), z_g / z_p + math.cos(sigma))
+        z_v = (z_p / math.cos(delta_p), z_g / math.cos(sigma - delta_p))
+        alpha = math.radians(self.pressure_angle_deg)
+        shift = sum(self.profile_shift)
+        inv_w = math.tan(alpha) - alpha + 2.0 * shift * math.tan(alpha) / (z_v[0] + z_v[1])
+        alpha_w = _inverse_involute(inv_w) if abs(shift) > 1e-14 else alpha
+        r_b = [0.5 * z * math.cos(alpha) for z in z_v]  # radii in modules
+        r_a = [0.5 * z + self.addendum_coefficient + x for z, x in zip(z_v, self.profile_shift)]
+        if not math.isfinite(alpha_w):
+            return math.nan, math.nan, "the profile shifts leave the pair no working pressure angle"
+        if not all(a > b > 0 for a, b in zip(r_a, r_b)):
+            return math.nan, math.nan, "a tip circle lies inside its base circle"
+        line = (r_b[0] + r_b[1]) * math.tan(alpha_w)
+        tip_p, tip_g = (math.sqrt(a * a - b * b) for a, b in zip(r_a, r_b))
+        pitch = math.pi * math.cos(alpha)
+        return (tip_p + tip_g - line) / pitch, (line - tip_g) / pitch, ""
+
     def _check_together(self):
         half = self.outer_cone_distance_mm / 2.0
         if not self.face_width_mm < half:
             raise ConfigError("gear.face_width_mm", self.face_width_mm,
                               f"must be < half the outer cone distance, {half:.4g} mm for this module, "
-                              "teeth and shaft angle")
+                              "teeth and shaft angle", effect="too wide",
+                              related={f"gear.{k}": getattr(self, k) for k in ("module_mm", "teeth", "shaft_angle_deg")})
+        sigma = math.radians(self.shaft_angle_deg)
+        z_p, z_g = self.teeth
+        delta_p = math.degrees(math.atan2(math.sin(sigma), z_g / z_p + math.cos(sigma)))
+        for name, delta in (("pinion", delta_p), ("gear", self.shaft_angle_deg - delta_p)):
+            if not delta < 90.0:
+                raise ConfigError(None, MISSING, f"the {name}'s pitch angle is {delta:.4g} deg: an internal bevel gear "
+                                  "(>= 90 deg), which the virtual spur gears of the model do not describe; "
+                                  "tan delta_p = sin Sigma / (z_g/z_p + cos Sigma)",
+                                  related={"gear.teeth": self.teeth, "gear.shaft_angle_deg": self.shaft_angle_deg})
+        eps, mesh_in, why = self.contact_path()
+        pair = {f"gear.{k}": getattr(self, k) for k in _PAIR_KEYS}
+        where = "; it follows from " + ", ".join(_PAIR_KEYS)
+        if not 1.0 < eps < 2.0:
+            found = f"is {eps:.4f}" if math.isfinite(eps) else f"is not defined ({why})"
+            raise ConfigError(None, MISSING, f"the contact ratio of this pair {found}: it must lie in (1, 2), one "
+                              f"or two tooth pairs in mesh at a time, the meshing the model describes{where}",
+                              related=pair)
+        if not mesh_in > 0.0:
+            raise ConfigError(None, MISSING, "the gear's tip reaches below the pinion's base circle (interference): "
+                              f"the path of contact must start on the line of action{where}", related=pair)
 
 
-_XYZ = _List(_real(ge=0), 3, "x, y, z")  # the bearing triples of [parameters]
+_PAIR_KEYS = ("teeth", "shaft_angle_deg", "pressure_angle_deg", "addendum_coefficient", "profile_shift")  # -> eps
+
+
+def _inverse_involute(v):
+    """The angle a in (0, pi/2) with tan(a) - a = v (NaN for v <= 0), by Newton's method."""
+    if not v > 0.0:
+        return math.nan
+    a = (3.0 * v) ** (1.0 / 3.0)
+    for _ in range(60):
+        step = (math.tan(a) - a - v) / math.tan(a) ** 2
+        a -= step
+        if abs(step) < 1e-15:
+            break
+    return a if 0.0 < a < math.pi / 2 else math.nan
+
+
+_XYZ = _List(_real(ge=0), 3, "x, y, z", broadcast=True)  # the bearing triples of [parameters]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -358,7 +429,8 @@ class IntegrationConfig(_Section):
         if self.settle_tolerance < 10.0 * self.rtol:
             raise ConfigError("integration.settle_tolerance", self.settle_tolerance,
                               f"must be >= 10 rtol = {10.0 * self.rtol:g}: a state cannot repeat more closely than "
-                              "the integration resolves it")
+                              "the integration resolves it", related={"integration.rtol": self.rtol},
+                              effect="too small")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -396,6 +468,11 @@ class InitialConfig(_Section):
 STATE_NAMES = tuple(f.name for f in fields(InitialConfig))  # the 14 state variables, paper order
 
 
+MAX_POINTS = 10_000_000  # the most values of a sweep grid
+_POINTS_BOUND = ("a sweep keeps about 1 kB per point in memory and at least 150 B per recorded period of each point "
+                 "on disk: 10^7 points take gigabytes of memory and terabytes of file")
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class SweepConfig(_Section):
     """``[sweep]``: the swept parameter, its grid, and how the grid is cut into parallel blocks."""
@@ -415,7 +492,13 @@ class SweepConfig(_Section):
         if not self.values and self.points > 1 and self.start == self.stop:
             raise ConfigError("sweep.stop", self.stop,
                               f"must differ from start = {self.start:g} when points > 1 (an empty range); "
-                              "set points = 1 for a single value")
+                              "set points = 1 for a single value",
+                              related={"sweep.start": self.start, "sweep.points": self.points})
+        if self.points > MAX_POINTS:
+            raise ConfigError("sweep.points", self.points, f"must be at most {MAX_POINTS} ({_POINTS_BOUND})")
+        if len(self.values) > MAX_POINTS:
+            raise ConfigError("sweep.values", MISSING, f"holds {len(self.values)} values: at most {MAX_POINTS} "
+                              f"({_POINTS_BOUND})")
 
     def grid(self):
         """The swept values in the order given: ``values`` if any, else ``linspace(start, stop, points)``."""
@@ -500,7 +583,8 @@ class Config:
                 check(value)
             except _Invalid as bad:
                 raise ConfigError(f"sweep.{key}", value,
-                                  f"{bad.reason} (the range of [parameters] {sweep.parameter})") from None
+                                  f"{bad.reason} (the range of [parameters] {sweep.parameter})",
+                                  related={"sweep.parameter": sweep.parameter}, effect="out of range") from None
 
     def replace_parameter(self, name: str, value) -> "Config":
         """A copy with ``[parameters] name = value``, checked; for the (x, y, z) keys a number sets all three.
@@ -619,18 +703,19 @@ def parse_override(text: str) -> tuple[str, str, object]:
 
 def _build(table, source, overrides):
     _check_names(table, source)
-    overridden = set()
+    origins = {f"{section}.{key}": source for section, keys in table.items() for key in keys}  # key -> its source
     for text in overrides:
         section, key, value = parse_override(text)
         _check_names({section: {key: value}}, OVERRIDE_SOURCE)
         table.setdefault(section, {})[key] = value
-        overridden.add((section, key))
+        origins[f"{section}.{key}"] = OVERRIDE_SOURCE
     try:
         return Config(**{name: cls(**table.get(name, {})) for name, cls in SECTIONS.items()}, source=source)
     except ConfigError as err:
-        section, _, key = err.key.partition(".")
-        culprit = OVERRIDE_SOURCE if (section, key.partition("[")[0]) in overridden else source
-        raise err.with_source(culprit) from None
+        # blame the keys that were set (an override before the file), never a default they make invalid
+        involved = {k: origins[k] for k in (key.partition("[")[0] for key in err.keys) if k in origins}
+        culprit = OVERRIDE_SOURCE if OVERRIDE_SOURCE in involved.values() else source
+        raise err.attributed(culprit, involved) from None
 
 
 def _keys(section):

@@ -186,9 +186,11 @@ MESSAGES = [
                                    "\"torsional\""),
     # lists
     ("[parameters]\nk_p = [0.1, 0.2]", (), "run.toml: [parameters] k_p = [0.1, 0.2]: must be a list of 3 items "
-                                           "(x, y, z), each a number >= 0"),
-    ("[parameters]\nk_p = 0.1", (), "run.toml: [parameters] k_p = 0.1: must be a list of 3 items (x, y, z), "
-                                    "each a number >= 0, not a float"),
+                                           "(x, y, z), each a number >= 0, or one number for all 3"),
+    ("[parameters]\nk_p = 'stiff'", (), "run.toml: [parameters] k_p = 'stiff': must be a list of 3 items (x, y, z), "
+                                        "each a number >= 0, or one number for all 3, not a string"),
+    ("[parameters]\nk_p = -0.1", (), "run.toml: [parameters] k_p = -0.1: must be a number >= 0 (x, y, z: one number "
+                                     "for all 3)"),
     ("[parameters]\nk_p = [0.1, -0.2, 0.1]", (), "run.toml: [parameters] k_p[1] = -0.2: must be a number >= 0"),
     ("[gear]\nteeth = [10, 4]", (), "run.toml: [gear] teeth[1] = 4: must be an integer >= 5"),
     # inertia
@@ -219,6 +221,45 @@ MESSAGES = [
     ("[sweep]\nparameter = 'k_g'\nvalues = [0.1, -1]", (), "run.toml: [sweep] values[1] = -1.0: must be a number "
                                                            ">= 0 (the range of [parameters] k_g)"),
     ("[sweep]\nvalues = [1, 'a']", (), "run.toml: [sweep] values[1] = 'a': must be a number, not a string"),
+    ("", ("sweep.points=1000000000000",), "--set: [sweep] points = 1000000000000: must be at most 10000000 (a sweep "
+                                          "keeps about 1 kB per point in memory and at least 150 B per recorded "
+                                          "period of each point on disk: 10^7 points take gigabytes of memory and "
+                                          "terabytes of file)"),
+    # checks of several keys: the keys that were set are named, never a default they make invalid
+    ("", ("gear.module_mm=2",), "--set: [gear] module_mm = 2.0 makes the default [gear] face_width_mm = 10.0 too "
+                                "wide: must be < half the outer cone distance, 9.434 mm for this module, teeth and "
+                                "shaft angle"),
+    ("[gear]\nface_width_mm = 9.5", ("gear.module_mm=2",), "--set: [gear] module_mm = 2.0 makes [gear] "
+                                                          "face_width_mm = 9.5 (from run.toml) too wide: must be < half the outer "
+                                                        "cone distance, 9.434 mm for this module, teeth and shaft "
+                                                        "angle"),
+    ("[gear]\nmodule_mm = 2", (), "run.toml: [gear] module_mm = 2.0 makes the default [gear] face_width_mm = 10.0 "
+                                  "too wide: must be < half the outer cone distance, 9.434 mm for this module, teeth "
+                                  "and shaft angle"),
+    ("", ("sweep.parameter=mu_d",), "--set: [sweep] parameter = 'mu_d' makes the default [sweep] stop = 3.0 out of "
+                                    "range: must be a number in [0, 1] (the range of [parameters] mu_d)"),
+    ("", ("integration.rtol=1e-5",), "--set: [integration] rtol = 1e-05 makes the default [integration] "
+                                     "settle_tolerance = 1e-05 too small: must be >= 10 rtol = 0.0001: a state cannot "
+                                     "repeat more closely than the integration resolves it"),
+    ("", ("gear.teeth=[40,60]", "gear.pressure_angle_deg=10", "gear.addendum_coefficient=1.5"),
+     "--set: [gear] teeth = [40, 60], pressure_angle_deg = 10.0, addendum_coefficient = 1.5: the contact ratio of "
+     "this pair is 3.7574: it must lie in (1, 2), one or two tooth pairs in mesh at a time, the meshing the model "
+     "describes; it follows from teeth, shaft_angle_deg, pressure_angle_deg, addendum_coefficient, profile_shift"),
+    ("[gear]\nteeth = [40, 60]", ("gear.pressure_angle_deg=10", "gear.addendum_coefficient=1.5"),
+     "--set: [gear] pressure_angle_deg = 10.0, addendum_coefficient = 1.5 (with [gear] teeth = [40, 60] from "
+     "run.toml): the contact ratio of this pair is 3.7574: it must lie in (1, 2), one or two tooth pairs in mesh at "
+     "a time, the meshing the model describes; it follows from teeth, shaft_angle_deg, pressure_angle_deg, "
+     "addendum_coefficient, profile_shift"),
+    ("", ("gear.addendum_coefficient=0.5", "gear.profile_shift=[-1, 0.9]", "gear.pressure_angle_deg=20"),
+     "--set: [gear] pressure_angle_deg = 20.0, addendum_coefficient = 0.5, profile_shift = [-1.0, 0.9]: the contact "
+     "ratio of "
+     "this pair is not defined (a tip circle lies inside its base circle): it must lie in (1, 2), one or two tooth "
+     "pairs in mesh at a time, the meshing the model describes; it follows from teeth, shaft_angle_deg, "
+     "pressure_angle_deg, addendum_coefficient, profile_shift"),
+    ("", ("gear.teeth=[37, 10]", "gear.shaft_angle_deg=146"),
+     "--set: [gear] teeth = [37, 10], shaft_angle_deg = 146.0: the pinion's pitch angle is 135 deg: an internal "
+     "bevel gear (>= 90 deg), which the virtual spur gears of the model do not describe; tan delta_p = sin Sigma / "
+     "(z_g/z_p + cos Sigma)"),
 ]
 
 
@@ -227,6 +268,15 @@ def test_message(text, overrides, message, write_config):
     path = write_config(text)
     with pytest.raises(ConfigError, match="^" + re.escape(message.replace("run.toml", str(path), 1)) + "$"):
         load_config(path, overrides)
+
+
+def test_one_number_for_a_bearing_triple_sets_all_three(write_config):
+    """The same in a file, in --set and in a sweep of the key."""
+    from_file = load_config(write_config("[parameters]\nk_p = 0.2\n"))
+    from_set = load_config(None, ["parameters.k_p=0.2"])
+    swept = load_config(None).replace_parameter("k_p", 0.2)
+    assert from_file.parameters.k_p == from_set.parameters.k_p == swept.parameters.k_p == (0.2, 0.2, 0.2)
+    assert loads_config(from_set.to_toml()) == from_set
 
 
 def test_messages_are_one_line_and_name_the_key():
@@ -256,7 +306,7 @@ def test_missing_file_is_an_os_error(tmp_path):
     (lambda c: c.replace_parameter("omega", -1), "[parameters] omega = -1: must be a number > 0"),
     (lambda c: c.replace_parameter("k_g", -1), "[parameters] k_g[0] = -1: must be a number >= 0"),
     (lambda c: c.replace_parameter("k_g", [1, 2]), "[parameters] k_g = [1, 2]: must be a list of 3 items "
-                                                   "(x, y, z), each a number >= 0"),
+                                                   "(x, y, z), each a number >= 0, or one number for all 3"),
     (lambda c: c.replace_parameter("omgea", 1), "[parameters] omgea: unknown parameter (did you mean 'omega'?)"),
     (lambda c: GearConfig(slices=0), "[gear] slices = 0: must be an integer in [1, 500]"),
     (lambda c: dataclasses.replace(c.sweep, chunks=0), "[sweep] chunks = 0: must be an integer >= 1"),

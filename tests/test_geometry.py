@@ -77,3 +77,41 @@ def test_blank_inertia_and_weights():
     given = pair_geometry(gear(inertia_kg_m2=(1e-5, 1e-5)))
     rb = given.mean_base_radius_mm * np.cos(given.pitch_angle)
     assert given.torsion_weight[0] == pytest.approx(rb[0] ** 2 / (rb[0] ** 2 + rb[1] ** 2))
+
+
+def test_the_config_checks_the_contact_ratio_the_geometry_computes():
+    """GearConfig.contact_path (plain floats, run when a config is read) agrees with the geometry, and the pairs
+    the config refuses are those the geometry cannot build."""
+    import warnings
+    from types import SimpleNamespace
+
+    from bevelsweep.config import GearConfig
+
+    rng = np.random.default_rng(18)
+    base = {f.name: getattr(GearConfig(), f.name) for f in dataclasses.fields(GearConfig)}
+    built = refused = 0
+    for _ in range(400):
+        pair = SimpleNamespace(**{**base, "face_width_mm": 1.0, "slices": 3,
+                                  "teeth": (int(rng.integers(5, 60)), int(rng.integers(5, 100))),
+                                  "shaft_angle_deg": float(rng.uniform(30, 150)),
+                                  "pressure_angle_deg": float(rng.uniform(10, 35)),
+                                  "addendum_coefficient": float(rng.uniform(0.5, 1.5)),
+                                  "profile_shift": tuple(float(x) for x in rng.uniform(-1, 1, 2))})
+        eps, mesh_in, _ = GearConfig.contact_path(pair)
+        accepted = 1.0 < eps < 2.0 and mesh_in > 0.0
+        sigma = np.radians(pair.shaft_angle_deg)
+        delta_p = np.arctan2(np.sin(sigma), pair.teeth[1] / pair.teeth[0] + np.cos(sigma))
+        if max(delta_p, sigma - delta_p) >= np.pi / 2:
+            continue  # a pitch angle >= 90 deg: the config refuses it first (its virtual teeth are negative)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # the square root of a negative tip length
+                g = pair_geometry(pair)
+        except ValueError:
+            assert not accepted, pair
+            refused += 1
+            continue
+        assert accepted, pair
+        assert eps == pytest.approx(g.contact_ratio, rel=1e-12) and mesh_in == pytest.approx(g.start_u, rel=1e-9)
+        built += 1
+    assert built > 50 and refused > 50
