@@ -6,6 +6,7 @@ is printed, that an error is one line naming what is wrong (its key words), and,
 a file, that the file is left as it was.  The suite's summary line counts them (tests/conftest.py).
 """
 
+import os
 import shutil
 import socket
 from dataclasses import dataclass
@@ -33,11 +34,34 @@ class Case:
     lines: int = 1                       # lines on stderr (click's usage errors: 4, with the usage)
     untouched: tuple = ()                # sample files that must be left byte for byte
     absent: tuple = ()                   # paths that must not exist afterwards
-    prepare: object = None               # callable(directory): more files for this case
+    prepare: object = None               # callable(directory): more files; may return a callable to undo after
 
 
 def _write(name, text):
-    return lambda d: (d / name).write_text(text)
+    def prepare(d):
+        (d / name).write_text(text)
+
+    return prepare
+
+
+# a directory this user cannot write in: a read-only one, or for root (who writes anywhere) sysfs
+_UNWRITABLE = "/sys/x.h5" if os.geteuid() == 0 else "locked/x.h5"
+
+
+def _lock_out(d):
+    (d / "locked").mkdir()
+    (d / "locked").chmod(0o555)
+
+
+def _held_elsewhere(d):
+    """A lock of x.h5 held (by this process) in the name of a run on another host; the case closes it after."""
+    import fcntl
+
+    fd = os.open(d / "x.h5.lock", os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    os.write(fd, b'{"format": "bevelsweep-lock-1", "pid": 4242, "host": "elsewhere.example", '
+                 b'"started": "2026-01-01T00:00:00+00:00", "command": "bevelsweep run"}\n')
+    return lambda: os.close(fd)
 
 
 CASES = [
@@ -106,6 +130,47 @@ CASES = [
                                                     (d / "done.h5.parts" / "mine.txt").write_text("keep"))),
     Case("the parts folder is a file", ["run", *SWEEP, "-o", "y.h5"],
          words=("y.h5.parts is not the folder of the part files of y.h5",), prepare=_write("y.h5.parts", "x")),
+    Case("an unwritable directory", ["run", *SWEEP, "-o", _UNWRITABLE],
+         words=(f"cannot write {_UNWRITABLE}: no permission to write in",), prepare=_lock_out),
+    Case("a lock held from another host", ["run", *SWEEP, "-o", "x.h5"],
+         words=("x.h5 is in use by PID 4242 on elsewhere.example (bevelsweep run", "one file takes one writer",
+                "if no such run is going on on elsewhere.example, delete x.h5.lock"), absent=("x.h5",),
+         prepare=_held_elsewhere),
+    # --- valid-looking input the model cannot take: refused when the config is read, before any file ---
+    Case("run: contact ratio 3.76", ["run", *CONTACT_4], absent=("bevelsweep.h5", "bevelsweep.h5.lock"),
+         words=("--set: [gear] teeth = [40, 60], pressure_angle_deg = 10.0, addendum_coefficient = 1.5: the contact "
+                "ratio of this pair is 3.7574: it must lie in (1, 2)",)),
+    Case("mesh: contact ratio 3.76", ["mesh", *CONTACT_4, "-o", "m.h5"], absent=("m.h5",),
+         words=("the contact ratio of this pair is 3.7574",)),
+    Case("orbit: contact ratio 3.76", ["orbit", *CONTACT_4, "-o", "o.h5"], absent=("o.h5",),
+         words=("the contact ratio of this pair is 3.7574",)),
+    Case("contact ratio not defined", ["run", "--set", "gear.addendum_coefficient=0.5", "--set",
+                                       "gear.profile_shift=[-1, 0.9]", "--set", "gear.pressure_angle_deg=20"],
+         words=("the contact ratio of this pair is not defined (a tip circle lies inside its base circle)",),
+         absent=("bevelsweep.h5",)),
+    Case("an internal bevel gear", ["mesh", "--set", "gear.teeth=[37, 10]", "--set", "gear.shaft_angle_deg=146"],
+         words=("the pinion's pitch angle is 135 deg: an internal bevel gear",)),
+    Case("a trillion points", ["run", "--set", "sweep.points=1000000000000"],
+         words=("[sweep] points = 1000000000000: must be at most 10000000",), absent=("bevelsweep.h5",)),
+    Case("ten million points, both ways", ["run", "--set", "sweep.points=10000000", "--set", "sweep.direction=both"],
+         words=("a sweep of 20000000 rows", "make it smaller"), absent=("bevelsweep.h5",)),
+    Case("a billion recorded periods", ["orbit", "--set", "integration.record_periods=1000000000", "-o", "o.h5"],
+         words=("an orbit of 1000000000 recorded periods (64000000000 trajectory samples) needs about",
+                "of memory"), absent=("o.h5",)),
+    Case("the module makes the default face width too wide", ["mesh", "--set", "gear.module_mm=2"],
+         words=("--set: [gear] module_mm = 2.0 makes the default [gear] face_width_mm = 10.0 too wide",)),
+    Case("the swept parameter makes the default stop out of range", ["run", "--set", "sweep.parameter=mu_d"],
+         words=("--set: [sweep] parameter = 'mu_d' makes the default [sweep] stop = 3.0 out of range",)),
+    Case("rtol makes the default settle tolerance too small", ["orbit", "--set", "integration.rtol=1e-5"],
+         words=("--set: [integration] rtol = 1e-05 makes the default [integration] settle_tolerance",)),
+    Case("one number for a bearing triple", ["mesh", "--set", "parameters.k_p=0.2", "--json"], status=0, lines=0),
+    Case("two numbers for a bearing triple", ["mesh", "--set", "parameters.k_p=[0.2, 0.1]"],
+         words=("[parameters] k_p = [0.2, 0.1]: must be a list of 3 items (x, y, z)", "or one number for all 3")),
+    # --- the workers ---
+    Case("negative jobs that leave none", ["run", *SWEEP, "-j", "-1000"],
+         words=("--jobs -1000: a negative count is counted back from all", "leaves none"), absent=("bevelsweep.h5",)),
+    Case("ten thousand jobs", ["run", *SWEEP, "-j", "10000", "-o", "j.h5", "--no-progress"], status=0,
+         words=("note: --jobs 10000: starting at most", "per core"), lines=2),
     # --- files that are not what they seem ---
     Case("info: no such file", ["info", "missing.h5"], words=("missing.h5: no such file",)),
     Case("info: a text file", ["info", "notes.txt"], words=("notes.txt is not a readable HDF5 file",)),
@@ -135,10 +200,13 @@ def samples(tmp_path_factory):
 def _run_case(case, samples, tmp_path):
     work = tmp_path / "work"
     shutil.copytree(samples, work)
-    if case.prepare is not None:
-        case.prepare(work)
+    release = case.prepare(work) if case.prepare is not None else None  # a callable: what to undo after
     before = {name: (work / name).read_bytes() for name in case.untouched}
-    done = bevelsweep(*case.args, cwd=work)
+    try:
+        done = bevelsweep(*case.args, cwd=work)
+    finally:
+        if callable(release):
+            release()
     BATTERY["invocations"] += 1
     traceback = "Traceback" in done.stderr
     BATTERY["tracebacks"] += traceback

@@ -429,8 +429,8 @@ def test_schedule_keeps_a_chunk_measured_slow_running(monkeypatch):
 def test_more_workers_than_chunks_gets_a_note(tmp_path):
     notes = []
     run_sweep(tiny("sweep.chunks=1"), path=tmp_path / "one.h5", jobs=2, progress=False, note=notes.append)
-    assert notes == ["1 chunk keeps at most 1 of 2 workers busy (a chunk runs point after point); "
-                     "a larger [sweep] chunks would use them all"]
+    assert notes == ["1 chunk keeps at most 1 of the 2 workers asked for busy (a chunk runs point after point): "
+                     "1 started; a larger [sweep] chunks would use them all"]
     notes.clear()
     run_sweep(tiny(), path=tmp_path / "three.h5", jobs=2, progress=False, note=notes.append)  # 3 chunks, 2 workers
     run_sweep(tiny("sweep.values=[1.2]"), path=tmp_path / "all.h5", jobs=2, progress=False,

@@ -17,6 +17,8 @@ from .options import config_options
 
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
+SAMPLE_MEMORY = 400  # bytes of memory per trajectory sample (the state and forces, as recorded and as written)
+SAMPLE_FILE = 180    # bytes of the file per trajectory sample
 
 
 def swept_value(cfg):
@@ -67,14 +69,21 @@ def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print):
     """
     from contextlib import nullcontext
 
-    from ..io.output import claim, config_file
+    from ..io.output import check_room, claim, config_file
 
     if output is None and cfg.output.file:
         output = Path(cfg.output.file)
+    record, per_period = cfg.integration.record_periods, cfg.output.trajectory_samples_per_period
+    samples = record * per_period
+    what = f"an orbit of {record} recorded periods ({samples} trajectory samples)"
+    if output is None and plot_dir is None:
+        check_room(Path("."), memory=samples * SAMPLE_MEMORY, disk=0, what=what)
     if output is None and plot_dir is not None:
         Path(plot_dir).mkdir(parents=True, exist_ok=True)
         output, overwrite = Path(plot_dir) / ORBIT_FILE, True
-    owned = nullcontext() if output is None else claim(output, overwrite=overwrite, protect=(config_file(cfg),))
+    owned = nullcontext() if output is None else claim(
+        output, overwrite=overwrite, protect=(config_file(cfg),), room=(samples * SAMPLE_MEMORY, samples * SAMPLE_FILE,
+                                                                         what))
     with owned:  # checked and locked before the point is computed
         return _orbit(cfg, output, plot_dir, overwrite, echo)
 

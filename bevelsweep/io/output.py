@@ -290,7 +290,7 @@ def decide(path, *, overwrite, resumes=()):
 
 
 @contextmanager
-def claim(path, *, overwrite=False, resumes=(), protect=(), note=None):
+def claim(path, *, overwrite=False, resumes=(), protect=(), note=None, room=None):
     """Own the output ``path`` for the block: the target checked, the lock held, the overwrite policy applied.
 
     Parameters
@@ -300,6 +300,7 @@ def claim(path, *, overwrite=False, resumes=(), protect=(), note=None):
     resumes : kinds of bevelsweep file that a run continues rather than replaces ("sweep" for ``run``)
     protect : paths never to write (the run's configuration file)
     note : callable, optional, receives one-line notes (a stale lock taken over)
+    room : (memory bytes, disk bytes, what), optional, the job's size for :func:`check_room`
 
     Yields
     ------
@@ -312,7 +313,64 @@ def claim(path, *, overwrite=False, resumes=(), protect=(), note=None):
     """
     check_target(path, protect=protect)
     with output_lock(path, note=note):
-        yield decide(path, overwrite=overwrite, resumes=resumes)
+        found = decide(path, overwrite=overwrite, resumes=resumes)
+        if room is not None:
+            memory, disk, what = room
+            check_room(path, memory=memory, disk=disk, what=what)
+        yield found
+
+
+# --- room: memory and disk ------------------------------------------------------------------------
+
+def physical_memory():
+    """Bytes of memory this process may use: the machine's, or its cgroup's limit when lower (None: unknown)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        total = None
+    for limit in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            value = int(Path(limit).read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            continue
+        total = value if total is None else min(total, value)
+    return total
+
+
+def _size(n):
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n / 1e3:.3g} kB"
+
+
+def check_room(path, *, memory, disk, what):
+    """Refuse a job that cannot fit, before anything is allocated or written.
+
+    Parameters
+    ----------
+    path : path of the output file (its file system is the one checked)
+    memory : bytes the job holds in memory at once (an estimate); refused above 80 % of :func:`physical_memory`
+    disk : bytes it writes (an estimate); refused above the free space of the output's file system
+    what : the job in words, for the message ("a sweep of 2000000 rows")
+
+    Raises
+    ------
+    BevelsweepError
+    """
+    import shutil
+
+    total = physical_memory()
+    if total is not None and memory > 0.8 * total:
+        raise BevelsweepError(f"{what} needs about {_size(memory)} of memory, more than this machine's "
+                              f"{_size(total)} can hold: make it smaller")
+    try:
+        free = shutil.disk_usage(Path(path).parent if str(Path(path).parent) else ".").free
+    except OSError:
+        return
+    if disk > free:
+        raise BevelsweepError(f"{what} writes about {_size(disk)} to {path}, more than the {_size(free)} free there: "
+                              "make it smaller, or write it elsewhere")
 
 
 def config_file(cfg):
@@ -321,5 +379,5 @@ def config_file(cfg):
     return source if source and Path(source).is_file() else None
 
 
-__all__ = ["claim", "check_target", "config_file", "decide", "existing_kind", "output_lock",
+__all__ = ["claim", "check_room", "check_target", "config_file", "physical_memory", "decide", "existing_kind", "output_lock",
            "lock_path", "FileInUse", "NEW", "RESUME", "REPLACE", "LOCK_SUFFIX"]

@@ -83,6 +83,33 @@ def plan_sweep(sweep):
                      both=len(runs) == 2, chunks=tuple(chunks))
 
 
+ROW_MEMORY = 1500  # bytes of the run's memory per row (plan, chunks, bookkeeping, the /sweep table read back)
+ROW_FILE = 400     # bytes of the file per row (/sweep)
+PERIOD_FILE = 144  # bytes of the file per recorded period of a point (a Γn row: 14 states, row, time; its TLE)
+
+
+def rows_of(sweep):
+    """The rows of ``[sweep]``, counted without building the grid."""
+    points = len(sweep.values) if sweep.values else sweep.points
+    return points * (2 if sweep.direction == "both" else 1)
+
+
+def sweep_size(cfg, piece_points):
+    """(bytes in memory, bytes on disk) a sweep of ``cfg`` needs, estimated before anything is allocated.
+
+    The file holds a Γn row per recorded period of every point (fewer for a point that fails or settles
+    early), written twice over at the end (the part files and the rebuilt file side by side); memory holds
+    the rows' bookkeeping and a piece of ``piece_points`` points in a worker and in this process.
+    """
+    rows = rows_of(cfg.sweep)
+    periods = cfg.integration.record_periods
+    if cfg.integration.transient_mode == "converged":
+        periods = min(periods, cfg.integration.settled_record_periods)
+    disk = 2 * rows * (ROW_FILE + periods * PERIOD_FILE)
+    memory = rows * ROW_MEMORY + 2 * min(rows, piece_points) * cfg.integration.record_periods * PERIOD_FILE
+    return memory, disk
+
+
 def swept_omegas(cfg, values):
     """ω at each of the swept ``values`` (the value itself in a sweep of ω)."""
     if cfg.sweep.parameter == "omega":
@@ -90,4 +117,5 @@ def swept_omegas(cfg, values):
     return np.full(len(values), cfg.parameters.omega)
 
 
-__all__ = ["Chunk", "SweepPlan", "plan_sweep", "swept_omegas", "UP", "DOWN", "DIRECTION_NAMES"]
+__all__ = ["Chunk", "SweepPlan", "plan_sweep", "rows_of", "sweep_size", "swept_omegas", "UP", "DOWN",
+           "DIRECTION_NAMES"]

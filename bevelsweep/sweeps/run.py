@@ -29,7 +29,7 @@ from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, 
 from ..analysis.point import active_columns, model_tables
 from ..errors import Status, WorkerLost
 from .continuation import TABLE_PARAMETERS, repair, run_points, signature, signature_of
-from .plan import plan_sweep, swept_omegas
+from .plan import plan_sweep, rows_of, sweep_size, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
 from .workers import workers
 
@@ -175,9 +175,11 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
         When another run writes ``path`` (:func:`bevelsweep.io.output.claim`: one writer per file).
     """
     from ..io.output import claim, config_file
+    from .schedule import PIECE_POINTS
 
     path = Path(path)
-    with claim(path, overwrite=overwrite, resumes=("sweep",), protect=(config_file(cfg),), note=note):
+    room = (*sweep_size(cfg, PIECE_POINTS), f"a sweep of {rows_of(cfg.sweep)} rows")  # checked before allocating
+    with claim(path, overwrite=overwrite, resumes=("sweep",), protect=(config_file(cfg),), note=note, room=room):
         return _run_sweep(cfg, path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
                           overwrite=overwrite, on_chunk=on_chunk, note=note)
 
@@ -195,7 +197,7 @@ def _run_sweep(cfg, path, *, jobs, backend, scheduler, progress, overwrite, on_c
     validate = cfg.sweep.continuation and len(chunks) > 1
 
     # --- set-up: the workers, and a new file or the one to resume ---
-    with workers(backend, jobs, scheduler) as pool:
+    with workers(backend, jobs, scheduler, tasks=len(chunks), note=note) as pool:  # a chunk is one task at a time
         done = prepare_sweep(path, cfg, values=plan.values, direction=plan.direction if plan.both else None,
                              chunk_start=plan.chunk_start, chunk_stop=plan.chunk_stop, overwrite=overwrite,
                              validate=validate)
@@ -217,10 +219,11 @@ def _run_sweep(cfg, path, *, jobs, backend, scheduler, progress, overwrite, on_c
                 cursors.append(Cursor(chunk=c, row=row, first=state is None, state=state, code=code))
         spec_complete = {c.index for c in chunks if np.all(spec_done[c.start:c.stop])}
         schedule = Schedule(cursors, point_weights(cfg, plan), pool.slots)
-        if note is not None and not skipped and pool.slots > len(cursors) and len(chunks) < plan.rows:
+        if note is not None and not skipped and pool.asked > len(cursors) and len(chunks) < plan.rows:
             n = len(cursors)
-            note(f"{n} chunk{'s' * (n != 1)} keep{'s' * (n == 1)} at most {n} of {pool.slots} workers busy (a chunk "
-                 f"runs point after point); a larger [sweep] chunks would use them all")
+            note(f"{n} chunk{'s' * (n != 1)} keep{'s' * (n == 1)} at most {n} of the {pool.asked} workers asked for "
+                 f"busy (a chunk runs point after point): {pool.slots} started; a larger [sweep] chunks would use "
+                 "them all")
 
         bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)

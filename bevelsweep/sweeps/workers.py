@@ -82,6 +82,7 @@ class _InProcess:
     """jobs = 1: each task runs at once, in this process."""
 
     slots = 1
+    asked = 1  # the workers asked for (more than slots when there are fewer tasks than that)
     overlaps = False  # a task runs inside submit: nothing runs while results are written
 
     def submit(self, fn, *args):
@@ -135,18 +136,26 @@ class _Loky(_InProcess):
 
 
 class _Dask:
-    """The workers of a dask.distributed cluster (``jobs`` < 0: as many tasks as worker threads)."""
+    """The workers of a dask.distributed cluster (``jobs`` < 0: counted back from its worker threads)."""
 
-    def __init__(self, client, jobs):
-        self._client, self._jobs = client, jobs
+    def __init__(self, client, jobs, tasks=None):
+        self._client, self._jobs, self._tasks = client, jobs, tasks
         self._futures = []
         self.overlaps = True
+        if jobs < 0:
+            count_jobs(jobs, self._threads(), "worker threads of the dask cluster")  # refuses a count of none
+
+    def _threads(self):
+        return sum(self._client.nthreads().values())
+
+    @property
+    def asked(self):
+        """The tasks ``jobs`` asks to run at once (read again as workers join or leave)."""
+        return self._jobs if self._jobs > 0 else max(1, self._threads() + 1 + self._jobs)
 
     @property
     def slots(self):
-        if self._jobs > 0:
-            return self._jobs
-        return max(1, sum(self._client.nthreads().values()))  # read again as workers join or leave
+        return self.asked if self._tasks is None else max(1, min(self.asked, self._tasks))
 
     def submit(self, fn, *args):
         future = self._client.submit(fn, *args, pure=False)
@@ -206,28 +215,69 @@ def _stop(executor, wait):
 
 _ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
+PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
+
+
+def count_jobs(jobs, available, what="cores"):
+    """The number of workers ``jobs`` asks for, out of ``available``: joblib's rule for every backend.
+
+    ``jobs`` >= 1 is that many; -1 is all ``available``, -2 all but one, and so on (``available + 1 + jobs``).
+
+    Raises
+    ------
+    BevelsweepError
+        For 0, or a negative count that leaves no worker.
+    """
+    if jobs == 0:
+        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+    if jobs > 0:
+        return jobs
+    n = available + 1 + jobs
+    if n < 1:
+        raise BevelsweepError(f"--jobs {jobs}: a negative count is counted back from all {available} {what} "
+                              f"(-1: all, -2: all but one, as joblib counts), and {jobs} leaves none: use -1 to "
+                              f"-{available}, or a number of workers")
+    return n
+
+
+def _loky_workers(jobs, note):
+    """How many loky workers ``jobs`` asks for, at most PER_CORE per core."""
+    from joblib import cpu_count
+
+    cores = cpu_count()
+    n = count_jobs(jobs, cores)
+    if n > PER_CORE * cores:
+        if note is not None:
+            note(f"--jobs {jobs}: starting at most {PER_CORE * cores} workers, {PER_CORE} per core on these "
+                 f"{cores} cores (more would only compete for them)")
+        n = PER_CORE * cores
+    return n
 
 
 @contextmanager
-def workers(backend="loky", jobs=-1, scheduler=None):
+def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
     """The workers of a run: this process (jobs = 1), a loky process pool, or a dask.distributed cluster.
 
     ``backend = "dask"`` connects a ``dask.distributed.Client`` to ``scheduler`` (an address such as
     ``tcp://scheduler-host:8786``; None starts a local cluster).  Yields a pool with ``slots`` (how
     many tasks run at once), ``submit(fn, *args)`` (a future) and ``wait(futures)`` (the done ones).
     An exception inside the block (Ctrl-C included) stops the tasks in flight.
+
+    ``jobs`` counts as joblib does (:func:`count_jobs`); loky starts at most :data:`PER_CORE` workers per
+    core (with a ``note``), and neither backend runs more than ``tasks`` at once (the tasks that can run
+    together: a sweep's chunks).
     """
     if backend not in BACKENDS:
         raise BevelsweepError(f"unknown backend {backend!r}: must be one of {', '.join(BACKENDS)}")
     if jobs == 0:
-        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+        count_jobs(jobs, 1)
     if backend == "loky":
         if scheduler is not None:
             raise BevelsweepError("--scheduler needs --backend dask")
-        from joblib import effective_n_jobs
-
-        n = effective_n_jobs(jobs)
+        asked = _loky_workers(jobs, note)
+        n = asked if tasks is None else max(1, min(asked, tasks))
         pool = _InProcess() if n == 1 else _Loky(n)  # a stop while it starts: release() stops the workers
+        pool.asked = asked
     else:
         try:
             from dask.distributed import Client
@@ -237,7 +287,11 @@ def workers(backend="loky", jobs=-1, scheduler=None):
             client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client()
         except (OSError, TimeoutError) as exc:
             raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
-        pool = _Dask(client, jobs)
+        try:
+            pool = _Dask(client, jobs, tasks)
+        except BaseException:
+            client.close()
+            raise
     try:
         yield pool
     except BaseException:
@@ -247,4 +301,4 @@ def workers(backend="loky", jobs=-1, scheduler=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "worker_setup", "BACKENDS", "CLUSTER_HINT"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
