@@ -64,6 +64,39 @@ def _held_elsewhere(d):
     return lambda: os.close(fd)
 
 
+class _Stop(Exception):
+    pass
+
+
+def _stop(index):
+    raise _Stop
+
+
+_PART = "cut.h5.parts/rows_000000000_000000003.h5"  # the first piece of the interrupted sample
+
+
+def _damage_part(content):
+    """Replace the first part file of cut.h5 by ``content`` (None: an HDF5 file without the rows)."""
+    def prepare(d):
+        if content is None:
+            with h5py.File(d / _PART, "w") as f:
+                f.attrs["start"] = 0
+        else:
+            (d / _PART).write_bytes(content)
+
+    return prepare
+
+
+def _rename_part(d):
+    (d / _PART).rename(d / "cut.h5.parts/rows_000000000_000000002.h5")
+
+
+def _invalid_codes(d):
+    with h5py.File(d / "done.h5", "a") as f:
+        f["sweep/status"][0] = 99
+        f["sweep/status"][1] = 42
+
+
 CASES = [
     # --- the configuration (the cases that were clean already) ---
     Case("unknown key in a file", ["mesh", "bad.toml"], words=("bad.toml: [parameters] omgea = 1.3", "did you mean"),
@@ -179,6 +212,23 @@ CASES = [
     Case("plot: a text file", ["plot", "notes.txt"], words=("notes.txt is not a readable HDF5 file",)),
     Case("plot: a plain HDF5 file", ["plot", "plain.h5"], words=("plain.h5 is not a bevelsweep file",)),
     Case("plot -o a file", ["plot", "done.h5", "-o", "notes.txt"], words=("'notes.txt' is a file",), lines=4),
+    # --- a damaged part file of an interrupted sweep: named, with what to do, by every reader and by resume ---
+    *[Case(f"{command}: a part file that is not HDF5", [command, *args], prepare=_damage_part(b"garbage"),
+           words=(f"{_PART} is damaged (not a readable HDF5 file): delete it, then run the same bevelsweep run command "
+                  "again to recompute its points (rows 0 to 2); the other points are kept",))
+      for command, args in (("info", ["cut.h5"]), ("plot", ["cut.h5"]), ("run", [*SWEEP, "-o", "cut.h5"]))],
+    Case("info: a part file without its rows", ["info", "cut.h5"], prepare=_damage_part(None),
+         words=(f"{_PART} is damaged (sweep/status, sweep/label, sweep/motion, sweep/n, resume/final_state",
+                "missing): delete it")),
+    Case("run: a part file with other rows than its name", ["run", *SWEEP, "-o", "cut.h5"], prepare=_rename_part,
+         words=("is damaged (it holds 3 rows from row 0, its name says 2 from row 0): delete it",)),
+    # --- status codes this version does not know ---
+    Case("info: invalid status codes", ["info", "done.h5"], status=0, prepare=_invalid_codes,
+         words=("warning: done.h5: 2 points with a status code this bevelsweep does not know (42, 99), counted as "
+                "invalid",)),
+    Case("run: a finished file with invalid status codes", ["run", *SWEEP, "-o", "done.h5", "--no-progress"],
+         status=0, lines=0, prepare=_invalid_codes),
+    Case("plot: invalid status codes", ["plot", "done.h5"], status=0, lines=0, prepare=_invalid_codes),
 ]
 
 
@@ -187,6 +237,9 @@ def samples(tmp_path_factory):
     """The sample files every case starts from."""
     d = tmp_path_factory.mktemp("samples")
     run_sweep(tiny(), path=d / "done.h5", jobs=1, progress=False)
+    with pytest.raises(_Stop):
+        run_sweep(tiny(), path=d / "cut.h5", jobs=1, progress=False, on_chunk=_stop)
+    assert (d / _PART).exists()
     done = bevelsweep("orbit", *SWEEP, "--set", "parameters.omega=0.8", "-o", d / "orbit.h5")
     assert done.returncode == 0, done.stderr
     with h5py.File(d / "plain.h5", "w") as f:

@@ -52,15 +52,28 @@ def _value(v):
 
 
 def _counts(names, codes):
+    """``"412 ok, 3 diverged, 1 invalid"`` and the codes that are none of ``names`` ({code: count})."""
     c = Counter(int(x) for x in codes)
-    return ", ".join(f"{c[k]} {name}" for k, name in names.items() if c.get(k))
+    unknown = {k: n for k, n in sorted(c.items()) if k not in names}
+    counted = [f"{c[k]} {name}" for k, name in names.items() if c.get(k)]
+    if unknown:
+        counted.append(f"{sum(unknown.values())} invalid")
+    return ", ".join(counted), unknown
 
 
-def info(path, echo=print):
+def _invalid(path, what, unknown, warn):
+    n = sum(unknown.values())
+    codes = ", ".join(str(k) for k in unknown)
+    warn(f"warning: {path}: {n} point{'s' * (n != 1)} with a {what} code this bevelsweep does not know ({codes}), "
+         "counted as invalid: the file is damaged, or written by a newer bevelsweep")
+
+
+def info(path, echo=print, warn=print):
     """Print the summary of the sweep or orbit file ``path``.
 
     Config summary, points done, counts per motion class and status, and the intervals of each
-    n-p-q label along the swept parameter (one list per direction).
+    n-p-q label along the swept parameter (one list per direction).  Status and motion codes this
+    version does not know are counted as "invalid", with a line to ``warn``.
     """
     from ..analysis.classify import MOTION_NAMES, Motion
     from ..errors import Status
@@ -76,8 +89,12 @@ def info(path, echo=print):
     echo(f"  points done: {int(done.sum())} / {f.points} ({int(f.chunk_done.sum())} / {f.chunk_done.size} chunks)")
     if not done.any():
         return
-    echo("  motion: " + _counts({int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]))
-    echo("  status: " + _counts({int(s): s.name.lower() for s in Status}, f.status[done]))
+    for what, names, codes in (("motion", {int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]),
+                               ("status", {int(s): s.name.lower() for s in Status}, f.status[done])):
+        text, unknown = _counts(names, codes)
+        echo(f"  {what}: {text}")
+        if unknown:
+            _invalid(f.path, what, unknown, warn)
     if f.kind == "orbit":
         _orbit_lines(f, echo)
         return
@@ -115,4 +132,6 @@ def command(file):
     Example:
       bevelsweep info omega.h5
     """
-    info(file, echo=click.echo)
+    from .options import echo_err
+
+    info(file, echo=click.echo, warn=echo_err)

@@ -9,7 +9,9 @@ is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts ar
 merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+import os
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -142,12 +144,52 @@ def write_part(path, start, rows, states, kind="rows"):
         g.create_dataset("resume/final_state", data=np.asarray(states, dtype=np.float64).reshape(-1, len(STATE_NAMES)))
 
 
+def damaged(part, detail):
+    """The error for a part file that cannot be read: it names the file, its rows and what to do."""
+    part = Path(part)
+    try:
+        start, stop = (int(x) for x in part.stem.split("_")[1:])
+        rows = f" (rows {start} to {stop - 1})"
+    except ValueError:
+        rows = ""
+    return BevelsweepError(f"{part} is damaged ({detail}): delete it, then run the same bevelsweep run command again "
+                           f"to recompute its points{rows}; the other points are kept")
+
+
+_PART_DATASETS = ("sweep/status", "sweep/label", "sweep/motion", "sweep/n", "resume/final_state",
+                  *(f"sections/{name}/{column}" for name in ("time", "drive", "back") for column in ("state", "point")))
+
+
+@contextmanager
+def open_part(part):
+    """A part file open for reading, its rows checked against its name; a damaged one is a clean error."""
+    try:
+        with h5py.File(part, "r") as g:
+            start, stop = (int(x) for x in Path(part).stem.split("_")[1:])
+            missing = [key for key in _PART_DATASETS if key not in g]
+            if missing or "start" not in g.attrs:
+                raise KeyError(", ".join(missing) or "the attribute start")
+            rows = g["sweep/status"].shape[0]
+            if int(g.attrs["start"]) != start or rows != stop - start:
+                raise ValueError(f"it holds {rows} rows from row {int(g.attrs['start'])}, its name says "
+                                 f"{stop - start} from row {start}")
+            yield g
+    except OSError as exc:
+        detail = os.strerror(exc.errno).lower() if exc.errno else "not a readable HDF5 file"
+        raise damaged(part, detail) from None
+    except KeyError as exc:
+        what = exc.args[0] if exc.args and isinstance(exc.args[0], str) and "/" in exc.args[0] else "a dataset"
+        raise damaged(part, f"{what} missing") from None
+    except ValueError as exc:
+        raise damaged(part, str(exc)) from None
+
+
 def read_part(part, lo=None, hi=None):
     """(first row, {dataset path: rows}) of a part file (the rows that go into the sweep file).
 
     With ``lo``/``hi`` only the rows of points ``lo`` <= row < ``hi`` (and their section and history rows).
     """
-    with h5py.File(part, "r") as g:
+    with open_part(part) as g:
         start = int(g.attrs["start"])
         rows = {}
         g.visititems(lambda key, obj: rows.__setitem__(
@@ -188,7 +230,7 @@ def row_records(path, rows, kind):
                      label=np.full(rows, "", dtype=object), motion=np.full(rows, -1, dtype=np.int64),
                      n=np.zeros(rows, dtype=np.int64), strobe={})
     for start, stop, part in tiling(parts(path, kind)):
-        with h5py.File(part, "r") as g:
+        with open_part(part) as g:
             out.status[start:stop] = g["sweep/status"][()]
             out.final_state[start:stop] = g["resume/final_state"][()]
             out.label[start:stop] = g["sweep/label"].asstr()[()]

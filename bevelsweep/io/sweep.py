@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import BevelsweepError
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import read_part, remove_parts, rows_done, sources, validated, write_part
+from .parts import open_part, read_part, remove_parts, rows_done, sources, validated, write_part
 
 
 def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history,
@@ -109,7 +109,7 @@ def finish_sweep(path):
     # the appended datasets get their final length at once, and each /sweep column is written once
     totals = {}
     for part, lo, hi in cover:
-        with h5py.File(part, "r") as g:
+        with open_part(part) as g:
             for key in APPENDED:
                 if key in g:
                     point = g[key.rsplit("/", 1)[0] + "/point"][()]

@@ -138,10 +138,15 @@ def _report(path, plan, ran, skipped):
     on_disk = f.done
     motion = Counter(int(m) for m in f.motion[on_disk])
     status = Counter(int(s) for s in f.status[on_disk] if s != Status.OK)
+    known = {int(s): s.name.lower() for s in Status}
+    motions = {MOTION_NAMES[m]: motion.get(int(m), 0) for m in Motion}
+    motions["invalid"] = sum(n for m, n in motion.items() if m not in set(map(int, Motion)))  # a damaged file
+    statuses = Counter()
+    for s, n in sorted(status.items()):
+        statuses[known.get(s, "invalid")] += n
     return SweepReport(
         path=Path(path), points=plan.rows, done=int(on_disk.sum()), chunks=len(plan.chunks), chunks_run=ran,
-        chunks_skipped=skipped, motion={MOTION_NAMES[m]: motion.get(int(m), 0) for m in Motion},
-        status={Status(s).name.lower(): n for s, n in sorted(status.items())},
+        chunks_skipped=skipped, motion=motions, status=dict(statuses),
     )
 
 
