@@ -231,3 +231,32 @@ def test_orbit_replaces_a_bevelsweep_file_with_overwrite_only(tmp_path, orbit_po
     assert text.read_text() == "keep me"
     with pytest.raises(BevelsweepError, match="is a bevelsweep orbit file, not a sweep file"):
         read_sweep(path, what="sweep")
+
+
+def test_a_reader_meets_the_end_of_the_run_and_reads_the_complete_file(tmp_path, monkeypatch):
+    """The part files vanish as info or plot reads them (the run finished): the complete file is read instead."""
+    from bevelsweep.io import read as read_module
+    from bevelsweep.sweeps.run import run_sweep
+
+    class Stop(Exception):
+        pass
+
+    def stop(index):
+        raise Stop
+
+    path, cfg = tmp_path / "r.h5", tiny()
+    with pytest.raises(Stop):
+        run_sweep(cfg, path=path, jobs=1, progress=False, on_chunk=stop)
+    real, calls = read_module.sources, []
+
+    def finished_meanwhile(p):
+        listed = real(p)
+        calls.append(p)
+        if len(calls) == 1:  # between the listing and the reading, the run completes the file and removes its parts
+            run_sweep(cfg, path=path, jobs=1, progress=False)
+            assert not (tmp_path / "r.h5.parts").exists()
+        return listed
+
+    monkeypatch.setattr(read_module, "sources", finished_meanwhile)
+    got = read_sweep(path)
+    assert got.complete and got.done.all() and len(calls) >= 2

@@ -9,6 +9,7 @@ is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts ar
 merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+import errno
 import os
 import re
 from contextlib import contextmanager
@@ -160,9 +161,23 @@ _PART_DATASETS = ("sweep/status", "sweep/label", "sweep/motion", "sweep/n", "res
                   *(f"sections/{name}/{column}" for name in ("time", "drive", "back") for column in ("state", "point")))
 
 
+class PartGone(BevelsweepError):
+    """A part file vanished as it was to be read: the run writing the sweep finished and removed it."""
+
+
 @contextmanager
 def open_part(part):
-    """A part file open for reading, its rows checked against its name; a damaged one is a clean error."""
+    """A part file open for reading, its rows checked against its name; a damaged one is a clean error.
+
+    Raises
+    ------
+    PartGone
+        When the file is not there any more (its sweep was completed meanwhile).
+    BevelsweepError
+        For a damaged part file: :func:`damaged`.
+    """
+    if not Path(part).exists():
+        raise PartGone(f"{part}: no such part file")
     try:
         with h5py.File(part, "r") as g:
             start, stop = (int(x) for x in Path(part).stem.split("_")[1:])
@@ -175,6 +190,8 @@ def open_part(part):
                                  f"{stop - start} from row {start}")
             yield g
     except OSError as exc:
+        if exc.errno == errno.ENOENT or not Path(part).exists():
+            raise PartGone(f"{part}: no such part file") from None
         detail = os.strerror(exc.errno).lower() if exc.errno else "not a readable HDF5 file"
         raise damaged(part, detail) from None
     except KeyError as exc:

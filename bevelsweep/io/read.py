@@ -10,7 +10,7 @@ from ..config import loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, file_kind
 from .layout import FIELDS, KINDS, SECTIONS, empty_field
-from .parts import chunks_covered, read_part, rows_done, sources, validated
+from .parts import PartGone, chunks_covered, read_part, rows_done, sources, validated
 
 
 @dataclass
@@ -117,11 +117,19 @@ def read_sweep(path, *, sections=True, what=None):
     if kind not in wanted:
         made = f"a bevelsweep {kind} file" if kind else "not a bevelsweep file"
         raise BevelsweepError(f"{path} is {made}, not a {named}")
-    with h5py.File(path, "r") as f:
+    for attempt in range(READ_ATTEMPTS):
         try:
-            return _read(path, f, kind, sections)
-        except KeyError as exc:
-            raise BevelsweepError(f"{path}: not a complete bevelsweep {kind} file ({exc})") from None
+            with h5py.File(path, "r") as f:
+                try:
+                    return _read(path, f, kind, sections)
+                except KeyError as exc:
+                    raise BevelsweepError(f"{path}: not a complete bevelsweep {kind} file ({exc})") from None
+        except PartGone:  # the run writing it has just finished (and removed its parts): read the complete file
+            if attempt == READ_ATTEMPTS - 1:
+                raise BevelsweepError(f"{path}: its part files keep changing while it is read: read it again") from None
+
+
+READ_ATTEMPTS = 3  # reads of a sweep whose part files vanish meanwhile (a run finishing)
 
 
 def _read(path, f, kind, sections):
