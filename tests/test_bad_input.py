@@ -34,6 +34,7 @@ class Case:
     lines: int = 1                       # lines on stderr (click's usage errors: 4, with the usage)
     untouched: tuple = ()                # sample files that must be left byte for byte
     absent: tuple = ()                   # paths that must not exist afterwards
+    made: tuple = ()                     # paths that must exist afterwards
     prepare: object = None               # callable(directory): more files; may return a callable to undo after
 
 
@@ -145,6 +146,10 @@ CASES = [
          words=("done.h5 exists (a bevelsweep sweep file): use --overwrite",), untouched=("done.h5",)),
     Case("run -o an orbit file", ["run", *SWEEP, "-o", "orbit.h5"],
          words=("orbit.h5 exists (a bevelsweep orbit file): use --overwrite",), untouched=("orbit.h5",)),
+    Case("orbit writes [output] file", ["orbit", *SWEEP, "--set", "output.file=o.h5"], status=0, lines=0,
+         made=("o.h5",)),
+    Case("orbit: [output] file exists", ["orbit", *SWEEP, "--set", "output.file=orbit.h5"],
+         words=("orbit.h5 exists (a bevelsweep orbit file): use --overwrite",), untouched=("orbit.h5",)),
     Case("run on a sweep of another config", ["run", *SWEEP, "--set", "parameters.F=0.1", "-o", "done.h5"],
          words=("done.h5 holds a sweep of a different configuration", "use --overwrite"), untouched=("done.h5",)),
     Case("a lock file that is not a lock", ["run", *SWEEP, "-o", "x.h5"],
@@ -202,8 +207,10 @@ CASES = [
     # --- the workers ---
     Case("negative jobs that leave none", ["run", *SWEEP, "-j", "-1000"],
          words=("--jobs -1000: a negative count is counted back from all", "leaves none"), absent=("bevelsweep.h5",)),
-    Case("ten thousand jobs", ["run", *SWEEP, "-j", "10000", "-o", "j.h5", "--no-progress"], status=0,
-         words=("note: --jobs 10000: starting at most", "per core"), lines=2),
+    Case("ten thousand jobs", ["run", *SWEEP, "--set", "sweep.chunks=1", "-j", "10000", "-o", "j.h5", "--no-progress"],
+         status=0, lines=2, made=("j.h5",),
+         words=("note: --jobs 10000: starting at most", "per core", "note: 1 chunk keeps at most 1 of the",
+                "workers asked for busy (a chunk runs point after point): 1 started")),
     # --- files that are not what they seem ---
     Case("info: no such file", ["info", "missing.h5"], words=("missing.h5: no such file",)),
     Case("info: a text file", ["info", "notes.txt"], words=("notes.txt is not a readable HDF5 file",)),
@@ -283,4 +290,6 @@ def test_bad_invocation(case, samples, tmp_path):
         assert (work / name).read_bytes() == data, f"{name} was changed"
     for name in case.absent:
         assert not (work / name).exists(), f"{name} was left"
+    for name in case.made:
+        assert (work / name).is_file(), f"{name} was not written"
     assert not list(work.glob("*.partial")), "a .partial file was left"

@@ -13,6 +13,7 @@ included; elsewhere a thread checks its parent every :data:`PARENT_CHECK_S` seco
 gone, the resource trackers see their pipes close, remove the semaphores and exit.
 """
 
+import logging
 import os
 import queue
 import signal
@@ -284,7 +285,8 @@ def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
         except ImportError:
             raise BevelsweepError(f"the dask backend needs dask.distributed: {CLUSTER_HINT}") from None
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client()
+            # a local cluster's workers log only errors: a run stopped by Ctrl-C or SIGTERM is then one line
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client(silence_logs=logging.ERROR)
         except (OSError, TimeoutError) as exc:
             raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
         try:
