@@ -92,6 +92,11 @@ def _rename_part(d):
     (d / _PART).rename(d / "cut.h5.parts/rows_000000000_000000002.h5")
 
 
+def _stale_lock(d):
+    (d / "x.h5.lock").write_text('{"format": "bevelsweep-lock-1", "pid": 999999999, "host": "%s", "started": '
+                                 '"2026-01-01T00:00:00+00:00", "command": "bevelsweep run"}\n' % socket.gethostname())
+
+
 def _invalid_codes(d):
     with h5py.File(d / "done.h5", "a") as f:
         f["sweep/status"][0] = 99
@@ -158,9 +163,7 @@ CASES = [
     Case("a lock left by a killed run", ["run", *SWEEP, "-o", "x.h5", "--no-progress"], status=0,
          words=("note: x.h5.lock was left by PID 999999999 on", "which ended without releasing it: taken over"),
          absent=("x.h5.lock",),
-         prepare=_write("x.h5.lock", '{"format": "bevelsweep-lock-1", "pid": 999999999, "host": "%s", '
-                                     '"started": "2026-01-01T00:00:00+00:00", "command": "bevelsweep run"}\n'
-                        % socket.gethostname())),
+         prepare=_stale_lock),
     Case("foreign files in the parts folder, --overwrite", ["run", *SWEEP, "-o", "done.h5", "--overwrite",
                                                             "--set", "parameters.F=0.1"],
          words=("done.h5.parts holds files that are not part files (mine.txt)", "move them away"),
@@ -293,3 +296,5 @@ def test_bad_invocation(case, samples, tmp_path):
     for name in case.made:
         assert (work / name).is_file(), f"{name} was not written"
     assert not list(work.glob("*.partial")), "a .partial file was left"
+    kept = {"x.h5.lock"} if case.prepare is _held_elsewhere or "x.h5.lock" in case.untouched else set()
+    assert {p.name for p in work.glob("*.lock")} == kept, "a lock file was left"  # released on every way out

@@ -48,7 +48,7 @@ MOMENTS = {
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     path = tmp_path_factory.mktemp("whole") / "whole.h5"
-    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=1, progress=False)
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=2, progress=False)
     return path
 
 
@@ -71,6 +71,7 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
     try:
         reached = wait_until(lambda: MOMENTS[moment](child.pid, path) or child.poll() is not None, 120)
         assert reached and child.poll() is None, "the run ended before the moment: make the sweep longer"
+        locked = (tmp_path / "cut.h5.lock").exists()
         if whom == "main":
             os.kill(child.pid, sig)  # the main process only, as the OOM killer or `kill PID` does
         else:
@@ -96,8 +97,13 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
         assert err.startswith("terminated (SIGTERM): " if sig == signal.SIGTERM else "interrupted: ")
         assert f"the points finished so far are in {path}; run the same command again to resume" in err
         assert out == ""
-    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=1, progress=False, note=lambda text: None)
+    assert (tmp_path / "cut.h5.lock").exists() == (sig == signal.SIGKILL and locked)  # released, but by a killed run
+    notes = []
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=2, progress=False, note=notes.append)
     assert_same_file(uninterrupted, path)
+    assert not (tmp_path / "cut.h5.lock").exists()
+    if sig == signal.SIGKILL and locked:  # the killed run's lock is stale: taken over, and said so
+        assert any(n.startswith(f"{path}.lock was left by PID {child.pid} on ") for n in notes), notes
 
 
 # --- two writers on one file ---------------------------------------------------------------------

@@ -1,5 +1,7 @@
 """The commands ``run``, ``orbit`` and ``info``: their library bodies and their command-line wiring."""
 
+import os
+
 import h5py
 import numpy as np
 import pytest
@@ -85,6 +87,11 @@ def test_info_of_a_partial_file_and_a_failure(tmp_path):
     assert "incomplete (run the same command again to resume)" in text
     assert "points done: 2 / 4 (1 / 2 chunks)" in text
     assert "unbounded: 1000 (1 point)" in text and "1 diverged" in text
+    from bevelsweep.io.output import output_lock
+
+    with output_lock(tmp_path / "p.h5"):  # as a run going on holds it
+        first = _lines(info, tmp_path / "p.h5")[0]
+    assert f"incomplete (being computed by PID {os.getpid()} on " in first
 
 
 def test_orbit_summary_and_file(tmp_path):
@@ -167,3 +174,4 @@ def test_console_script_errors_and_quiet_run(tmp_path):
     done = bevelsweep("run", *SETS, "-o", out, "-j", "1", "--no-progress")
     assert done.returncode == 0 and done.stderr == ""
     assert done.stdout.startswith(f"{out}: 8/8 points: ") and done.stdout.count("\n") == 1
+

@@ -80,8 +80,12 @@ def info(path, echo=print, warn=print):
     from ..io.read import read_sweep
     from ..sweeps.plan import DIRECTION_NAMES
 
+    from ..io.output import writer
+
     f = read_sweep(path, sections=False)
-    state = "complete" if f.complete else "incomplete (run the same command again to resume)"
+    running = None if f.complete else writer(path)
+    state = ("complete" if f.complete else f"incomplete (being computed by {running})" if running
+             else "incomplete (run the same command again to resume)")
     echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
     for line in _config_lines(f):
         echo(line)

@@ -251,6 +251,25 @@ def output_lock(path, *, note=None):
             _give_back(lock, fd)
 
 
+def writer(path):
+    """Who holds the lock of ``path`` by its lock file, for readers: "PID n on host (...)", or None.
+
+    Read without locking (a reader must never stand in a writer's way), so a lock file is believed when
+    its PID is alive on this host, or when it comes from another host (which cannot be checked).
+    """
+    try:
+        fd = os.open(lock_path(path), os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        holder = _read(fd)
+    finally:
+        os.close(fd)
+    if not holder or (holder.get("host") == socket.gethostname() and not _alive(holder.get("pid"))):
+        return None
+    return _describe(holder)
+
+
 # --- the overwrite policy -------------------------------------------------------------------------
 
 def existing_kind(path):
@@ -258,6 +277,9 @@ def existing_kind(path):
     path = Path(path)
     if not path.exists():
         return None
+    if not os.access(path, os.R_OK):
+        raise BevelsweepError(f"cannot read {path} (no permission), so cannot tell whether bevelsweep wrote it: "
+                              "choose another output file")
     try:
         kind = file_kind(path)
     except BevelsweepError:  # not HDF5
@@ -379,5 +401,5 @@ def config_file(cfg):
     return source if source and Path(source).is_file() else None
 
 
-__all__ = ["claim", "check_room", "check_target", "config_file", "physical_memory", "decide", "existing_kind", "output_lock",
+__all__ = ["claim", "check_room", "check_target", "config_file", "physical_memory", "writer", "decide", "existing_kind", "output_lock",
            "lock_path", "FileInUse", "NEW", "RESUME", "REPLACE", "LOCK_SUFFIX"]

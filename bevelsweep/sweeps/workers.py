@@ -79,6 +79,19 @@ def _watch_parent(parent):
     os._exit(1)
 
 
+def _start_resource_tracker():
+    """Start loky's resource tracker before the executor makes its first semaphore.
+
+    loky starts the tracker when a semaphore registers, after creating it: a ``kill -9`` in the tens of
+    milliseconds the tracker takes to start would leave that semaphore in /dev/shm with no one to remove it.
+    """
+    try:
+        from joblib.externals.loky.backend.resource_tracker import ensure_running
+    except ImportError:  # another joblib layout: loky starts it itself
+        return
+    ensure_running()
+
+
 class _InProcess:
     """jobs = 1: each task runs at once, in this process."""
 
@@ -113,6 +126,7 @@ class _Loky(_InProcess):
 
         self.slots = n
         self.overlaps = True
+        _start_resource_tracker()
         with uninterrupted():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
             self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD,
                                                    initializer=worker_setup, initargs=(os.getpid(),))
