@@ -454,3 +454,22 @@ def test_point_weights_follow_the_periods_integrated():
     assert np.allclose(sched.point_weights(cfg, plan), [100 / 1.0, 40 / 2.0, 100 / 4.0, 40 / 0.5])
     off = load_config(None, [*FAST, *TORSIONAL, "sweep.values=[1.0, 2.0]", "sweep.continuation=false"])
     assert np.allclose(sched.point_weights(off, plan_sweep(off.sweep)), [40 / 1.0, 40 / 2.0])
+
+
+def test_ctrl_c_waits_for_the_finished_pieces_to_be_on_disk(tmp_path, monkeypatch):
+    """A Ctrl-C or SIGTERM that arrives as a finished piece is handled is raised once the piece is on disk."""
+    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.io import sweep as sweep_io
+
+    write_points, seen = sweep_io.write_points, []
+
+    def interrupted_while_writing(*args, **kw):
+        seen.append(args[1])
+        if len(seen) == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C as the first piece is about to be written
+        return write_points(*args, **kw)
+
+    monkeypatch.setattr(sweep_io, "write_points", interrupted_while_writing)
+    with pytest.raises(KeyboardInterrupt), stop_signals(lambda line: None):
+        run_sweep(tiny(), path=tmp_path / "c.h5", jobs=1, progress=False)
+    assert len(seen) == 1 and read_sweep(tmp_path / "c.h5").done.sum() > 0  # the piece is kept, nothing after it

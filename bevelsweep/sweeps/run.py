@@ -28,6 +28,7 @@ import numpy as np
 from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.point import active_columns, model_tables
 from ..errors import Status, WorkerLost
+from ..interrupts import uninterrupted
 from .continuation import TABLE_PARAMETERS, repair, run_points, signature, signature_of
 from .plan import plan_sweep, rows_of, sweep_size, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
@@ -265,40 +266,42 @@ def _run_sweep(cfg, path, *, jobs, backend, scheduler, progress, overwrite, on_c
                 if not running:
                     raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
                 finished, lost = [], None
-                for future in pool.wait(list(running)):
-                    task = running.pop(future)
-                    try:
-                        finished.append((task, pool.result(future)))
-                    except WorkerLost as exc:
-                        lost = exc  # the tasks that did finish are written first
-                for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
-                    if task[0] == "piece":
-                        _, cursor, start, stop = task
-                        schedule.finished(cursor, stop, results)
-                        rows.speculative(start, results, cfg, valid[cursor.chunk.index])
-                        if stop == cursor.chunk.stop:
-                            spec_complete.add(cursor.chunk.index)
-                    else:
-                        c = task[1]
-                        rows.repaired(c, results)
-                        valid[c.index] = True
-                        repairing.discard(c.index)
-                if pool.overlaps and lost is None:
-                    start_tasks()  # the workers go on while this process writes
-                for task, (results, omegas) in finished:
-                    if task[0] == "piece":
-                        _, cursor, start, _ = task
-                        write_points(path, start, results, omegas)
-                        bar.update(len(results))
-                        c = cursor.chunk
-                    else:
-                        c = task[1]
-                        write_points(path, c.start, results, omegas, repair=True)
-                    if on_chunk is not None:
-                        for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
-                            if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
-                                reported.add(k)
-                                on_chunk(k)
+                done = pool.wait(list(running))
+                with uninterrupted():  # Ctrl-C or SIGTERM waits until what finished is on disk
+                    for future in done:
+                        task = running.pop(future)
+                        try:
+                            finished.append((task, pool.result(future)))
+                        except WorkerLost as exc:
+                            lost = exc  # the tasks that did finish are written first
+                    for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
+                        if task[0] == "piece":
+                            _, cursor, start, stop = task
+                            schedule.finished(cursor, stop, results)
+                            rows.speculative(start, results, cfg, valid[cursor.chunk.index])
+                            if stop == cursor.chunk.stop:
+                                spec_complete.add(cursor.chunk.index)
+                        else:
+                            c = task[1]
+                            rows.repaired(c, results)
+                            valid[c.index] = True
+                            repairing.discard(c.index)
+                    if pool.overlaps and lost is None:
+                        start_tasks()  # the workers go on while this process writes
+                    for task, (results, omegas) in finished:
+                        if task[0] == "piece":
+                            _, cursor, start, _ = task
+                            write_points(path, start, results, omegas)
+                            bar.update(len(results))
+                            c = cursor.chunk
+                        else:
+                            c = task[1]
+                            write_points(path, c.start, results, omegas, repair=True)
+                        if on_chunk is not None:
+                            for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
+                                if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
+                                    reported.add(k)
+                                    on_chunk(k)
                 if lost is not None:
                     raise lost
     return _report(path, plan, len(chunks) - skipped, skipped)
