@@ -88,6 +88,7 @@ def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):
     from bevelsweep.sweeps import run as sweep_run
 
     def dies(cfg, **kwargs):
+        kwargs["path"].write_bytes(b"")  # the file with the points finished before
         raise WorkerLost("a worker process died (The exit codes of the workers are {SIGKILL(-9)}): killed, "
                          "out of memory, or a crash")
 

@@ -95,7 +95,9 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
         assert child.returncode == 128 + sig
         assert "Traceback" not in err and len(err.splitlines()) == 1, err
         assert err.startswith("terminated (SIGTERM): " if sig == signal.SIGTERM else "interrupted: ")
-        assert f"the points finished so far are in {path}; run the same command again to resume" in err
+        kept = (f"the points finished so far are in {path}; run the same command again to resume" if path.exists()
+                else "no point was finished, and no file was written")  # stopped before its first piece
+        assert err.rstrip("\n").endswith(kept), err
         assert out == ""
     assert (tmp_path / "cut.h5.lock").exists() == (sig == signal.SIGKILL and locked)  # released, but by a killed run
     notes = []

@@ -473,3 +473,29 @@ def test_ctrl_c_waits_for_the_finished_pieces_to_be_on_disk(tmp_path, monkeypatc
     with pytest.raises(KeyboardInterrupt), stop_signals(lambda line: None):
         run_sweep(tiny(), path=tmp_path / "c.h5", jobs=1, progress=False)
     assert len(seen) == 1 and read_sweep(tmp_path / "c.h5").done.sum() > 0  # the piece is kept, nothing after it
+
+
+def test_a_run_stopped_before_its_first_point_leaves_no_file(tmp_path, monkeypatch):
+    from bevelsweep.sweeps import run as run_module
+
+    def lost(*args, **kw):
+        raise WorkerLost("a worker process died")
+
+    run_sweep(tiny(), path=tmp_path / "whole.h5", jobs=1, progress=False)
+    with pytest.raises(Stop):
+        run_sweep(tiny(), path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=lambda index: _stop())
+    monkeypatch.setattr(run_module, "_task", lost)  # every piece fails: no point is ever on disk
+    with pytest.raises(WorkerLost):
+        run_sweep(tiny(), path=tmp_path / "x.h5", jobs=1, progress=False)
+    assert not (tmp_path / "x.h5").exists() and not (tmp_path / "x.h5.lock").exists()
+    with pytest.raises(WorkerLost):  # a file being resumed stays, with its points
+        run_sweep(tiny(), path=tmp_path / "cut.h5", jobs=1, progress=False)
+    assert read_sweep(tmp_path / "cut.h5").done.any()
+    with pytest.raises(WorkerLost):
+        run_sweep(tiny("sweep.points=9"), path=tmp_path / "whole.h5", jobs=1, progress=False, overwrite=True)
+    assert not (tmp_path / "whole.h5").exists()  # replaced as asked, then nothing computed: nothing left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.h5", "cut.h5.parts"]
+
+
+def _stop():
+    raise Stop

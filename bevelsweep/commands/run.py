@@ -39,11 +39,13 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
         report = run_sweep(cfg, path=path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
                            overwrite=overwrite, note=lambda text: echo_err(f"note: {text}"))
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the line the command line prints says what is kept
-        exc.add_note(f"the points finished so far are in {path}; run the same command again to resume")
+        exc.add_note(f"the points finished so far are in {path}; run the same command again to resume"
+                     if path.exists() else "no point was finished, and no file was written")
         raise
     except WorkerLost as exc:
-        raise WorkerLost(f"{exc}; the points finished so far are in {path}: run the same command again to "
-                         "resume") from exc
+        kept = (f"the points finished so far are in {path}: run the same command again to resume" if path.exists()
+                else "no point was finished, and no file was written")
+        raise WorkerLost(f"{exc}; {kept}") from exc
     finally:
         release()
     echo(report.summary())

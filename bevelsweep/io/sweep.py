@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import BevelsweepError
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import open_part, read_part, remove_parts, rows_done, sources, validated, write_part
+from .parts import KINDS, open_part, parts, read_part, remove_parts, rows_done, sources, validated, write_part
 
 
 def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start, chunk_stop, store_history,
@@ -24,6 +24,25 @@ def create_sweep(path, *, config_toml, parameter, values, direction, chunk_start
         create_layout(f, kind="sweep", config_toml=config_toml, parameter=parameter, values=values,
                        direction=direction, chunk_start=chunk_start, chunk_stop=chunk_stop,
                        store_history=store_history, validate=validate)
+
+
+def discard_unstarted(path):
+    """Remove the sweep file ``path`` if it holds no computed point (its run stopped before the first piece).
+
+    Returns
+    -------
+    bool
+        True when the file was removed.
+    """
+    path = Path(path)
+    if not path.is_file() or any(parts(path, kind) for kind in KINDS):
+        return False
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("kind") != "sweep" or f["chunks"].attrs["complete"]:
+            return False
+    path.unlink()
+    remove_parts(path, strict=False)
+    return True
 
 
 def _progress(path, rows, chunk_start, validate):

@@ -180,14 +180,21 @@ def run_sweep(cfg, *, path, jobs=-1, backend="loky", scheduler=None, progress=Tr
     FileInUse
         When another run writes ``path`` (:func:`bevelsweep.io.output.claim`: one writer per file).
     """
-    from ..io.output import claim, config_file
+    from ..io.output import RESUME, claim, config_file
+    from ..io.sweep import discard_unstarted
     from .schedule import PIECE_POINTS
 
     path = Path(path)
     room = (*sweep_size(cfg, PIECE_POINTS), f"a sweep of {rows_of(cfg.sweep)} rows")  # checked before allocating
-    with claim(path, overwrite=overwrite, resumes=("sweep",), protect=(config_file(cfg),), note=note, room=room):
-        return _run_sweep(cfg, path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
-                          overwrite=overwrite, on_chunk=on_chunk, note=note)
+    with claim(path, overwrite=overwrite, resumes=("sweep",), protect=(config_file(cfg),), note=note,
+               room=room) as found:
+        try:
+            return _run_sweep(cfg, path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
+                              overwrite=overwrite, on_chunk=on_chunk, note=note)
+        except BaseException:
+            if found != RESUME:  # a run that stopped before its first point leaves no file behind
+                discard_unstarted(path)
+            raise
 
 
 def _run_sweep(cfg, path, *, jobs, backend, scheduler, progress, overwrite, on_chunk, note):
