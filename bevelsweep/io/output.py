@@ -12,7 +12,11 @@
   (a shared file system) cannot be checked from here: the message says how to clear it if that run is
   gone;
 * **the overwrite policy**: ``--overwrite`` replaces a bevelsweep file (any kind) and nothing else; a file
-  that is not a bevelsweep file (a config, a plain HDF5 file, text) stays, with or without ``--overwrite``.
+  that is not a bevelsweep file (a config, a plain HDF5 file, text) stays, with or without ``--overwrite``;
+* **the room** (``room=``): the job's estimated memory and disk against this machine's memory and the free
+  space of the output's file system (:func:`check_room`), before anything is allocated.
+
+A reader asks :func:`writer` who is writing a file (from the lock file, without taking the lock).
 
 The lock is re-entrant within a thread, so the library writers (:func:`bevelsweep.sweeps.run.run_sweep`,
 :func:`~bevelsweep.io.orbit.write_orbit`, :func:`~bevelsweep.io.mesh.write_mesh`) claim their file too,

@@ -9,8 +9,16 @@ A loky worker lives exactly as long as the process that started it (:func:`worke
 initializer): it ignores Ctrl-C and SIGTERM, which the main process handles for the whole run (it
 stops its workers itself, and a worker never prints a traceback of its own), and on Linux it asks the
 kernel with ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` to be killed the moment its parent dies, ``kill -9``
-included; elsewhere a thread checks its parent every :data:`PARENT_CHECK_S` seconds.  With the workers
-gone, the resource trackers see their pipes close, remove the semaphores and exit.
+included; elsewhere a thread checks its parent every :data:`PARENT_CHECK_S` seconds (it runs when a
+kernel hands the interpreter back, between periods).  With the workers gone, the resource trackers see
+their pipes close, remove the semaphores and exit; the loky tracker is started before the first semaphore,
+so that none exists that it does not know of.  (The kernel's signal comes when the *thread* that started
+the worker ends: loky starts workers from the thread that submits, or from its manager thread, both of
+which last as long as the pool; a library caller that runs sweeps from a short-lived thread gets fresh
+workers for each run.)
+
+``jobs`` is counted as joblib does (:func:`count_jobs`), with at most :data:`PER_CORE` loky workers per
+core and never more workers than tasks that can run together (``tasks``: a sweep's chunks).
 """
 
 import logging
