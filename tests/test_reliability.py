@@ -18,7 +18,7 @@ from bevelsweep.config import load_config
 from bevelsweep.io.parts import parts_dir
 from bevelsweep.sweeps.run import run_sweep
 from helpers import (
-    RELIABILITY, assert_same_file, bevelsweep, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until,
+    RELIABILITY, assert_same_file, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until,
 )
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
@@ -122,27 +122,30 @@ def _holder_pid(path):
 @pytest.mark.slow
 def test_a_second_run_on_the_same_file_is_refused_at_once_and_the_first_goes_on(tmp_path, uninterrupted):
     path = tmp_path / "one.h5"
-    first = start_bevelsweep("run", *_sets(), "-o", path, "-j", "2", "--no-progress", logs=tmp_path / "first")
+    first = start_bevelsweep("run", *_sets(), "-o", path, "-j", "1", "--no-progress", logs=tmp_path / "first")
+    seconds = [["run", *_sets(), "-o", path, "-j", "2", "--no-progress"],
+               ["run", *_sets(), "-o", path, "--overwrite", "--no-progress"],
+               ["orbit", "-o", path, "--overwrite"], ["mesh", "-o", path, "--overwrite"]]
     try:
         assert wait_until(lambda: _holder_pid(path) == first.pid or first.poll() is not None, 120)
         assert first.poll() is None, "the first run ended before the second started: make the sweep longer"
-        for command in (["run", *_sets(), "-o", path, "-j", "1", "--no-progress"],
-                        ["run", *_sets(), "-o", path, "--overwrite", "--no-progress"],
-                        ["orbit", "-o", path, "--overwrite"], ["mesh", "-o", path, "--overwrite"]):
-            second = bevelsweep(*command)
-            RELIABILITY["races"] += 1
-            RELIABILITY["races lost"] += second.returncode != 2 or first.poll() is not None
-            assert second.returncode == 2 and second.stdout == "" and "Traceback" not in second.stderr
-            assert second.stderr == (f"Error: {path} is in use by PID {first.pid} on {socket.gethostname()} "
-                                     f"(bevelsweep {' '.join(map(str, first.args[1:]))}, since "
-                                     f"{second.stderr.split(', since ')[1].split(')')[0]}): one file takes one "
-                                     "writer; wait for that run to end or stop it, or choose another output file\n")
-            assert first.poll() is None  # refused while the first still runs: at once, not after computing
+        started = [start_bevelsweep(*command, logs=tmp_path / f"second{i}") for i, command in enumerate(seconds)]
+        codes = [second.wait(timeout=120) for second in started]
+        still = first.poll() is None  # every second writer was refused while the first still ran: at once
         assert first.wait(timeout=300) == 0
     finally:
         if first.poll() is None:
             first.kill()
             first.wait()
+    for i, code in enumerate(codes):
+        out, err = output_of(tmp_path / f"second{i}")
+        RELIABILITY["races"] += 1
+        RELIABILITY["races lost"] += code != 2 or not still
+        assert code == 2 and out == "" and "Traceback" not in err
+        assert err == (f"Error: {path} is in use by PID {first.pid} on {socket.gethostname()} (bevelsweep "
+                       f"{' '.join(map(str, first.args[1:]))}, since {err.split(', since ')[1].split(')')[0]}): one "
+                       "file takes one writer; wait for that run to end or stop it, or choose another output file\n")
+    assert still, "a second writer was not refused before the first run ended"
     out, err = output_of(tmp_path / "first")
     assert err == "" and out.startswith(f"{path}: {ROWS}/{ROWS} points")
     assert_same_file(uninterrupted, path)
