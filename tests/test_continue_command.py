@@ -132,5 +132,5 @@ def test_bad_input_is_one_clean_line(branch_file, args, message):
 def test_an_existing_file_needs_overwrite(branch_file):
     tmp, cfg, _ = branch_file
     done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
-    assert done.returncode == 2 and "exists; choose another output file or pass --overwrite" in done.stderr
+    assert done.returncode == 2 and "exists (a bevelsweep branch file): use --overwrite to replace it" in done.stderr
     assert np.isfinite(read_branch(tmp / "branch.h5").branches[0].data["omega"]).all()

@@ -117,12 +117,13 @@ def _chunks_done(path):
 
 def test_a_plane_file_is_not_resumed_as_a_sweep_or_with_another_grid(tmp_path):
     run_sweep(tiny(*PLANE), path=tmp_path / "p.h5", jobs=1, progress=False)
-    with pytest.raises(BevelsweepError, match="is a bevelsweep plane file, not a sweep file"):
+    with pytest.raises(BevelsweepError, match=r"p\.h5 exists \(a bevelsweep plane file\): use --overwrite"):
         run_sweep(tiny(), path=tmp_path / "p.h5", jobs=1, progress=False)
     with pytest.raises(BevelsweepError, match=r"plane of a different configuration \(\[plane\] values"):
         run_sweep(tiny("plane.parameter=F", "plane.values=[0.1]"), path=tmp_path / "p.h5", jobs=1, progress=False)
-    # [basins] does not change a plane: a different one is no reason to refuse the file
-    again = run_sweep(tiny(*PLANE, "basins.points=[3, 3]"), path=tmp_path / "p.h5", jobs=1, progress=False)
+    # [basins] and [continuation] do not change a plane: a different one is no reason to refuse the file
+    again = run_sweep(tiny(*PLANE, "basins.points=[3, 3]", "continuation.max_steps=5"), path=tmp_path / "p.h5",
+                      jobs=1, progress=False)
     assert again.chunks_run == 0
 
 

@@ -1,6 +1,7 @@
 """Sweeps: the grid and its chunks, continuation, determinism over jobs and backends, failures, resume."""
 
 import os
+import signal
 import sys
 import time
 
@@ -257,15 +258,18 @@ def test_a_key_left_to_its_derived_default_is_a_config_difference(tmp_path):
 
 
 def test_a_file_of_another_kind_is_refused(tmp_path):
+    """Not a bevelsweep file: refused even with overwrite, and left as it was."""
     path = tmp_path / "plain.h5"
     with h5py.File(path, "w") as f:
         f["x"] = 1
-    with pytest.raises(BevelsweepError, match="is not a bevelsweep file, not a sweep file"):
-        run_sweep(tiny(), path=path, progress=False)
     text = tmp_path / "text.h5"
     text.write_text("hello")
-    with pytest.raises(BevelsweepError, match="not a readable HDF5 file"):
-        run_sweep(tiny(), path=text, progress=False)
+    for other in (path, text):
+        before = other.read_bytes()
+        for overwrite in (False, True):
+            with pytest.raises(BevelsweepError, match="exists and is not a bevelsweep file: it stays as it is"):
+                run_sweep(tiny(), path=other, progress=False, overwrite=overwrite)
+        assert other.read_bytes() == before
 
 
 def test_zero_jobs_is_refused(tmp_path):
@@ -411,8 +415,8 @@ def test_schedule_keeps_a_chunk_measured_slow_running(monkeypatch):
 def test_more_workers_than_chunks_gets_a_note(tmp_path):
     notes = []
     run_sweep(tiny("sweep.chunks=1"), path=tmp_path / "one.h5", jobs=2, progress=False, note=notes.append)
-    assert notes == ["1 chunk keeps at most 1 of 2 workers busy (a chunk runs point after point); "
-                     "a larger [sweep] chunks would use them all"]
+    assert notes == ["1 chunk keeps at most 1 of the 2 workers asked for busy (a chunk runs point after point): "
+                     "1 started; a larger [sweep] chunks would use them all"]
     notes.clear()
     run_sweep(tiny(), path=tmp_path / "three.h5", jobs=2, progress=False, note=notes.append)  # 3 chunks, 2 workers
     run_sweep(tiny("sweep.values=[1.2]"), path=tmp_path / "all.h5", jobs=2, progress=False,
@@ -436,3 +440,48 @@ def test_point_weights_follow_the_periods_integrated():
     assert np.allclose(sched.point_weights(cfg, plan), [100 / 1.0, 40 / 2.0, 100 / 4.0, 40 / 0.5])
     off = load_config(None, [*FAST, *TORSIONAL, "sweep.values=[1.0, 2.0]", "sweep.continuation=false"])
     assert np.allclose(sched.point_weights(off, plan_sweep(off.sweep)), [40 / 1.0, 40 / 2.0])
+
+
+def test_ctrl_c_waits_for_the_finished_pieces_to_be_on_disk(tmp_path, monkeypatch):
+    """A Ctrl-C or SIGTERM that arrives as a finished piece is handled is raised once the piece is on disk."""
+    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.io import sweep as sweep_io
+
+    write_points, seen = sweep_io.write_points, []
+
+    def interrupted_while_writing(*args, **kw):
+        seen.append(args[1])
+        if len(seen) == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C as the first piece is about to be written
+        return write_points(*args, **kw)
+
+    monkeypatch.setattr(sweep_io, "write_points", interrupted_while_writing)
+    with pytest.raises(KeyboardInterrupt), stop_signals(lambda line: None):
+        run_sweep(tiny(), path=tmp_path / "c.h5", jobs=1, progress=False)
+    assert len(seen) == 1 and read_sweep(tmp_path / "c.h5").done.sum() > 0  # the piece is kept, nothing after it
+
+
+def test_a_run_stopped_before_its_first_point_leaves_no_file(tmp_path, monkeypatch):
+    from bevelsweep.sweeps import run as run_module
+
+    def lost(*args, **kw):
+        raise WorkerLost("a worker process died")
+
+    run_sweep(tiny(), path=tmp_path / "whole.h5", jobs=1, progress=False)
+    with pytest.raises(Stop):
+        run_sweep(tiny(), path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=lambda index: _stop())
+    monkeypatch.setattr(run_module, "_task", lost)  # every piece fails: no point is ever on disk
+    with pytest.raises(WorkerLost):
+        run_sweep(tiny(), path=tmp_path / "x.h5", jobs=1, progress=False)
+    assert not (tmp_path / "x.h5").exists() and not (tmp_path / "x.h5.lock").exists()
+    with pytest.raises(WorkerLost):  # a file being resumed stays, with its points
+        run_sweep(tiny(), path=tmp_path / "cut.h5", jobs=1, progress=False)
+    assert read_sweep(tmp_path / "cut.h5").done.any()
+    with pytest.raises(WorkerLost):
+        run_sweep(tiny("sweep.points=9"), path=tmp_path / "whole.h5", jobs=1, progress=False, overwrite=True)
+    assert not (tmp_path / "whole.h5").exists()  # replaced as asked, then nothing computed: nothing left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.h5", "cut.h5.parts"]
+
+
+def _stop():
+    raise Stop

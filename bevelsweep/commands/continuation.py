@@ -81,16 +81,18 @@ def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=Fal
     from ..analysis.branch import continue_from, start_value
     from ..io.branch import write_branch
 
+    from ..io.output import claim, config_file
+
     path = Path(output) if output is not None else cfg.output_path()
-    if path.exists() and not overwrite:
-        raise BevelsweepError(f"{path} exists; choose another output file or pass --overwrite")
-    state, period = None, 0
-    if source is not None:
-        cfg, state, period, text = sweep_start(cfg, source, at=at, row=row)
-    else:
-        text = f"{cfg.continuation.parameter} = {start_value(cfg):g} from [initial] after the transient"
-    branches = continue_from(cfg, state, period=period, note=note)
-    write_branch(path, cfg, branches, start=text, sweep_file=str(source or ""), overwrite=overwrite)
+    protect = (config_file(cfg),) + ((Path(source),) if source is not None else ())
+    with claim(path, overwrite=overwrite, protect=protect, note=note):  # checked and locked before computing
+        state, period = None, 0
+        if source is not None:
+            cfg, state, period, text = sweep_start(cfg, source, at=at, row=row)
+        else:
+            text = f"{cfg.continuation.parameter} = {start_value(cfg):g} from [initial] after the transient"
+        branches = continue_from(cfg, state, period=period, note=note)
+        write_branch(path, cfg, branches, start=text, sweep_file=str(source or ""), overwrite=overwrite)
     for line in summary_lines(branches, cfg.continuation.parameter):
         echo(line)
     echo(f"  wrote {path}")

@@ -71,22 +71,37 @@ def _value(v):
 
 
 def _counts(names, codes):
+    """``"412 ok, 3 diverged, 1 invalid"`` and the codes that are none of ``names`` ({code: count})."""
     c = Counter(int(x) for x in codes)
-    return ", ".join(f"{c[k]} {name}" for k, name in names.items() if c.get(k))
+    unknown = {k: n for k, n in sorted(c.items()) if k not in names}
+    counted = [f"{c[k]} {name}" for k, name in names.items() if c.get(k)]
+    if unknown:
+        counted.append(f"{sum(unknown.values())} invalid")
+    return ", ".join(counted), unknown
 
 
-def info(path, echo=print):
-    """Print the summary of the sweep, orbit, plane or basin file ``path``.
+def _invalid(path, what, unknown, warn):
+    n = sum(unknown.values())
+    codes = ", ".join(str(k) for k in unknown)
+    warn(f"warning: {path}: {n} point{'s' * (n != 1)} with a {what} code this bevelsweep does not know ({codes}), "
+         "counted as invalid: the file is damaged, or written by a newer bevelsweep")
+
+
+def info(path, echo=print, warn=print):
+    """Print the summary of the sweep, orbit, branch, plane or basin file ``path``.
 
     Config summary, points done, counts per motion class and status; for a sweep the intervals of each
     n-p-q label along the swept parameter (one list per direction), for a plane the share of the grid
-    of each label, for a basin map the attractors with their basin fractions.
+    of each label, for a basin map the attractors with their basin fractions.  Status and motion codes
+    this version does not know are counted as "invalid", with a line to ``warn``.
     """
     from ..analysis.classify import MOTION_NAMES, Motion
     from ..errors import BevelsweepError, Status
     from ..io.files import file_kind
     from ..io.read import read_sweep
     from ..sweeps.plan import DIRECTION_NAMES
+
+    from ..io.output import writer
 
     kind = file_kind(path) if Path(path).is_file() else None
     if kind == "branch":
@@ -96,7 +111,9 @@ def info(path, echo=print):
         raise BevelsweepError(f"{path} is a bevelsweep mesh file; bevelsweep info reads sweep, orbit, branch, plane "
                               "and basins files (bevelsweep plot draws a mesh file)")
     f = read_sweep(path, sections=False, what=kind if kind in ("plane", "basins") else None)
-    state = "complete" if f.complete else "incomplete (run the same command again to resume)"
+    running = None if f.complete else writer(path)
+    state = ("complete" if f.complete else f"incomplete (being computed by {running})" if running
+             else "incomplete (run the same command again to resume)")
     echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
     for line in _config_lines(f):
         echo(line)
@@ -105,8 +122,12 @@ def info(path, echo=print):
     echo(f"  {what} done: {int(done.sum())} / {f.points} ({int(f.chunk_done.sum())} / {f.chunk_done.size} chunks)")
     if not done.any():
         return
-    echo("  motion: " + _counts({int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]))
-    echo("  status: " + _counts({int(s): s.name.lower() for s in Status}, f.status[done]))
+    for what, names, codes in (("motion", {int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]),
+                               ("status", {int(s): s.name.lower() for s in Status}, f.status[done])):
+        text, unknown = _counts(names, codes)
+        echo(f"  {what}: {text}")
+        if unknown:
+            _invalid(f.path, what, unknown, warn)
     if f.kind == "orbit":
         _orbit_lines(f, echo)
         return
@@ -236,4 +257,6 @@ def command(file):
       bevelsweep info omega.h5
       bevelsweep info basins_backside.h5
     """
-    info(file, echo=click.echo)
+    from .options import echo_err
+
+    info(file, echo=click.echo, warn=echo_err)

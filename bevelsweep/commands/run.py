@@ -27,12 +27,14 @@ def launch(runner, cfg, *, output=None, echo=print, **kw):
     path = Path(output) if output is not None else cfg.output_path()
     try:
         report = runner(cfg, path=path, note=lambda text: echo_err(f"note: {text}"), **kw)
-    except KeyboardInterrupt:
-        echo(f"interrupted: the points finished so far are in {path}; run the same command again to resume")
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the line the command line prints says what is kept
+        exc.add_note(f"the points finished so far are in {path}; run the same command again to resume"
+                     if path.exists() else "no point was finished, and no file was written")
         raise
     except WorkerLost as exc:
-        raise WorkerLost(f"{exc}; the points finished so far are in {path}: run the same command again to "
-                         "resume") from exc
+        kept = (f"the points finished so far are in {path}: run the same command again to resume" if path.exists()
+                else "no point was finished, and no file was written")
+        raise WorkerLost(f"{exc}; {kept}") from exc
     finally:
         release()
     echo(report.summary())

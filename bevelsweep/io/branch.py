@@ -142,11 +142,11 @@ def write_branch(path, cfg, branches, *, start="", sweep_file="", overwrite=Fals
     sweep_file : str, the sweep file the branch started from ("" if none); ``plot`` draws it underneath
     overwrite : bool, replace an existing file (else refused)
     """
+    from .output import claim, config_file
+
     path = Path(path)
-    if path.exists() and not overwrite:
-        raise BevelsweepError(f"{path} exists; choose another output file or pass --overwrite")
     parameter = cfg.continuation.parameter
-    with new_file(path) as f:
+    with claim(path, overwrite=overwrite, protect=(config_file(cfg),)), new_file(path) as f:
         f.attrs.update(bevelsweep_version=__version__, kind=KIND, config_toml=cfg.to_toml(), parameter=parameter,
                        start=start, sweep_file=str(sweep_file))
         top = f.create_group("branches")

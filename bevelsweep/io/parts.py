@@ -9,6 +9,10 @@ is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts ar
 merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+import errno
+import os
+import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +20,8 @@ import h5py
 import numpy as np
 
 from ..config import STATE_NAMES
+from ..errors import BevelsweepError
+from ..interrupts import uninterrupted
 from .files import STR, new_file
 
 PARTS_SUFFIX = ".parts"  # the folder of the finished chunks of a sweep not yet complete
@@ -30,6 +36,35 @@ def parts_dir(path):
 def part_path(path, start, stop, kind="rows"):
     """The part file of kind ``kind`` holding rows ``start`` to ``stop - 1`` of the sweep file ``path``."""
     return parts_dir(path) / f"{kind}_{start:09d}_{stop:09d}.h5"
+
+
+def remove_parts(path, *, strict=True):
+    """Remove the part files of the sweep file ``path`` and their folder; anything else there stays.
+
+    Raises
+    ------
+    BevelsweepError
+        When ``<file>.parts`` is not a folder, or (``strict``) holds files that are not part files: then
+        nothing is removed.  Without ``strict`` the part files go and the folder stays with the rest.
+    """
+    folder = parts_dir(path)
+    if not folder.exists() and not folder.is_symlink():
+        return
+    if folder.is_symlink() or not folder.is_dir():
+        raise BevelsweepError(f"{folder} is not the folder of the part files of {path}: move it away")
+    own = [p for p in folder.iterdir() if _PART_NAME.fullmatch(p.name) and p.is_file() and not p.is_symlink()]
+    foreign = sorted({p.name for p in folder.iterdir()} - {p.name for p in own})
+    if foreign and strict:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise BevelsweepError(f"{folder} holds files that are not part files ({shown}): bevelsweep removes only its "
+                              "own; move them away")
+    for part in own:
+        part.unlink(missing_ok=True)
+    if not foreign:
+        folder.rmdir()
+
+
+_PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.partial)?")
 
 
 @dataclass(frozen=True)
@@ -103,11 +138,67 @@ def write_part(path, start, rows, states, kind="rows"):
     stop = start + len(states)
     part = part_path(path, start, stop, kind)
     part.parent.mkdir(exist_ok=True)
-    with new_file(part) as g:
+    with uninterrupted(), new_file(part) as g:  # Ctrl-C waits for the piece to be on disk: nothing finished is lost
         g.attrs["start"] = start
         for key, data in rows.items():
             g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
         g.create_dataset("resume/final_state", data=np.asarray(states, dtype=np.float64).reshape(-1, len(STATE_NAMES)))
+
+
+def damaged(part, detail):
+    """The error for a part file that cannot be read: it names the file, its rows and what to do."""
+    part = Path(part)
+    try:
+        start, stop = (int(x) for x in part.stem.split("_")[1:])
+        rows = f" (rows {start} to {stop - 1})"
+    except ValueError:
+        rows = ""
+    return BevelsweepError(f"{part} is damaged ({detail}): delete it, then run the same bevelsweep run command again "
+                           f"to recompute its points{rows}; the other points are kept")
+
+
+_PART_DATASETS = ("sweep/status", "sweep/label", "sweep/motion", "sweep/n", "resume/final_state",
+                  *(f"sections/{name}/{column}" for name in ("time", "drive", "back") for column in ("state", "point")))
+
+
+class PartGone(BevelsweepError):
+    """A part file vanished as it was to be read: the run writing the sweep finished and removed it."""
+
+
+@contextmanager
+def open_part(part):
+    """A part file open for reading, its rows checked against its name; a damaged one is a clean error.
+
+    Raises
+    ------
+    PartGone
+        When the file is not there any more (its sweep was completed meanwhile).
+    BevelsweepError
+        For a damaged part file: :func:`damaged`.
+    """
+    if not Path(part).exists():
+        raise PartGone(f"{part}: no such part file")
+    try:
+        with h5py.File(part, "r") as g:
+            start, stop = (int(x) for x in Path(part).stem.split("_")[1:])
+            missing = [key for key in _PART_DATASETS if key not in g]
+            if missing or "start" not in g.attrs:
+                raise KeyError(", ".join(missing) or "the attribute start")
+            rows = g["sweep/status"].shape[0]
+            if int(g.attrs["start"]) != start or rows != stop - start:
+                raise ValueError(f"it holds {rows} rows from row {int(g.attrs['start'])}, its name says "
+                                 f"{stop - start} from row {start}")
+            yield g
+    except OSError as exc:
+        if exc.errno == errno.ENOENT or not Path(part).exists():
+            raise PartGone(f"{part}: no such part file") from None
+        detail = os.strerror(exc.errno).lower() if exc.errno else "not a readable HDF5 file"
+        raise damaged(part, detail) from None
+    except KeyError as exc:
+        what = exc.args[0] if exc.args and isinstance(exc.args[0], str) and "/" in exc.args[0] else "a dataset"
+        raise damaged(part, f"{what} missing") from None
+    except ValueError as exc:
+        raise damaged(part, str(exc)) from None
 
 
 def read_part(part, lo=None, hi=None):
@@ -115,7 +206,7 @@ def read_part(part, lo=None, hi=None):
 
     With ``lo``/``hi`` only the rows of points ``lo`` <= row < ``hi`` (and their section and history rows).
     """
-    with h5py.File(part, "r") as g:
+    with open_part(part) as g:
         start = int(g.attrs["start"])
         rows = {}
         g.visititems(lambda key, obj: rows.__setitem__(
@@ -157,7 +248,7 @@ def row_records(path, rows, kind, *, strobe=True):
                      label=np.full(rows, "", dtype=object), motion=np.full(rows, -1, dtype=np.int64),
                      n=np.zeros(rows, dtype=np.int64), strobe={})
     for start, stop, part in tiling(parts(path, kind)):
-        with h5py.File(part, "r") as g:
+        with open_part(part) as g:
             out.status[start:stop] = g["sweep/status"][()]
             out.final_state[start:stop] = g["resume/final_state"][()]
             out.label[start:stop] = g["sweep/label"].asstr()[()]

@@ -7,20 +7,19 @@ and its grid and chunks follow from it.
 """
 
 import dataclasses
-import shutil
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import BevelsweepError
-from .parts import parts_dir
+from .parts import remove_parts
 from .read import read_sweep
 from .sweep import create_sweep
 
 IGNORED_OUTPUT_KEYS = ("file", "trajectory_samples_per_period")  # keys that do not change a sweep file
-IGNORED_SECTIONS = {"sweep": ("plane", "basins"), "plane": ("basins",),
-                    "basins": ("sweep", "plane")}  # sections that do not change a file of each kind
+IGNORED_SECTIONS = {"sweep": ("plane", "basins", "continuation"), "plane": ("basins", "continuation"),
+                    "basins": ("sweep", "plane", "continuation")}  # sections that do not change a file of each kind
 VALUE_AXIS = {"basins": ("1", "index of the start: row i N2 + j of the grid of [basins] variables")}  # /sweep/value
 
 
@@ -66,7 +65,7 @@ def prepare_sweep(path, cfg, plan, *, overwrite=False):
                 and np.array_equal(old.chunk_stop, plan.chunk_stop)):
             raise BevelsweepError(f"{path}: its grid or chunks do not follow from its configuration; {hint}")
         return old.chunk_done.copy()
-    shutil.rmtree(parts_dir(path), ignore_errors=True)  # parts of an older sweep at this path
+    remove_parts(path)  # parts of an older sweep at this path
     units, description = VALUE_AXIS.get(kind, (None, None))
     create_sweep(path, kind=kind, grid=plan.grid, config_toml=cfg.to_toml(), parameter=plan.parameter,
                  values=plan.values, direction=plan.direction if plan.both else None, chunk_start=plan.chunk_start,

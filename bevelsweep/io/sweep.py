@@ -5,7 +5,6 @@ Each point is written once and read once, whatever the number of points or chunk
 made with the file and filled when it is rebuilt complete (:data:`KIND_GROUPS`).
 """
 
-import shutil
 from pathlib import Path
 
 import h5py
@@ -15,7 +14,8 @@ from ..errors import BevelsweepError
 from . import basins, plane
 from .files import new_file
 from .layout import APPENDED, create_layout, point_rows
-from .parts import chunk_chains, chunks_final, parts_dir, read_part, rows_done, sources, write_part
+from .parts import (KINDS, chunk_chains, chunks_final, open_part, parts, read_part, remove_parts, rows_done, sources,
+                    write_part)
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
 KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
@@ -33,6 +33,25 @@ def create_sweep(path, *, kind="sweep", grid=None, **layout):
         create_layout(f, kind=kind, **layout)
         if kind in KIND_GROUPS:
             KIND_GROUPS[kind][0](f, grid)
+
+
+def discard_unstarted(path):
+    """Remove the sweep file ``path`` if it holds no computed point (its run stopped before the first piece).
+
+    Returns
+    -------
+    bool
+        True when the file was removed.
+    """
+    path = Path(path)
+    if not path.is_file() or any(parts(path, kind) for kind in KINDS):
+        return False
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("kind") not in ("sweep", *KIND_GROUPS) or f["chunks"].attrs["complete"]:
+            return False
+    path.unlink()
+    remove_parts(path, strict=False)
+    return True
 
 
 def _progress(path, rows, chunk_start, chunk_chain, validate):
@@ -97,7 +116,7 @@ def finish_sweep(path):
     path = Path(path)
     with h5py.File(path, "r") as src:
         if src["chunks"].attrs["complete"]:
-            shutil.rmtree(parts_dir(path), ignore_errors=True)
+            remove_parts(path, strict=False)
             return
         sw = src["sweep"]
         kind = str(src.attrs["kind"])
@@ -121,7 +140,7 @@ def finish_sweep(path):
     # the appended datasets get their final length at once, and each /sweep column is written once
     totals = {}
     for part, lo, hi in cover:
-        with h5py.File(part, "r") as g:
+        with open_part(part) as g:
             for key in APPENDED:
                 if key in g:
                     point = g[key.rsplit("/", 1)[0] + "/point"][()]
@@ -148,4 +167,4 @@ def finish_sweep(path):
         dst["chunks"].attrs["complete"] = True
         if kind in KIND_GROUPS:
             KIND_GROUPS[kind][2](dst)
-    shutil.rmtree(parts_dir(path), ignore_errors=True)
+    remove_parts(path, strict=False)

@@ -216,6 +216,27 @@ def chunk_config(cfg, plan, chunk):
     return cfg.replace_parameter(plan.plane.outer_parameter, chunk.outer)
 
 
+ROW_MEMORY = 1500  # bytes of the run's memory per row (plan, chunks, bookkeeping, the /sweep table read back)
+ROW_FILE = 400     # bytes of the file per row (/sweep)
+PERIOD_FILE = 144  # bytes of the file per recorded period of a point (a Γn row: 14 states, row, time; its TLE)
+
+
+def plan_size(cfg, rows, piece_points):
+    """(bytes in memory, bytes on disk) a run of ``rows`` points of ``cfg`` needs, estimated before anything is
+    allocated.
+
+    The file holds a Γn row per recorded period of every point (fewer for a point that fails or settles
+    early), written twice over at the end (the part files and the rebuilt file side by side); memory holds
+    the rows' bookkeeping and a piece of ``piece_points`` points in a worker and in this process.
+    """
+    periods = cfg.integration.record_periods
+    if cfg.integration.transient_mode == "converged":
+        periods = min(periods, cfg.integration.settled_record_periods)
+    disk = 2 * rows * (ROW_FILE + periods * PERIOD_FILE)
+    memory = rows * ROW_MEMORY + 2 * min(rows, piece_points) * cfg.integration.record_periods * PERIOD_FILE
+    return memory, disk
+
+
 def swept_omegas(cfg, values):
     """ω at each of the swept ``values`` (the value itself in a sweep of ω)."""
     if cfg.sweep.parameter == "omega":
@@ -233,4 +254,4 @@ def plan_omegas(cfg, plan):
 
 
 __all__ = ["Chunk", "SweepPlan", "PlaneGrid", "BasinGrid", "plan_sweep", "plan_basins", "plan_of", "chunk_config",
-           "swept_omegas", "plan_omegas", "START_AXIS", "UP", "DOWN", "DIRECTION_NAMES", "RUNS"]
+           "plan_size", "swept_omegas", "plan_omegas", "START_AXIS", "UP", "DOWN", "DIRECTION_NAMES", "RUNS"]

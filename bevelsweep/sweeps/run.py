@@ -32,8 +32,9 @@ import numpy as np
 from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.point import active_columns, model_tables
 from ..errors import Status, WorkerLost
+from ..interrupts import uninterrupted
 from .continuation import TABLE_PARAMETERS, repair, run_points, run_starts, signature, signature_of
-from .plan import chunk_config, plan_of, swept_omegas
+from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
 from .workers import workers
 
@@ -149,10 +150,15 @@ def _report(path, plan, ran, skipped):
     on_disk = f.done
     motion = Counter(int(m) for m in f.motion[on_disk])
     status = Counter(int(s) for s in f.status[on_disk] if s != Status.OK)
+    known = {int(s): s.name.lower() for s in Status}
+    motions = {MOTION_NAMES[m]: motion.get(int(m), 0) for m in Motion}
+    motions["invalid"] = sum(n for m, n in motion.items() if m not in set(map(int, Motion)))  # a damaged file
+    statuses = Counter()
+    for s, n in sorted(status.items()):
+        statuses[known.get(s, "invalid")] += n
     return SweepReport(
         path=Path(path), points=plan.rows, done=int(on_disk.sum()), chunks=len(plan.chunks), chunks_run=ran,
-        chunks_skipped=skipped, motion={MOTION_NAMES[m]: motion.get(int(m), 0) for m in Motion},
-        status={Status(s).name.lower(): n for s, n in sorted(status.items())},
+        chunks_skipped=skipped, motion=motions, status=dict(statuses),
     )
 
 
@@ -198,19 +204,41 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
     Raises
     ------
     BevelsweepError
-        When ``path`` holds another configuration (unless ``overwrite``), or for a bad backend.
+        When ``path`` holds another configuration (unless ``overwrite``), is not a bevelsweep file (even with
+        ``overwrite``), is the configuration file, or for a bad backend; all before anything is written.
+    FileInUse
+        When another run writes ``path`` (:func:`bevelsweep.io.output.claim`: one writer per file).
     """
+    from ..io.output import RESUME, claim, config_file
+    from ..io.sweep import discard_unstarted
+    from .schedule import PIECE_POINTS
+
+    path = Path(path)
+    what = {"basins": "a basin map", "plane": "a plane"}.get(plan.kind, "a sweep")
+    room = (*plan_size(cfg, plan.rows, PIECE_POINTS), f"{what} of {plan.rows} rows")  # checked before allocating
+    with claim(path, overwrite=overwrite, resumes=(plan.kind,), protect=(config_file(cfg),), note=note,
+               room=room) as found:
+        try:
+            return _run_sweep(cfg, plan, path, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress,
+                              overwrite=overwrite, on_chunk=on_chunk, note=note)
+        except BaseException:
+            if found != RESUME:  # a run that stopped before its first point leaves no file behind
+                discard_unstarted(path)
+            raise
+
+
+def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite, on_chunk, note):
+    """The body of :func:`run_plan`, run while it holds the output file."""
     from tqdm import tqdm
 
     from ..io.parts import rows_done, validated
     from ..io.resume import prepare_sweep
     from ..io.sweep import finish_sweep, write_points
 
-    path = Path(path)
     chunks = plan.chunks
 
     # --- set-up: the workers, and a new file or the one to resume ---
-    with workers(backend, jobs, scheduler) as pool:
+    with workers(backend, jobs, scheduler, tasks=len(chunks), note=note) as pool:  # a chunk is one task at a time
         done = prepare_sweep(path, cfg, plan, overwrite=overwrite)
         skipped = int(done.sum())
         if done.all():
@@ -230,10 +258,11 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
                 cursors.append(Cursor(chunk=c, row=row, first=state is None, state=state, code=code))
         spec_complete = {c.index for c in chunks if np.all(spec_done[c.start:c.stop])}
         schedule = Schedule(cursors, point_weights(cfg, plan), pool.slots)
-        if note is not None and not skipped and pool.slots > len(cursors) and len(chunks) < plan.rows:
+        if note is not None and not skipped and pool.asked > len(cursors) and len(chunks) < plan.rows:
             n = len(cursors)
-            note(f"{n} chunk{'s' * (n != 1)} keep{'s' * (n == 1)} at most {n} of {pool.slots} workers busy (a chunk "
-                 f"runs point after point); a larger [sweep] chunks would use them all")
+            note(f"{n} chunk{'s' * (n != 1)} keep{'s' * (n == 1)} at most {n} of the {pool.asked} workers asked for "
+                 f"busy (a chunk runs point after point): {pool.slots} started; a larger [sweep] chunks would use "
+                 "them all")
 
         bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)
@@ -273,40 +302,42 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
                 if not running:
                     raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
                 finished, lost = [], None
-                for future in pool.wait(list(running)):
-                    task = running.pop(future)
-                    try:
-                        finished.append((task, pool.result(future)))
-                    except WorkerLost as exc:
-                        lost = exc  # the tasks that did finish are written first
-                for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
-                    if task[0] == "piece":
-                        _, cursor, start, stop = task
-                        schedule.finished(cursor, stop, results)
-                        rows.speculative(start, results, cfg, valid[cursor.chunk.index])
-                        if stop == cursor.chunk.stop:
-                            spec_complete.add(cursor.chunk.index)
-                    else:
-                        c = task[1]
-                        rows.repaired(c, results)
-                        valid[c.index] = True
-                        repairing.discard(c.index)
-                if pool.overlaps and lost is None:
-                    start_tasks()  # the workers go on while this process writes
-                for task, (results, omegas) in finished:
-                    if task[0] == "piece":
-                        _, cursor, start, _ = task
-                        write_points(path, start, results, omegas)
-                        bar.update(len(results))
-                        c = cursor.chunk
-                    else:
-                        c = task[1]
-                        write_points(path, c.start, results, omegas, repair=True)
-                    if on_chunk is not None:
-                        for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
-                            if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
-                                reported.add(k)
-                                on_chunk(k)
+                done = pool.wait(list(running))
+                with uninterrupted():  # Ctrl-C or SIGTERM waits until what finished is on disk
+                    for future in done:
+                        task = running.pop(future)
+                        try:
+                            finished.append((task, pool.result(future)))
+                        except WorkerLost as exc:
+                            lost = exc  # the tasks that did finish are written first
+                    for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
+                        if task[0] == "piece":
+                            _, cursor, start, stop = task
+                            schedule.finished(cursor, stop, results)
+                            rows.speculative(start, results, cfg, valid[cursor.chunk.index])
+                            if stop == cursor.chunk.stop:
+                                spec_complete.add(cursor.chunk.index)
+                        else:
+                            c = task[1]
+                            rows.repaired(c, results)
+                            valid[c.index] = True
+                            repairing.discard(c.index)
+                    if pool.overlaps and lost is None:
+                        start_tasks()  # the workers go on while this process writes
+                    for task, (results, omegas) in finished:
+                        if task[0] == "piece":
+                            _, cursor, start, _ = task
+                            write_points(path, start, results, omegas)
+                            bar.update(len(results))
+                            c = cursor.chunk
+                        else:
+                            c = task[1]
+                            write_points(path, c.start, results, omegas, repair=True)
+                        if on_chunk is not None:
+                            for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
+                                if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
+                                    reported.add(k)
+                                    on_chunk(k)
                 if lost is not None:
                     raise lost
     return _report(path, plan, len(chunks) - skipped, skipped)

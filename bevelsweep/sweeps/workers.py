@@ -4,12 +4,34 @@
 tasks run at once), ``submit(fn, *args)`` (a future), ``wait(futures)`` (the done ones),
 ``result(future)`` (raising :class:`~bevelsweep.errors.WorkerLost` for a worker that died) and
 ``abort()``.
+
+A loky worker lives exactly as long as the process that started it (:func:`worker_setup`, its
+initializer): it ignores Ctrl-C and SIGTERM, which the main process handles for the whole run (it
+stops its workers itself, and a worker never prints a traceback of its own), and on Linux it asks the
+kernel with ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` to be killed the moment its parent dies, ``kill -9``
+included; elsewhere a thread checks its parent every :data:`PARENT_CHECK_S` seconds (it runs when a
+kernel hands the interpreter back, between periods).  With the workers gone, the resource trackers see
+their pipes close, remove the semaphores and exit; the loky tracker is started before the first semaphore,
+so that none exists that it does not know of.  (The kernel's signal comes when the *thread* that started
+the worker ends: loky starts workers from the thread that submits, or from its manager thread, both of
+which last as long as the pool; a library caller that runs sweeps from a short-lived thread gets fresh
+workers for each run.)
+
+``jobs`` is counted as joblib does (:func:`count_jobs`), with at most :data:`PER_CORE` loky workers per
+core and never more workers than tasks that can run together (``tasks``: a sweep's chunks).
 """
 
+import logging
+import os
+import queue
+import signal
+import sys
+import threading
 from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
 from contextlib import contextmanager
 
 from ..errors import BevelsweepError, WorkerLost
+from ..interrupts import uninterrupted
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
@@ -25,10 +47,64 @@ def warm_up():
                                       "integration.transient_periods=0", "integration.record_periods=1"]))
 
 
+PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): the signal a process gets when its parent dies
+PARENT_CHECK_S = 1.0  # without prctl: how often a worker checks that its parent is alive
+
+
+def worker_setup(parent):
+    """The initializer of every loky worker: ignore Ctrl-C and SIGTERM, and die with the process ``parent``.
+
+    The worker is killed by the kernel (Linux: ``PR_SET_PDEATHSIG``, which acts even while a numba
+    kernel holds the interpreter lock) or exits from a watchdog thread (elsewhere) once ``parent``, the
+    process that runs the sweep, is gone.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if not _die_with_parent():
+        threading.Thread(target=_watch_parent, args=(parent,), name="bevelsweep-parent-watch", daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+
+def _die_with_parent():
+    """Ask the kernel to SIGKILL this process when its parent dies; False where that cannot be asked."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent):
+    import time
+
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
+
+
+def _start_resource_tracker():
+    """Start loky's resource tracker before the executor makes its first semaphore.
+
+    loky starts the tracker when a semaphore registers, after creating it: a ``kill -9`` in the tens of
+    milliseconds the tracker takes to start would leave that semaphore in /dev/shm with no one to remove it.
+    """
+    try:
+        from joblib.externals.loky.backend.resource_tracker import ensure_running
+    except ImportError:  # another joblib layout: loky starts it itself
+        return
+    ensure_running()
+
+
 class _InProcess:
     """jobs = 1: each task runs at once, in this process."""
 
     slots = 1
+    asked = 1  # the workers asked for (more than slots when there are fewer tasks than that)
     overlaps = False  # a task runs inside submit: nothing runs while results are written
 
     def submit(self, fn, *args):
@@ -58,12 +134,16 @@ class _Loky(_InProcess):
 
         self.slots = n
         self.overlaps = True
-        self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD)
-        # start the workers now, each loading the kernels, while this process prepares the run
-        self._warm = [self._executor.submit(warm_up) for _ in range(n)]
+        _start_resource_tracker()
+        with uninterrupted():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
+            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD,
+                                                   initializer=worker_setup, initargs=(os.getpid(),))
+            # start the workers now, each loading the kernels, while this process prepares the run
+            self._warm = [self._executor.submit(warm_up) for _ in range(n)]
 
     def submit(self, fn, *args):
-        return self._executor.submit(fn, *args)
+        with uninterrupted():
+            return self._executor.submit(fn, *args)
 
     @staticmethod
     def result(future):
@@ -75,22 +155,30 @@ class _Loky(_InProcess):
             raise WorkerLost(f"a worker process died ({detail}): killed, out of memory, or a crash") from exc
 
     def abort(self):
-        self._executor.shutdown(wait=False, kill_workers=True)
+        _stop(self._executor, wait=False)
 
 
 class _Dask:
-    """The workers of a dask.distributed cluster (``jobs`` < 0: as many tasks as worker threads)."""
+    """The workers of a dask.distributed cluster (``jobs`` < 0: counted back from its worker threads)."""
 
-    def __init__(self, client, jobs):
-        self._client, self._jobs = client, jobs
+    def __init__(self, client, jobs, tasks=None):
+        self._client, self._jobs, self._tasks = client, jobs, tasks
         self._futures = []
         self.overlaps = True
+        if jobs < 0:
+            count_jobs(jobs, self._threads(), "worker threads of the dask cluster")  # refuses a count of none
+
+    def _threads(self):
+        return sum(self._client.nthreads().values())
+
+    @property
+    def asked(self):
+        """The tasks ``jobs`` asks to run at once (read again as workers join or leave)."""
+        return self._jobs if self._jobs > 0 else max(1, self._threads() + 1 + self._jobs)
 
     @property
     def slots(self):
-        if self._jobs > 0:
-            return self._jobs
-        return max(1, sum(self._client.nthreads().values()))  # read again as workers join or leave
+        return self.asked if self._tasks is None else max(1, min(self.asked, self._tasks))
 
     def submit(self, fn, *args):
         future = self._client.submit(fn, *args, pure=False)
@@ -131,43 +219,103 @@ def release():
     from joblib.externals.loky.reusable_executor import _executor
 
     if _executor is not None:
-        _executor.shutdown(wait=True, kill_workers=True)
+        _stop(_executor, wait=True)
+
+
+def _stop(executor, wait):
+    """Kill the workers of a loky executor; the tasks not started are dropped."""
+    with uninterrupted():
+        # loky's manager thread, shutting down with kill_workers, forgets the tasks not yet handed to a worker
+        # but not their ids (a KeyError and a traceback on stderr): take the ids back first
+        ids = getattr(executor, "_work_ids", None)
+        while ids is not None:
+            try:
+                ids.get_nowait()
+            except queue.Empty:
+                break
+        executor.shutdown(wait=wait, kill_workers=True)
 
 
 _ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
+PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
+
+
+def count_jobs(jobs, available, what="cores"):
+    """The number of workers ``jobs`` asks for, out of ``available``: joblib's rule for every backend.
+
+    ``jobs`` >= 1 is that many; -1 is all ``available``, -2 all but one, and so on (``available + 1 + jobs``).
+
+    Raises
+    ------
+    BevelsweepError
+        For 0, or a negative count that leaves no worker.
+    """
+    if jobs == 0:
+        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+    if jobs > 0:
+        return jobs
+    n = available + 1 + jobs
+    if n < 1:
+        raise BevelsweepError(f"--jobs {jobs}: a negative count is counted back from all {available} {what} "
+                              f"(-1: all, -2: all but one, as joblib counts), and {jobs} leaves none: use -1 to "
+                              f"-{available}, or a number of workers")
+    return n
+
+
+def _loky_workers(jobs, note):
+    """How many loky workers ``jobs`` asks for, at most PER_CORE per core."""
+    from joblib import cpu_count
+
+    cores = cpu_count()
+    n = count_jobs(jobs, cores)
+    if n > PER_CORE * cores:
+        if note is not None:
+            note(f"--jobs {jobs}: starting at most {PER_CORE * cores} workers, {PER_CORE} per core on these "
+                 f"{cores} cores (more would only compete for them)")
+        n = PER_CORE * cores
+    return n
 
 
 @contextmanager
-def workers(backend="loky", jobs=-1, scheduler=None):
+def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
     """The workers of a run: this process (jobs = 1), a loky process pool, or a dask.distributed cluster.
 
     ``backend = "dask"`` connects a ``dask.distributed.Client`` to ``scheduler`` (an address such as
     ``tcp://scheduler-host:8786``; None starts a local cluster).  Yields a pool with ``slots`` (how
     many tasks run at once), ``submit(fn, *args)`` (a future) and ``wait(futures)`` (the done ones).
     An exception inside the block (Ctrl-C included) stops the tasks in flight.
+
+    ``jobs`` counts as joblib does (:func:`count_jobs`); loky starts at most :data:`PER_CORE` workers per
+    core (with a ``note``), and neither backend runs more than ``tasks`` at once (the tasks that can run
+    together: a sweep's chunks).
     """
     if backend not in BACKENDS:
         raise BevelsweepError(f"unknown backend {backend!r}: must be one of {', '.join(BACKENDS)}")
     if jobs == 0:
-        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+        count_jobs(jobs, 1)
     if backend == "loky":
         if scheduler is not None:
             raise BevelsweepError("--scheduler needs --backend dask")
-        from joblib import effective_n_jobs
-
-        n = effective_n_jobs(jobs)
-        pool = _InProcess() if n == 1 else _Loky(n)
+        asked = _loky_workers(jobs, note)
+        n = asked if tasks is None else max(1, min(asked, tasks))
+        pool = _InProcess() if n == 1 else _Loky(n)  # a stop while it starts: release() stops the workers
+        pool.asked = asked
     else:
         try:
             from dask.distributed import Client
         except ImportError:
             raise BevelsweepError(f"the dask backend needs dask.distributed: {CLUSTER_HINT}") from None
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client()
+            # a local cluster's workers log only errors: a run stopped by Ctrl-C or SIGTERM is then one line
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client(silence_logs=logging.ERROR)
         except (OSError, TimeoutError) as exc:
             raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
-        pool = _Dask(client, jobs)
+        try:
+            pool = _Dask(client, jobs, tasks)
+        except BaseException:
+            client.close()
+            raise
     try:
         yield pool
     except BaseException:
@@ -177,4 +325,4 @@ def workers(backend="loky", jobs=-1, scheduler=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "BACKENDS", "CLUSTER_HINT"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]

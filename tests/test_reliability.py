@@ -1,0 +1,167 @@
+"""A run stopped at any moment: no process left behind, nothing finished lost, the resumed file the same.
+
+The main process of ``bevelsweep run -j 2`` is killed (SIGKILL) or terminated (SIGTERM) while its workers
+start, after its first piece is on disk, and half-way; then, after a short grace period, no process of its
+process group may be alive and none of its semaphores left, and the same sweep resumed gives the file of an
+uninterrupted run.
+"""
+
+import json
+import os
+import signal
+import socket
+import sys
+
+import pytest
+
+from bevelsweep.config import load_config
+from bevelsweep.io.parts import parts_dir
+from bevelsweep.sweeps.run import run_sweep
+from helpers import (
+    RELIABILITY, assert_same_file, group_processes, output_of, semaphores_of, start_bevelsweep, wait_until,
+)
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+KILL_SWEEP = ["integration.transient_periods=100", "integration.record_periods=20", "sweep.chunk_transient_periods=100",
+              "sweep.start=0.8", "sweep.stop=2.0", "sweep.points=48", "sweep.chunks=16"]
+ROWS = 48
+GRACE_S = 10  # the longest wait for the processes of a stopped run to go (they go at once; a loaded machine is slow)
+
+
+def _rows_on_disk(path):
+    """Rows in the part files of ``path`` (from their names: no file is opened)."""
+    done = 0
+    for part in parts_dir(path).glob("rows_*_*.h5"):
+        start, stop = (int(x) for x in part.stem.split("_")[1:])
+        done += stop - start
+    return done
+
+
+MOMENTS = {
+    "starting": lambda pid, path: len(group_processes(pid)) > 1,  # the workers are being started
+    "first piece": lambda pid, path: _rows_on_disk(path) > 0,
+    "half-way": lambda pid, path: _rows_on_disk(path) >= ROWS // 2,
+}
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    path = tmp_path_factory.mktemp("whole") / "whole.h5"
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=2, progress=False)
+    return path
+
+
+def _sets():
+    return [arg for s in KILL_SWEEP for arg in ("--set", s)]
+
+
+STOPS = [(signal.SIGKILL, "main", moment) for moment in MOMENTS] + [(signal.SIGTERM, "main", moment) for moment in MOMENTS] + [
+    (signal.SIGTERM, "group", "first piece"),  # systemd, a batch system: every process of the job
+    (signal.SIGINT, "group", "first piece"),   # Ctrl-C in a terminal: the whole foreground group
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, whom, moment", STOPS,
+                         ids=[f"{signal.Signals(s).name} to the {w}, {m}" for s, w, m in STOPS])
+def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, uninterrupted, sig, whom, moment):
+    path = tmp_path / "cut.h5"
+    child = start_bevelsweep("run", *_sets(), "-o", path, "-j", "2", "--no-progress", logs=tmp_path / "run")
+    try:
+        reached = wait_until(lambda: MOMENTS[moment](child.pid, path) or child.poll() is not None, 120)
+        assert reached and child.poll() is None, "the run ended before the moment: make the sweep longer"
+        locked = (tmp_path / "cut.h5.lock").exists()
+        if whom == "main":
+            os.kill(child.pid, sig)  # the main process only, as the OOM killer or `kill PID` does
+        else:
+            os.killpg(child.pid, sig)
+        child.wait(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    out, err = output_of(tmp_path / "run")
+    left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)
+    RELIABILITY["stops"] += 1
+    if left is not True:
+        RELIABILITY["orphaned processes"] += len(left)
+        os.killpg(child.pid, signal.SIGKILL)  # not to leave them to the next test
+    assert left is True, f"processes left behind: {left}"
+    assert semaphores_of(child.pid) == []
+    if sig == signal.SIGKILL:
+        assert child.returncode == -signal.SIGKILL
+    else:
+        assert child.returncode == 128 + sig
+        assert "Traceback" not in err and len(err.splitlines()) == 1, err
+        assert err.startswith("terminated (SIGTERM): " if sig == signal.SIGTERM else "interrupted: ")
+        kept = (f"the points finished so far are in {path}; run the same command again to resume" if path.exists()
+                else "no point was finished, and no file was written")  # stopped before its first piece
+        assert err.rstrip("\n").endswith(kept), err
+        assert out == ""
+    assert (tmp_path / "cut.h5.lock").exists() == (sig == signal.SIGKILL and locked)  # released, but by a killed run
+    notes = []
+    run_sweep(load_config(None, KILL_SWEEP), path=path, jobs=2, progress=False, note=notes.append)
+    assert_same_file(uninterrupted, path)
+    assert not (tmp_path / "cut.h5.lock").exists()
+    if sig == signal.SIGKILL and locked:  # the killed run's lock is stale: taken over, and said so
+        assert any(n.startswith(f"{path}.lock was left by PID {child.pid} on ") for n in notes), notes
+
+
+# --- two writers on one file ---------------------------------------------------------------------
+
+def _holder_pid(path):
+    from bevelsweep.io.output import lock_path
+
+    try:
+        return json.loads(lock_path(path).read_text()).get("pid")
+    except (OSError, ValueError):
+        return None
+
+
+@pytest.mark.slow
+def test_a_second_run_on_the_same_file_is_refused_at_once_and_the_first_goes_on(tmp_path, uninterrupted):
+    path = tmp_path / "one.h5"
+    first = start_bevelsweep("run", *_sets(), "-o", path, "-j", "1", "--no-progress", logs=tmp_path / "first")
+    seconds = [["run", *_sets(), "-o", path, "-j", "2", "--no-progress"],
+               ["run", *_sets(), "-o", path, "--overwrite", "--no-progress"],
+               ["orbit", "-o", path, "--overwrite"], ["mesh", "-o", path, "--overwrite"]]
+    try:
+        assert wait_until(lambda: _holder_pid(path) == first.pid or first.poll() is not None, 120)
+        assert first.poll() is None, "the first run ended before the second started: make the sweep longer"
+        started = [start_bevelsweep(*command, logs=tmp_path / f"second{i}") for i, command in enumerate(seconds)]
+        codes = [second.wait(timeout=120) for second in started]
+        still = first.poll() is None  # every second writer was refused while the first still ran: at once
+        assert first.wait(timeout=300) == 0
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+    for i, code in enumerate(codes):
+        out, err = output_of(tmp_path / f"second{i}")
+        RELIABILITY["races"] += 1
+        RELIABILITY["races lost"] += code != 2 or not still
+        assert code == 2 and out == "" and "Traceback" not in err
+        assert err == (f"Error: {path} is in use by PID {first.pid} on {socket.gethostname()} (bevelsweep "
+                       f"{' '.join(map(str, first.args[1:]))}, since {err.split(', since ')[1].split(')')[0]}): one "
+                       "file takes one writer; wait for that run to end or stop it, or choose another output file\n")
+    assert still, "a second writer was not refused before the first run ended"
+    out, err = output_of(tmp_path / "first")
+    assert err == "" and out.startswith(f"{path}: {ROWS}/{ROWS} points")
+    assert_same_file(uninterrupted, path)
+    assert not (tmp_path / "one.h5.lock").exists() and not (tmp_path / "one.h5.parts").exists()
+
+
+@pytest.mark.slow
+def test_two_runs_started_together_one_writes_the_file(tmp_path, uninterrupted):
+    path = tmp_path / "two.h5"
+    runs = [start_bevelsweep("run", *_sets(), "-o", path, "-j", "1", "--no-progress", logs=tmp_path / f"run{i}")
+            for i in range(2)]
+    codes = sorted(run.wait(timeout=300) for run in runs)
+    errors = [output_of(tmp_path / f"run{i}")[1] for i in range(2)]
+    RELIABILITY["races"] += 1
+    RELIABILITY["races lost"] += codes not in ([0, 2], [0, 0])
+    assert all("Traceback" not in e for e in errors)
+    # one took the lock; the other was refused at once, or (started after the first had finished) found it done
+    assert codes == [0, 2] and any("is in use by PID" in e for e in errors) or codes == [0, 0]
+    assert_same_file(uninterrupted, path)
