@@ -9,7 +9,7 @@ Example::
 import click
 
 from ..config import load_config
-from .options import config_options, run_options
+from .options import config_options, progress_default, run_options
 from .run import run
 
 
@@ -17,7 +17,7 @@ def basins(cfg, **kw):
     """Run (or resume) the basin map of ``cfg`` and print the summary line (the attractors and their fractions).
 
     The keywords are those of :func:`bevelsweep.commands.run.run` (output, jobs, backend, scheduler, progress,
-    overwrite, echo); returns the :class:`~bevelsweep.sweeps.basins.BasinsReport`.
+    overwrite, echo, as_json); returns the :class:`~bevelsweep.sweeps.basins.BasinsReport`.
     """
     from ..sweeps.basins import run_basins
 
@@ -27,7 +27,7 @@ def basins(cfg, **kw):
 @click.command("basins")
 @config_options
 @run_options
-def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite):
+def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite, as_json):
     """Which attractor each initial state reaches: a grid of starts over two state variables ([basins]).
 
     Every start runs the transient and the record of [integration] at the point of [parameters], the state
@@ -41,4 +41,4 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
     """
     basins(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
-           progress=progress, overwrite=overwrite, echo=click.echo)
+           progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)

@@ -1,9 +1,12 @@
-"""``bevelsweep info``: what a sweep, orbit, branch, plane or basin file holds.
+"""``bevelsweep info``: what a sweep, orbit, mesh, branch, plane or basin file holds.
+
+:func:`describe` reads a file into plain data (what ``--json`` prints); :func:`info` prints the
+same as lines for people.
 
 Example::
 
     bevelsweep info omega.h5
-    bevelsweep info plane_omega_F.h5
+    bevelsweep info plane_omega_F.h5 --json | jq .labels
     bevelsweep info basins_backside.h5
 """
 
@@ -12,6 +15,8 @@ from collections import Counter
 from pathlib import Path
 
 import click
+
+PLANE_LABELS = 10  # labels listed with their share of a plane (the text; --json lists them all)
 
 
 def label_intervals(value, label, done):
@@ -24,60 +29,16 @@ def label_intervals(value, label, done):
     return [(label[a], value[a], value[b - 1], b - a) for a, b in label_runs(label, done) if done[a]]
 
 
-def _grid_text(grid, unit="points"):
-    """"from 0.5 to 3 (100 points)" or "values [...]" for a [sweep] or [plane] grid."""
-    if grid.values:
-        return f"values {_value(grid.values)}"
-    return f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
-
-
-def _config_lines(f):
-    cfg = f.config
-    if cfg is None:
-        return [f"  configuration: does not load with this version ({f.config_error})"]
-    sw, m, it, par, pl, b = cfg.sweep, cfg.model, cfg.integration, cfg.parameters, cfg.plane, cfg.basins
-    swept = {"sweep": (sw.parameter,), "plane": (sw.parameter, pl.parameter)}.get(f.kind, ())
-    fixed = ", ".join(f"{name} = {_value(getattr(par, name))}" for name in par.__slots__ if name not in swept)
-    lines = []
-    if f.kind in ("sweep", "plane"):
-        chunks = (f"{f.chunk_start.size} chunks" if f.kind == "sweep" else
-                  f"{f.chunk_start.size // max(pl.size, 1)} chunk{'s' * (f.chunk_start.size != pl.size)} per row")
-        lines.append(f"  swept: {sw.parameter} {_grid_text(sw)}, direction {sw.direction}, "
-                     f"continuation {'on' if sw.continuation else 'off'}, {chunks}")
-    if f.kind == "plane":
-        lines.append(f"  rows: {pl.parameter} {_grid_text(pl, 'rows')}, a chain of continuation each")
-    if f.kind == "basins":
-        axes = " x ".join(f"{v} from {a:g} to {z:g} ({n})"
-                          for v, a, z, n in zip(b.variables, b.start, b.stop, b.points))
-        lines.append(f"  starts: {axes}, the other state variables at [initial]; same orbit to {b.tolerance:g}, "
-                     f"boxes overlapping by {b.box_overlap:g}")
-    friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
-    transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
-                 f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} recorded "
-                 "when settled)")
-    lines += [
-        f"  model: {m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling, friction {friction}",
-        f"  parameters: {fixed}",
-        f"  integration: {transient} + {it.record_periods} recorded periods, "
-        f"rtol {it.rtol:g}, atol {it.atol:g}; TLE {cfg.lyapunov.method if cfg.lyapunov.enabled else 'off'}",
-    ]
-    return lines
-
-
-def _value(v):
-    if isinstance(v, tuple):
-        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
-    return f"{v:g}"
-
+# --- the description: plain data -------------------------------------------------------------------------------
 
 def _counts(names, codes):
-    """``"412 ok, 3 diverged, 1 invalid"`` and the codes that are none of ``names`` ({code: count})."""
+    """{name: count} over ``codes`` in the order of ``names`` (zero counts left out), and the unknown codes."""
     c = Counter(int(x) for x in codes)
+    counted = {name: c[k] for k, name in names.items() if c.get(k)}
     unknown = {k: n for k, n in sorted(c.items()) if k not in names}
-    counted = [f"{c[k]} {name}" for k, name in names.items() if c.get(k)]
     if unknown:
-        counted.append(f"{sum(unknown.values())} invalid")
-    return ", ".join(counted), unknown
+        counted["invalid"] = sum(unknown.values())
+    return counted, unknown
 
 
 def _invalid(path, what, unknown, warn):
@@ -87,70 +48,93 @@ def _invalid(path, what, unknown, warn):
          "counted as invalid: the file is damaged, or written by a newer bevelsweep")
 
 
-def info(path, echo=print, warn=print):
-    """Print the summary of the sweep, orbit, branch, plane or basin file ``path``.
+def _config(toml):
+    """The stored configuration as data (None when it does not parse)."""
+    import tomllib
 
-    Config summary, points done, counts per motion class and status; for a sweep the intervals of each
-    n-p-q label along the swept parameter (one list per direction), for a plane the share of the grid
-    of each label, for a basin map the attractors with their basin fractions.  Status and motion codes
-    this version does not know are counted as "invalid", with a line to ``warn``.
+    try:
+        return tomllib.loads(toml)
+    except (tomllib.TOMLDecodeError, TypeError):
+        return None
+
+
+def describe(path, warn=print):
+    """What the bevelsweep file ``path`` holds, as plain data (dicts, lists, numbers, text).
+
+    Every kind: ``file``, ``kind``, ``version``, ``config`` (the stored configuration, section -> key ->
+    value). Sweeps, orbits, planes and basin maps: ``complete``, ``state``, ``points``, ``done``,
+    ``chunks``, ``chunks_done``, ``motion`` and ``status`` counts; a sweep its ``labels`` (per direction,
+    the runs of each label), a plane the share of each label, a basin map its ``attractors``, an orbit its
+    ``point``; a branch file its branches with their special points; a mesh file its contact ratio and
+    stiffness. Status and motion codes this version does not know are counted as "invalid", with a line
+    to ``warn``.
+
+    Raises
+    ------
+    BevelsweepError
+        For a missing file or one that is not a bevelsweep file.
     """
+    from ..errors import BevelsweepError
+    from ..io.files import file_kind, kinds_text
+
+    path = Path(path)
+    if not path.exists():
+        raise BevelsweepError(f"{path}: no such file")
+    if path.is_dir():
+        raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
+    kind = file_kind(path)
+    if kind == "branch":
+        return _branch(path)
+    if kind == "mesh":
+        return _mesh(path)
+    if kind not in ("sweep", "orbit", "plane", "basins"):
+        what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
+        raise BevelsweepError(f"{path} is {what}; bevelsweep info reads a {kinds_text()}")
+    return _table(path, kind, warn)
+
+
+def _table(path, kind, warn):
     from ..analysis.classify import MOTION_NAMES, Motion
-    from ..errors import BevelsweepError, Status
-    from ..io.files import file_kind
+    from ..errors import Status
+    from ..io.output import writer
     from ..io.read import read_sweep
     from ..sweeps.plan import DIRECTION_NAMES
 
-    from ..io.output import writer
-
-    kind = file_kind(path) if Path(path).is_file() else None
-    if kind == "branch":
-        _branch_info(path, echo)
-        return
-    if kind == "mesh":
-        raise BevelsweepError(f"{path} is a bevelsweep mesh file; bevelsweep info reads sweep, orbit, branch, plane "
-                              "and basins files (bevelsweep plot draws a mesh file)")
-    f = read_sweep(path, sections=False, what=kind if kind in ("plane", "basins") else None)
+    f = read_sweep(path, sections=False, what=kind)
     running = None if f.complete else writer(path)
-    state = ("complete" if f.complete else f"incomplete (being computed by {running})" if running
-             else "incomplete (run the same command again to resume)")
-    echo(f"{f.path}: bevelsweep {f.kind} file (bevelsweep {f.version}), {state}")
-    for line in _config_lines(f):
-        echo(line)
+    d = {"file": str(f.path), "kind": f.kind, "version": f.version, "complete": bool(f.complete),
+         "state": ("complete" if f.complete else f"incomplete (being computed by {running})" if running
+                   else "incomplete (run the same command again to resume)"),
+         "config": _config(f.config_toml), "config_error": f.config_error or None, "parameter": f.parameter,
+         "points": int(f.points), "done": int(f.done.sum()), "chunks": int(f.chunk_done.size),
+         "chunks_done": int(f.chunk_done.sum())}
+    d["_cfg"] = f.config  # for the text (not printed as data)
     done = f.done
-    what = "starts" if f.kind == "basins" else "points"
-    echo(f"  {what} done: {int(done.sum())} / {f.points} ({int(f.chunk_done.sum())} / {f.chunk_done.size} chunks)")
-    if not done.any():
-        return
     for what, names, codes in (("motion", {int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]),
                                ("status", {int(s): s.name.lower() for s in Status}, f.status[done])):
-        text, unknown = _counts(names, codes)
-        echo(f"  {what}: {text}")
+        d[what], unknown = _counts(names, codes)
         if unknown:
             _invalid(f.path, what, unknown, warn)
+    if not done.any():
+        return d
     if f.kind == "orbit":
-        _orbit_lines(f, echo)
-        return
-    if f.kind == "plane":
-        _plane_lines(path, echo)
-        return
-    if f.kind == "basins":
-        _basins_lines(path, echo)
-        return
-    directions = [None] if f.direction is None else list(DIRECTION_NAMES)
-    for sign in directions:
-        rows = slice(None) if sign is None else f.direction == sign
-        title = "labels" if sign is None else f"labels ({DIRECTION_NAMES[sign]})"
-        echo(f"  {title}:")
-        for lab, lo, hi, count in label_intervals(f.value[rows], f.label[rows], done[rows]):
-            span = f"{lo:g}" if count == 1 else f"{lo:g} – {hi:g}"
-            echo(f"    {lab}: {span} ({count} point{'s' if count != 1 else ''})")
+        d["point"] = _orbit(f)
+    elif f.kind == "plane":
+        d["labels"] = _plane(path)
+    elif f.kind == "basins":
+        d["attractors"] = _basins(path)
+    else:
+        directions = [None] if f.direction is None else list(DIRECTION_NAMES)
+        d["labels"] = []
+        for sign in directions:
+            rows = slice(None) if sign is None else f.direction == sign
+            runs = [{"label": str(lab), "from": float(lo), "to": float(hi), "points": int(count)}
+                    for lab, lo, hi, count in label_intervals(f.value[rows], f.label[rows], done[rows])]
+            d["labels"].append({"direction": None if sign is None else DIRECTION_NAMES[sign], "runs": runs})
+    return d
 
 
-PLANE_LABELS = 10  # labels listed with their share of a plane
-
-
-def _plane_lines(path, echo):
+def _plane(path):
     import numpy as np
 
     from ..io.plane import read_plane
@@ -159,104 +143,289 @@ def _plane_lines(path, echo):
     pf = read_plane(path)
     g = pf.grid
     label, done, back = pf.on_grid("label"), pf.on_grid("done"), pf.on_grid("back_impacts")
+    out = []
     for d, sign in enumerate(g.directions):
-        title = "label areas" if g.directions.size == 1 else f"label areas ({DIRECTION_NAMES[int(sign)]})"
         computed = done[d]
         if not computed.any():
             continue
         names, counts = np.unique(label[d][computed], return_counts=True)
         order = np.argsort(-counts, kind="stable")
         total = int(computed.sum())
-        shown = ", ".join(f"{names[i]} {100 * counts[i] / total:.1f} %" for i in order[:PLANE_LABELS])
-        rest = int(counts[order[PLANE_LABELS:]].sum())
-        more = f", {len(order) - PLANE_LABELS} others {100 * rest / total:.1f} %" if rest else ""
-        echo(f"  {title}, share of the {total} grid points: {shown}{more}")
-        echo(f"  back-side contact at {100 * np.count_nonzero(back[d][computed] > 0) / total:.1f} % of the grid points")
+        out.append({"direction": DIRECTION_NAMES[int(sign)] if g.directions.size == 2 else None, "points": total,
+                    "shares": [{"label": str(names[i]), "share": float(counts[i] / total)} for i in order],
+                    "back_contact_share": float(np.count_nonzero(back[d][computed] > 0) / total)})
     if g.directions.size == 2 and done.all():
-        echo(f"  up and down labels differ (hysteresis) at {100 * np.mean(label[0] != label[1]):.1f} % of the grid "
-             "points")
+        out.append({"hysteresis_share": float(np.mean(label[0] != label[1]))})
+    return out
 
 
-def _basins_lines(path, echo):
+def _basins(path):
+    from ..config import STATE_NAMES
     from ..io.basins import read_basins
 
     b = read_basins(path)
-    att, (v0, v1) = b.attractors, b.grid.variables
-    from ..config import STATE_NAMES
-
-    c0, c1 = STATE_NAMES.index(v0), STATE_NAMES.index(v1)
-    echo(f"  attractors ({att.size}, by decreasing basin):")
+    att, variables = b.attractors, b.grid.variables
+    cols = [STATE_NAMES.index(v) for v in variables]
+    out = []
     for i in range(att.size):
-        tle = "" if math.isnan(att.tle[i]) else f", TLE {att.tle[i]:.4g}"
         pts = att.points[i]
-        if pts.shape[0] == 0:
-            where = ""
-        elif pts.shape[0] <= 2:
-            where = ", Γn " + "; ".join(f"({p[c0]:.6g}, {p[c1]:.6g})" for p in pts) + f" in ({v0}, {v1})"
-        else:
-            where = (f", Γn in {v0} [{pts[:, c0].min():.4g}, {pts[:, c0].max():.4g}], "
-                     f"{v1} [{pts[:, c1].min():.4g}, {pts[:, c1].max():.4g}] ({pts.shape[0]} points)")
-        echo(f"    {i}: {att.label[i]}{tle}, basin {100 * att.fraction[i]:.2f} % ({att.count[i]} starts){where}")
+        out.append({"id": i, "label": str(att.label[i]), "tle": float(att.tle[i]), "fraction": float(att.fraction[i]),
+                    "count": int(att.count[i]), "variables": list(variables),
+                    "points": [[float(p[c]) for c in cols] for p in pts]})
+    return out
 
 
-def _orbit_lines(f, echo):
+def _orbit(f):
     from ..io.read import read_sweep
 
     full = read_sweep(f.path)
-    tle = "not computed" if math.isnan(f.tle[0]) else f"{f.tle[0]:.6g}"
-    echo(f"  point: {f.parameter} = {f.value[0]:g}: {f.label[0]}, TLE {tle}")
-    sizes = {name: s.point.size for name, s in full.sections.items()}
-    echo(f"  sections: {sizes['time']} stroboscopic, {sizes['drive']} drive-side and {sizes['back']} back-side "
-         "impact points")
+    point = {"parameter": f.parameter, "value": float(f.value[0]), "label": str(f.label[0]), "tle": float(f.tle[0]),
+             "sections": {name: int(s.point.size) for name, s in full.sections.items()}}
     if full.trajectory is not None:
         t = full.trajectory["t"]
-        span = f" over t = {t[0]:.6g} .. {t[-1]:.6g}" if t.size else ""
-        echo(f"  trajectory: {t.size} samples{span}")
+        point["trajectory"] = {"samples": int(t.size), "t_first": float(t[0]) if t.size else None,
+                               "t_last": float(t[-1]) if t.size else None}
+    return point
 
 
-def _branch_info(path, echo):
-    """The summary of a branch file: its start, and each branch with its special points."""
+def _branch(path):
     from ..io.branch import read_branch
-    from .continuation import special_line
 
     f = read_branch(path)
-    echo(f"{f.path}: bevelsweep branch file (bevelsweep {f.version}), {len(f.branches)} branch"
-         f"{'es' if len(f.branches) != 1 else ''} in {f.parameter}")
-    echo(f"  start: {f.start}")
-    if f.config is not None:
-        c = f.config.continuation
-        echo(f"  continuation: {c.parameter} in [{c.min:g}, {c.max:g}], steps {c.min_step:g} .. {c.max_step:g}, "
-             f"tolerance {c.tolerance:g}, located to {c.locate_tolerance:g}, grazing: {c.grazing}")
-    else:
-        echo(f"  configuration: does not load with this version ({f.config_error})")
+    d = {"file": str(f.path), "kind": "branch", "version": f.version, "parameter": f.parameter, "start": f.start,
+         "sweep_file": f.sweep_file or None, "config": _config(f.config_toml), "branches": []}
+    d["_cfg"], d["config_error"] = f.config, f.config_error or None
     for br in f.branches:
         lam, stable = br.data[f.parameter], br.data["stable"].astype(bool)
-        echo(f"  branch {br.name}: period {br.period}, {lam.size} points, {f.parameter} {lam.min():.6g} .. "
-             f"{lam.max():.6g}, {int(stable.sum())} stable ({br.origin})")
-        for direction, reason in br.stops.items():
-            echo(f"    ends ({direction}): {reason}")
         sp = br.special
-        for i in range(sp["kind"].size):
-            if sp["kind"][i] in ("start", "end"):
+        special = [{"kind": str(sp["kind"][i]), "value": float(sp[f.parameter][i]),
+                    "multiplier": [float(sp["multiplier_real"][i]), float(sp["multiplier_imag"][i])],
+                    "bracket": float(sp["bracket"][i]), "note": str(sp["note"][i])}
+                   for i in range(sp["kind"].size)]
+        d["branches"].append({"name": br.name, "period": int(br.period), "points": int(lam.size),
+                              "min": float(lam.min()), "max": float(lam.max()), "stable": int(stable.sum()),
+                              "origin": br.origin, "stops": dict(br.stops), "special": special})
+    return d
+
+
+def _mesh(path):
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        t, g = dict(f["tables"].attrs), dict(f["geometry"].attrs)
+        toml = f.attrs.get("config_toml")
+        version = str(f.attrs.get("bevelsweep_version", ""))
+    num = lambda x: [float(v) for v in x] if hasattr(x, "__len__") else float(x)  # noqa: E731
+    return {"file": str(path), "kind": "mesh", "version": version,
+            "config": _config(str(toml)) if toml is not None else None,
+            "contact_ratio": float(t["contact_ratio"]), "double_zone_fraction": float(t["double_zone_fraction"]),
+            "k_mean_N_per_m": float(t["k_mean_N_per_m"]), "k_min_N_per_m": float(t["k_min_N_per_m"]),
+            "k_max_N_per_m": float(t["k_max_N_per_m"]), "slices": int(t["slices"]),
+            "friction_signs": str(t.get("friction_signs", "")), "base_pitch_mm": float(t["base_pitch_mm"]),
+            "teeth": [int(z) for z in g["teeth"]], "pitch_angle_deg": num(g["pitch_angle_deg"]),
+            "face_width_mm": float(g["face_width_mm"]), "outer_cone_distance_mm": float(g["outer_cone_distance_mm"]),
+            "load_share": {p: float(t[f"load_{p}"]) for p in "ABCD" if f"load_{p}" in t}}
+
+
+# --- the lines for people ------------------------------------------------------------------------------------
+
+def _grid_text(grid, unit="points"):
+    """"from 0.5 to 3 (100 points)" or "values [...]" for a [sweep] or [plane] grid."""
+    if grid.values:
+        return f"values {_value(grid.values)}"
+    return f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
+
+
+def _value(v):
+    if isinstance(v, tuple):
+        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+    return f"{v:g}"
+
+
+def _config_lines(d):
+    cfg = d["_cfg"]
+    if cfg is None:
+        return [f"  configuration: does not load with this version ({d['config_error']})"]
+    kind = d["kind"]
+    sw, m, it, par, pl, b = cfg.sweep, cfg.model, cfg.integration, cfg.parameters, cfg.plane, cfg.basins
+    swept = {"sweep": (sw.parameter,), "plane": (sw.parameter, pl.parameter)}.get(kind, ())
+    fixed = ", ".join(f"{name} = {_value(getattr(par, name))}" for name in par.__slots__ if name not in swept)
+    lines = []
+    if kind in ("sweep", "plane"):
+        chunks = (f"{d['chunks']} chunks" if kind == "sweep" else
+                  f"{d['chunks'] // max(pl.size, 1)} chunk{'s' * (d['chunks'] != pl.size)} per row")
+        lines.append(f"  swept: {sw.parameter} {_grid_text(sw)}, direction {sw.direction}, "
+                     f"continuation {'on' if sw.continuation else 'off'}, {chunks}")
+    if kind == "plane":
+        lines.append(f"  rows: {pl.parameter} {_grid_text(pl, 'rows')}, a chain of continuation each")
+    if kind == "basins":
+        axes = " x ".join(f"{v} from {a:g} to {z:g} ({n})"
+                          for v, a, z, n in zip(b.variables, b.start, b.stop, b.points))
+        lines.append(f"  starts: {axes}, the other state variables at [initial]; same orbit to {b.tolerance:g}, "
+                     f"boxes overlapping by {b.box_overlap:g}")
+    friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
+    transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
+                 f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} recorded "
+                 "when settled)")
+    exponent = (f"TLE {cfg.lyapunov.method}" if cfg.lyapunov.enabled else
+                "TLE of periodic orbits only (their Floquet exponent; [lyapunov] off for the others)")
+    lines += [
+        f"  model: {m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling, friction {friction}",
+        f"  parameters: {fixed}",
+        f"  integration: {transient} + {it.record_periods} recorded periods, "
+        f"rtol {it.rtol:g}, atol {it.atol:g}; {exponent}",
+    ]
+    return lines
+
+
+def text_lines(d):
+    """The lines ``bevelsweep info`` prints for the description ``d`` of :func:`describe`."""
+    if d["kind"] == "branch":
+        return _branch_lines(d)
+    if d["kind"] == "mesh":
+        return _mesh_lines(d)
+    lines = [f"{d['file']}: bevelsweep {d['kind']} file (bevelsweep {d['version']}), {d['state']}",
+             *_config_lines(d)]
+    what = "starts" if d["kind"] == "basins" else "points"
+    lines.append(f"  {what} done: {d['done']} / {d['points']} ({d['chunks_done']} / {d['chunks']} chunks)")
+    if not d["done"]:
+        return lines
+    for what in ("motion", "status"):
+        lines.append(f"  {what}: " + ", ".join(f"{n} {name}" for name, n in d[what].items()))
+    if d["kind"] == "orbit":
+        return lines + _orbit_lines(d["point"])
+    if d["kind"] == "plane":
+        return lines + _plane_lines(d["labels"])
+    if d["kind"] == "basins":
+        return lines + _basins_lines(d["attractors"])
+    for block in d["labels"]:
+        lines.append("  labels:" if block["direction"] is None else f"  labels ({block['direction']}):")
+        for run in block["runs"]:
+            span = f"{run['from']:g}" if run["points"] == 1 else f"{run['from']:g} – {run['to']:g}"
+            lines.append(f"    {run['label']}: {span} ({run['points']} point{'s' if run['points'] != 1 else ''})")
+    return lines
+
+
+def _plane_lines(blocks):
+    lines = []
+    for block in blocks:
+        if "hysteresis_share" in block:
+            lines.append(f"  up and down labels differ (hysteresis) at {100 * block['hysteresis_share']:.1f} % of "
+                         "the grid points")
+            continue
+        title = "label areas" if block["direction"] is None else f"label areas ({block['direction']})"
+        shares = block["shares"]
+        shown = ", ".join(f"{s['label']} {100 * s['share']:.1f} %" for s in shares[:PLANE_LABELS])
+        rest = sum(s["share"] for s in shares[PLANE_LABELS:])
+        more = f", {len(shares) - PLANE_LABELS} others {100 * rest:.1f} %" if len(shares) > PLANE_LABELS else ""
+        lines.append(f"  {title}, share of the {block['points']} grid points: {shown}{more}")
+        lines.append(f"  back-side contact at {100 * block['back_contact_share']:.1f} % of the grid points")
+    return lines
+
+
+def _basins_lines(attractors):
+    lines = [f"  attractors ({len(attractors)}, by decreasing basin):"]
+    for a in attractors:
+        tle = "" if math.isnan(a["tle"]) else f", TLE {a['tle']:.4g}"
+        pts, (v0, v1) = a["points"], a["variables"]
+        if not pts:
+            where = ""
+        elif len(pts) <= 2:
+            where = ", Γn " + "; ".join(f"({p[0]:.6g}, {p[1]:.6g})" for p in pts) + f" in ({v0}, {v1})"
+        else:
+            x, y = [p[0] for p in pts], [p[1] for p in pts]
+            where = (f", Γn in {v0} [{min(x):.4g}, {max(x):.4g}], {v1} [{min(y):.4g}, {max(y):.4g}] "
+                     f"({len(pts)} points)")
+        lines.append(f"    {a['id']}: {a['label']}{tle}, basin {100 * a['fraction']:.2f} % ({a['count']} starts)"
+                     f"{where}")
+    return lines
+
+
+def _orbit_lines(p):
+    tle = "not computed" if math.isnan(p["tle"]) else f"{p['tle']:.6g}"
+    s = p["sections"]
+    lines = [f"  point: {p['parameter']} = {p['value']:g}: {p['label']}, TLE {tle}",
+             f"  sections: {s['time']} stroboscopic, {s['drive']} drive-side and {s['back']} back-side impact points"]
+    if "trajectory" in p:
+        t = p["trajectory"]
+        span = f" over t = {t['t_first']:.6g} .. {t['t_last']:.6g}" if t["samples"] else ""
+        lines.append(f"  trajectory: {t['samples']} samples{span}")
+    return lines
+
+
+def _branch_lines(d):
+    from .continuation import special_line
+
+    n = len(d["branches"])
+    lines = [f"{d['file']}: bevelsweep branch file (bevelsweep {d['version']}), {n} branch"
+             f"{'es' if n != 1 else ''} in {d['parameter']}", f"  start: {d['start']}"]
+    cfg = d["_cfg"]
+    if cfg is not None:
+        c = cfg.continuation
+        lines.append(f"  continuation: {c.parameter} in [{c.min:g}, {c.max:g}], steps {c.min_step:g} .. "
+                     f"{c.max_step:g}, tolerance {c.tolerance:g}, located to {c.locate_tolerance:g}, grazing: "
+                     f"{c.grazing}")
+    else:
+        lines.append(f"  configuration: does not load with this version ({d['config_error']})")
+    for br in d["branches"]:
+        lines.append(f"  branch {br['name']}: period {br['period']}, {br['points']} points, {d['parameter']} "
+                     f"{br['min']:.6g} .. {br['max']:.6g}, {br['stable']} stable ({br['origin']})")
+        for direction, reason in br["stops"].items():
+            lines.append(f"    ends ({direction}): {reason}")
+        for sp in br["special"]:
+            if sp["kind"] in ("start", "end"):
                 continue
-            mu = complex(sp["multiplier_real"][i], sp["multiplier_imag"][i])
-            echo("    " + special_line(sp["kind"][i], float(sp[f.parameter][i]), f.parameter, mu,
-                                       float(sp["bracket"][i]), sp["note"][i]))
+            lines.append("    " + special_line(sp["kind"], sp["value"], d["parameter"], complex(*sp["multiplier"]),
+                                               sp["bracket"], sp["note"]))
+    return lines
+
+
+def _mesh_lines(d):
+    return [f"{d['file']}: bevelsweep mesh file (bevelsweep {d['version']})",
+            f"  pair: teeth {d['teeth'][0]} / {d['teeth'][1]}, pitch angles {d['pitch_angle_deg'][0]:.4g} / "
+            f"{d['pitch_angle_deg'][1]:.4g} deg, face width {d['face_width_mm']:g} mm, outer cone distance "
+            f"{d['outer_cone_distance_mm']:.5g} mm, {d['slices']} slices",
+            f"  contact ratio {d['contact_ratio']:.5g} (double-contact share of the cycle "
+            f"{d['double_zone_fraction']:.4g})",
+            f"  mesh stiffness: mean {d['k_mean_N_per_m']:.4g} N/m, min {d['k_min_N_per_m']:.4g}, max "
+            f"{d['k_max_N_per_m']:.4g} (ratio {d['k_max_N_per_m'] / d['k_min_N_per_m']:.3g}); friction signs "
+            f"{d['friction_signs']}",
+            "  load shares: " + ", ".join(f"L({p}) = {v:.4g}" for p, v in d["load_share"].items())]
+
+
+def info(path, echo=print, warn=print):
+    """Print the summary of the bevelsweep file ``path`` (:func:`describe`, as lines); returns the description."""
+    d = describe(path, warn)
+    for line in text_lines(d):
+        echo(line)
+    return d
+
+
+def public(d):
+    """The description without what only the text needs (the loaded Config objects)."""
+    return {k: v for k, v in d.items() if not k.startswith("_")}
 
 
 @click.command("info")
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
-def command(file):
-    """What a sweep, orbit, branch, plane or basin file holds: configuration, points done, motion classes, labels.
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the description as one JSON object on stdout (the configuration included).")
+def command(file, as_json):
+    """What a sweep, orbit, mesh, branch, plane or basin file holds: configuration, points done, labels.
 
-    A sweep: the intervals of each label; a branch file: its branches and special points; a plane: the share of
-    the grid of each label; a basin map: the attractors with their basin fractions.
+    A sweep: the intervals of each label; an orbit: its label and sections; a mesh file: the contact ratio and
+    the stiffness; a branch file: its branches and special points; a plane: the share of the grid of each label;
+    a basin map: the attractors with their basin fractions.
 
     \b
     Example:
       bevelsweep info omega.h5
+      bevelsweep info omega.h5 --json
       bevelsweep info basins_backside.h5
     """
-    from .options import echo_err
+    from .options import echo_err, echo_json
 
-    info(file, echo=click.echo, warn=echo_err)
+    if as_json:
+        echo_json(public(describe(file, warn=echo_err)))
+    else:
+        info(file, echo=click.echo, warn=echo_err)

@@ -61,8 +61,45 @@ def run_options(command):
         click.option("--scheduler", metavar="ADDRESS",
                      help="Address of the dask scheduler, e.g. tcp://scheduler-host:8786 (default: a local "
                           "cluster)."),
-        click.option("--progress/--no-progress", default=True, help="Show a progress bar on stderr."),
+        click.option("--progress/--no-progress", default=None,
+                     help="Show a progress bar on stderr (default: only when stderr is a terminal, so that logs "
+                          "stay free of it)."),
         click.option("--overwrite", is_flag=True, help="Replace an existing result file instead of resuming it."),
+        json_option("the summary of the run"),
     ]):
         command = option(command)
     return command
+
+
+def json_option(what):
+    """``--json``: ``what`` as one JSON object on stdout instead of the lines for people."""
+    return click.option("--json", "as_json", is_flag=True,
+                        help=f"Print {what} as one JSON object on stdout (for scripts and pipes).")
+
+
+def progress_default(progress):
+    """``--progress/--no-progress`` as given, else whether stderr is a terminal."""
+    import sys
+
+    return sys.stderr.isatty() if progress is None else bool(progress)
+
+
+def echo_json(data):
+    """``data`` as one line of JSON on stdout (NaN and infinities as null, paths as text)."""
+    import json
+    import math
+
+    def clean(x):
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {str(k): clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        if isinstance(x, Path):
+            return str(x)
+        if hasattr(x, "item") and not isinstance(x, (str, bytes)):  # a numpy scalar
+            return clean(x.item())
+        return x
+
+    click.echo(json.dumps(clean(data), ensure_ascii=False, allow_nan=False))

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from ..config import load_config
-from .options import config_options
+from .options import config_options, json_option
 
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
@@ -35,17 +35,37 @@ def summary_lines(result, cfg):
     periods = result.strobe.shape[0]
     name = MOTION_NAMES[Motion(result.motion)]
     label = result.label if result.label == name else f"{result.label} ({name})"
+    settled = " (settled)" if cfg.integration.transient_mode == "converged" and result.orbit.shape[0] else ""
     lines = [
         f"{cfg.sweep.parameter} = {swept_value(cfg):g}: {label}, TLE {tle}",
-        f"  recorded {periods} mesh periods after {cfg.integration.transient_periods} transient: "
+        f"  recorded {periods} mesh periods after {result.transient} transient{settled}: "
         f"{result.drive_t.size} drive-side and {result.back_t.size} back-side impacts",
         f"  status: {result.message}",
         f"  {result.steps} steps ({result.rejected} rejected), {result.events} events, {result.wall_time:.2f} s",
     ]
+    if result.multipliers.size:
+        mu = result.multipliers[0]
+        lines.insert(3, f"  periodic orbit refined by Newton (residual {result.orbit_residual:.2g}): largest Floquet "
+                        f"multiplier {mu.real:.6g}{mu.imag:+.6g}i, |mu| = {abs(mu):.6g}")
     return lines
 
 
-def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print):
+def point_data(result, cfg):
+    """The results of one point as plain data (``orbit --json``)."""
+    from ..analysis.classify import MOTION_NAMES, Motion
+
+    return {"parameter": cfg.sweep.parameter, "value": swept_value(cfg), "label": result.label, "n": result.n,
+            "p": result.p, "q": result.q, "motion": MOTION_NAMES[Motion(result.motion)],
+            "status": result.message, "tle": result.tle, "tle_error": result.tle_error,
+            "multipliers": [[float(m.real), float(m.imag)] for m in result.multipliers],
+            "orbit_residual": result.orbit_residual, "transient_periods": result.transient,
+            "recorded_periods": int(result.strobe.shape[0]), "drive_impacts": int(result.drive_t.size),
+            "back_impacts": int(result.back_t.size), "x_n_max": result.x_n_max, "x_n_min": result.x_n_min,
+            "steps": result.steps, "rejected": result.rejected, "events": result.events,
+            "wall_time_s": result.wall_time}
+
+
+def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_json=False):
     """Simulate the point of ``cfg`` with its dense trajectory; print a summary, write the file, plot.
 
     Parameters
@@ -57,6 +77,7 @@ def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print):
     plot_dir : path, optional, figures from ``bevelsweep.plotting.orbit.plot_orbit_file``
     overwrite : bool, replace an existing bevelsweep file at ``output`` (never anything else)
     echo : callable, receives each printed string
+    as_json : bool, print :func:`point_data` (with the files written) as one JSON object instead of the lines
 
     Returns
     -------
@@ -85,28 +106,36 @@ def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print):
         output, overwrite=overwrite, protect=(config_file(cfg),), room=(samples * SAMPLE_MEMORY, samples * SAMPLE_FILE,
                                                                          what))
     with owned:  # checked and locked before the point is computed
-        return _orbit(cfg, output, plot_dir, overwrite, echo)
+        return _orbit(cfg, output, plot_dir, overwrite, echo, as_json)
 
 
-def _orbit(cfg, output, plot_dir, overwrite, echo):
+def _orbit(cfg, output, plot_dir, overwrite, echo, as_json):
     from ..io.orbit import write_orbit
     from ..analysis.point import mesh_tables, simulate_point
+    from .options import echo_err, echo_json
 
     result = simulate_point(cfg, trajectory=True)
-    for line in summary_lines(result, cfg):
-        echo(line)
+    if not as_json:
+        for line in summary_lines(result, cfg):
+            echo(line)
+    wrote = []
     if output is not None:
         write_orbit(output, cfg, result, value=swept_value(cfg), tables=mesh_tables(cfg), overwrite=overwrite)
-        echo(f"  wrote {output}")
+        wrote.append(Path(output))
+        if not as_json:
+            echo(f"  wrote {output}")
     if plot_dir is not None:
         if importlib.util.find_spec(PLOT_MODULE) is None:
-            echo(f"  no figures: {PLOT_MODULE} is not available in this installation")
+            (echo_err if as_json else echo)(f"  no figures: {PLOT_MODULE} is not available in this installation")
         else:
             from importlib import import_module
 
-            written = import_module(PLOT_MODULE).plot_orbit_file(output, plot_dir)
-            for p in written or ():
-                echo(f"  wrote {p}")
+            for p in import_module(PLOT_MODULE).plot_orbit_file(output, plot_dir) or ():
+                wrote.append(Path(p))
+                if not as_json:
+                    echo(f"  wrote {p}")
+    if as_json:
+        echo_json({**point_data(result, cfg), "files": [str(p) for p in wrote]})
     return result
 
 
@@ -119,7 +148,8 @@ def _orbit(cfg, output, plot_dir, overwrite, echo):
               help="Write PNG figures of the orbit into DIR (and the orbit file, as DIR/orbit.h5 without -o).")
 @click.option("--overwrite", is_flag=True, help="Replace an existing bevelsweep file at the output (never another "
                                                  "file).")
-def command(config, overrides, output, plot_dir, overwrite):
+@json_option("the results of the point (label, multipliers, TLE, impacts, the files written)")
+def command(config, overrides, output, plot_dir, overwrite, as_json):
     """One operating point: trajectory, Poincaré sections, n-p-q label and TLE (paper §4).
 
     \b
@@ -127,4 +157,5 @@ def command(config, overrides, output, plot_dir, overwrite):
       bevelsweep orbit configs/case_drive.toml -o drive.h5 --plot figures/
       bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
     """
-    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo)
+    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo,
+          as_json=as_json)

@@ -14,13 +14,14 @@ import click
 
 from ..config import load_config
 from ..errors import WorkerLost
-from .options import config_options, echo_err, run_options
+from .options import config_options, echo_err, echo_json, progress_default, run_options
 
 
-def launch(runner, cfg, *, output=None, echo=print, **kw):
-    """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary line, and stop the workers after it.
+def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
+    """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary, and stop the workers after it.
 
-    An interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.
+    The summary is one line for people, or with ``as_json`` the report as one JSON object on stdout. An
+    interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.
     """
     from ..sweeps.workers import release
 
@@ -37,12 +38,15 @@ def launch(runner, cfg, *, output=None, echo=print, **kw):
         raise WorkerLost(f"{exc}; {kept}") from exc
     finally:
         release()
-    echo(report.summary())
+    if as_json:
+        echo_json(report.as_dict())
+    else:
+        echo(report.summary())
     return report
 
 
 def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
-        echo=print, runner=None):
+        echo=print, runner=None, as_json=False):
     """Run (or resume) the sweep or plane of ``cfg`` and print the summary line.
 
     Parameters
@@ -51,6 +55,7 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     output : path, optional, the result file (default ``cfg.output_path()``)
     jobs, backend, scheduler, progress, overwrite : as :func:`bevelsweep.sweeps.run.run_plan`
     echo : callable, receives each printed string
+    as_json : bool, print the report as JSON on stdout instead of the summary line
     runner : callable, optional, what runs: :func:`bevelsweep.sweeps.run.run_sweep` (the default) or
         :func:`bevelsweep.sweeps.basins.run_basins`
 
@@ -61,14 +66,14 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     if runner is None:
         from ..sweeps.run import run_sweep as runner
 
-    return launch(runner, cfg, output=output, echo=echo, jobs=jobs, backend=backend, scheduler=scheduler,
-                  progress=progress, overwrite=overwrite)
+    return launch(runner, cfg, output=output, echo=echo, as_json=as_json, jobs=jobs, backend=backend,
+                  scheduler=scheduler, progress=progress, overwrite=overwrite)
 
 
 @click.command("run")
 @config_options
 @run_options
-def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite):
+def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite, as_json):
     """Sweep one parameter (the [sweep] section) into a resumable HDF5 file; with [plane] parameter, a plane.
 
     Without CONFIG the default sweep runs: omega from 0.5 to 3, the paper's Fig. 13. With a second, outer,
@@ -83,4 +88,4 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep run configs/plane_omega_F.toml
     """
     run(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
-        progress=progress, overwrite=overwrite, echo=click.echo)
+        progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)

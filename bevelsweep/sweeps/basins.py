@@ -37,6 +37,13 @@ class BasinsReport:
         return (f"{self.path}: {self.done}/{self.starts} starts, {len(self.attractors)} "
                 f"attractor{'s' * (len(self.attractors) != 1)}: {found}{resumed}")
 
+    def as_dict(self):
+        """The report as plain data (``basins --json``)."""
+        return {"file": str(self.path), "starts": self.starts, "done": self.done, "complete": self.done == self.starts,
+                "chunks": self.chunks, "chunks_skipped": self.chunks_skipped,
+                "attractors": [{"label": label, "fraction": fraction, "count": count}
+                               for label, fraction, count in self.attractors]}
+
 
 def run_basins(cfg, *, path, **kw):
     """Run (or resume) the basin map of ``cfg`` into the HDF5 file ``path``.

@@ -142,6 +142,12 @@ class SweepReport:
         resumed = f", {self.chunks_skipped} of {self.chunks} chunks were already done" if self.chunks_skipped else ""
         return f"{self.path}: {self.done}/{self.points} points: {classes}; {failed}{resumed}"
 
+    def as_dict(self):
+        """The report as plain data (``run --json``)."""
+        return {"file": str(self.path), "points": self.points, "done": self.done, "complete": self.done == self.points,
+                "chunks": self.chunks, "chunks_run": self.chunks_run, "chunks_skipped": self.chunks_skipped,
+                "motion": dict(self.motion), "failed": dict(self.status)}
+
 
 def _report(path, plan, ran, skipped):
     from ..io.read import read_sweep
