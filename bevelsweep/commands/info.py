@@ -74,22 +74,13 @@ def describe(path, warn=print):
     BevelsweepError
         For a missing file or one that is not a bevelsweep file.
     """
-    from ..errors import BevelsweepError
-    from ..io.files import file_kind, kinds_text
+    from ..io.files import known_kind
 
-    path = Path(path)
-    if not path.exists():
-        raise BevelsweepError(f"{path}: no such file")
-    if path.is_dir():
-        raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
-    kind = file_kind(path)
+    kind = known_kind(path, "bevelsweep info reads")
     if kind == "branch":
         return _branch(path)
     if kind == "mesh":
         return _mesh(path)
-    if kind not in ("sweep", "orbit", "plane", "basins"):
-        what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
-        raise BevelsweepError(f"{path} is {what}; bevelsweep info reads a {kinds_text()}")
     return _table(path, kind, warn)
 
 

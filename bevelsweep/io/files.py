@@ -93,6 +93,21 @@ def new_file(path):
         raise
 
 
+def known_kind(path, verb):
+    """The kind of the bevelsweep file ``path`` (a key of :data:`FILE_KINDS`), or one clean error naming what
+    ``verb`` (e.g. "plot", "bevelsweep info reads") accepts: a missing path, a directory, another file."""
+    path = Path(path)
+    if not path.exists():
+        raise BevelsweepError(f"{path}: no such file")
+    if path.is_dir():
+        raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
+    kind = file_kind(path)
+    if kind not in FILE_KINDS:
+        what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
+        raise BevelsweepError(f"{path} is {what}; {verb} a {kinds_text()}")
+    return kind
+
+
 def file_kind(path):
     """The ``kind`` attribute of a bevelsweep file, None for another HDF5 file."""
     try:

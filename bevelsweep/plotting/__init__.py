@@ -33,19 +33,9 @@ def default_out_dir(path):
 
 def file_kind(path):
     """"sweep", "orbit", "mesh", "branch", "plane" or "basins"; raises :class:`BevelsweepError` for anything else."""
-    from ..errors import BevelsweepError
-    from ..io.files import FILE_KINDS, file_kind, kinds_text
+    from ..io.files import known_kind
 
-    path = Path(path)
-    if not path.exists():
-        raise BevelsweepError(f"{path}: no such file")
-    if path.is_dir():
-        raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
-    kind = file_kind(path)
-    if kind not in FILE_KINDS:
-        what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
-        raise BevelsweepError(f"{path} is {what}; plot a {kinds_text()}")
-    return kind
+    return known_kind(path, "plot")
 
 
 def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr, sweep=None, style=None):
