@@ -93,3 +93,19 @@ def test_info_json_of_a_damaged_code_warns_on_stderr_only(files, tmp_path):
     done = bevelsweep("info", path, "--json")
     data = _json(done)
     assert data["motion"]["invalid"] == 1 and "42" in done.stderr
+
+
+def test_shell_completion_offers_the_config_keys(tmp_path):
+    import os
+    import subprocess
+
+    from helpers import _script
+
+    env = dict(os.environ, COMP_WORDS="bevelsweep run --set sweep.po", COMP_CWORD="3",
+               _BEVELSWEEP_COMPLETE="bash_complete")
+    done = subprocess.run([_script()], env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["plain,sweep.points="]
+    env["COMP_WORDS"] = "bevelsweep orbit --set initial."
+    offered = subprocess.run([_script()], env=env, capture_output=True, text=True, timeout=60).stdout.split()
+    assert "plain,initial.x_n=" in offered and len(offered) == 14

@@ -32,6 +32,18 @@ class KeyValue(click.ParamType):
             self.fail(f"{value!r} {exc.reason}", param, ctx)
         return value
 
+    def shell_complete(self, ctx, param, incomplete):
+        """Complete ``section.key=`` from the keys of the configuration (click's shell completion)."""
+        from dataclasses import fields
+
+        from click.shell_completion import CompletionItem
+
+        from ..config import SECTIONS
+
+        keys = [f"{name}.{f.name}=" for name, cls in SECTIONS.items() for f in fields(cls)
+                if not f.name.startswith("_") and f.name != "SECTION"]
+        return [CompletionItem(k, type="plain") for k in keys if k.startswith(incomplete)]
+
 
 def config_options(command):
     """The CONFIG argument and the repeatable ``--set`` option that every command on a config takes."""
