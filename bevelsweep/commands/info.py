@@ -200,12 +200,9 @@ def _branch(path):
 
 
 def _mesh(path):
-    import h5py
+    from ..io.mesh import read_attributes
 
-    with h5py.File(path, "r") as f:
-        t, g = dict(f["tables"].attrs), dict(f["geometry"].attrs)
-        toml = f.attrs.get("config_toml")
-        version = str(f.attrs.get("bevelsweep_version", ""))
+    t, g, toml, version = read_attributes(path)
     num = lambda x: [float(v) for v in x] if hasattr(x, "__len__") else float(x)  # noqa: E731
     return {"file": str(path), "kind": "mesh", "version": version,
             "config": _config(str(toml)) if toml is not None else None,

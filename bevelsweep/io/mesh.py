@@ -96,6 +96,15 @@ def read_config_toml(path):
     return None if toml is None else str(toml)
 
 
+def read_attributes(path):
+    """The summary a mesh file carries as attributes: ``(tables, geometry, config_toml, version)``, the first two
+    as plain dicts (what ``bevelsweep info`` shows without rebuilding the tables)."""
+    with h5py.File(path, "r") as f:
+        toml = f.attrs.get("config_toml")
+        return (dict(f["tables"].attrs), dict(f["geometry"].attrs), None if toml is None else str(toml),
+                str(f.attrs.get("bevelsweep_version", "")))
+
+
 def read_tables(path):
     """Rebuild the :class:`MeshTables` stored in a mesh file."""
     with h5py.File(path, "r") as f:
