@@ -5,3 +5,10 @@ Mechanism and Machine Theory 171 (2022) 104779.
 """
 
 __version__ = "0.1.0"
+
+
+def read(path):
+    """Any bevelsweep file as an ``xarray.DataTree`` (see :func:`bevelsweep.io.xarray.read`)."""
+    from .io.xarray import read as _read
+
+    return _read(path)

@@ -22,7 +22,7 @@ import traceback
 import click
 
 from bevelsweep import __version__
-from bevelsweep.commands import basins, continuation, export, info, mesh, orbit, plot, run
+from bevelsweep.commands import basins, continuation, export, info, mesh, orbit, plot, run, units
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
 from bevelsweep.errors import BevelsweepError, WorkerLost
@@ -92,6 +92,6 @@ def main():
     """
 
 
-for _module in (mesh, orbit, run, basins, continuation, plot, info, export):
+for _module in (mesh, orbit, run, basins, continuation, plot, info, export, units):
     _module.command.params.append(_debug_option())  # --debug after the command's name too
     main.add_command(_module.command)

@@ -371,7 +371,11 @@ _XYZ = _List(_real(ge=0), 3, "x, y, z", broadcast=True)  # the bearing triples o
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ParametersConfig(_Section):
-    """``[parameters]``: the dimensionless parameters of paper §3.1; triples are (x, y, z)."""
+    """``[parameters]``: the dimensionless parameters of paper §3.1; triples are (x, y, z).
+
+    ``rho_p``, ``rho_g`` are the mass ratios m_e/m_p, m_e/m_g that the mesh-force term of the pinion and gear
+    bearing rows carries once each row is divided by its own mass (docs/model.md §5); 1 is the printed Eq. 37.
+    """
 
     SECTION: ClassVar[str] = "parameters"
     omega: float = _key(1.3, _real(gt=0))
@@ -384,11 +388,110 @@ class ParametersConfig(_Section):
     zeta_g: tuple[float, float, float] = _key((0.06, 0.06, 0.06), _XYZ)
     k_p: tuple[float, float, float] = _key((0.16, 0.16, 0.16), _XYZ)
     k_g: tuple[float, float, float] = _key((0.2, 0.2, 0.2), _XYZ)
+    rho_p: float = _key(1.0, _real(gt=0))
+    rho_g: float = _key(1.0, _real(gt=0))
     mu_d: float = _key(0.05, _real(ge=0, le=1))
     mu_k: float = _key(0.05, _real(ge=0, le=1))
 
 
 SWEEPABLE = tuple(f.name for f in fields(ParametersConfig))  # every [parameters] key can be swept
+
+_OPTIONAL_XYZ = _Optional(_List(_real(ge=0), 3, "x, y, z"))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class PhysicalConfig(_Section):
+    """``[physical]``: the dynamics inputs in physical units, mapped to ``[parameters]`` (paper §3.1, Eqs. 22, 37).
+
+    Every key is optional (``None``: not given).  A key that is given sets the dimensionless
+    parameters of :data:`PHYSICAL_PARAMETERS` (the mapping is :func:`bevelsweep.gear.physical.resolve`,
+    docs/model.md §13); giving such a parameter in ``[parameters]`` as well is an error.  The
+    masses ``mass_kg`` (default ``"blank"`` once needed) set the mass ratios ``rho_p``, ``rho_g`` whenever
+    a bearing quantity is given physically or the masses are given.
+    """
+
+    SECTION: ClassVar[str] = "physical"
+    speed_rpm: float | None = _key(None, _Optional(_real(gt=0)))
+    torque_Nm: float | None = _key(None, _Optional(_real()))
+    backlash_um: float | None = _key(None, _Optional(_real(ge=0)))
+    length_scale_um: float | None = _key(None, _Optional(_real(gt=0)))
+    te_amplitude_um: float | None = _key(None, _Optional(_real(ge=0)))
+    bearing_clearance_um: float | None = _key(None, _Optional(_real(ge=0)))
+    mesh_damping_N_s_per_m: float | None = _key(None, _Optional(_real(ge=0)))
+    mesh_stiffness_N_per_m: float | None = _key(None, _Optional(_real(gt=0)))
+    pinion_bearing_stiffness_N_per_m: tuple[float, float, float] | None = _key(None, _OPTIONAL_XYZ)
+    gear_bearing_stiffness_N_per_m: tuple[float, float, float] | None = _key(None, _OPTIONAL_XYZ)
+    pinion_bearing_damping_N_s_per_m: tuple[float, float, float] | None = _key(None, _OPTIONAL_XYZ)
+    gear_bearing_damping_N_s_per_m: tuple[float, float, float] | None = _key(None, _OPTIONAL_XYZ)
+    mass_kg: str | tuple[float, float] | None = _key(None, _Optional(
+        _WordOr("blank", "solid blanks bounded by the pitch cones", _List(_real(gt=0), 2, "m_p, m_g"))))
+
+    def given(self):
+        """The names of the keys that are given, in field order."""
+        return tuple(f.name for f in fields(self) if getattr(self, f.name) is not None)
+
+    @property
+    def masses_used(self):
+        """Whether the member masses enter: a bearing quantity is given physically, or the masses are."""
+        return self.mass_kg is not None or any(getattr(self, k) is not None for k in _BEARING_KEYS)
+
+    @property
+    def has_length(self):
+        """Whether the length unit b is known (``length_scale_um``, or half the backlash)."""
+        return self.length_scale_um is not None or (self.backlash_um is not None and self.backlash_um > 0)
+
+    def _check_together(self):
+        lengths = [k for k in ("backlash_um", "torque_Nm", "te_amplitude_um", "bearing_clearance_um")
+                   if getattr(self, k) is not None]
+        if lengths and not self.has_length:
+            raise ConfigError(f"physical.{lengths[0]}", getattr(self, lengths[0]),
+                              "needs the length unit b: give backlash_um > 0 (b = half the backlash) or "
+                              "length_scale_um")
+
+
+_BEARING_KEYS = ("pinion_bearing_stiffness_N_per_m", "gear_bearing_stiffness_N_per_m",
+                 "pinion_bearing_damping_N_s_per_m", "gear_bearing_damping_N_s_per_m")
+
+# [physical] key -> the [parameters] keys it sets (mass_kg: the mass ratios; length_scale_um and
+# mesh_stiffness_N_per_m set none directly: they are scales)
+PHYSICAL_PARAMETERS = {
+    "speed_rpm": ("omega",), "torque_Nm": ("F",), "backlash_um": ("D",), "length_scale_um": (),
+    "te_amplitude_um": ("epsilon",), "bearing_clearance_um": ("d",), "mesh_damping_N_s_per_m": ("zeta",),
+    "mesh_stiffness_N_per_m": (), "pinion_bearing_stiffness_N_per_m": ("k_p",),
+    "gear_bearing_stiffness_N_per_m": ("k_g",), "pinion_bearing_damping_N_s_per_m": ("zeta_p",),
+    "gear_bearing_damping_N_s_per_m": ("zeta_g",), "mass_kg": ("rho_p", "rho_g"),
+}
+PHYSICAL_SWEEPABLE = tuple(f"physical.{f.name}" for f in fields(PhysicalConfig) if f.name != "mass_kg")
+SWEEP_CHOICES = SWEEPABLE + PHYSICAL_SWEEPABLE  # the values of [sweep] parameter
+
+
+def dimensionless_axis(parameter):
+    """The [parameters] key a sweep of ``parameter`` moves along ("" when no single one: length_scale_um,
+    mesh_stiffness_N_per_m): the key itself for a [parameters] sweep, the first key a [physical] key sets."""
+    section, _, key = parameter.rpartition(".")
+    if section != "physical":
+        return parameter
+    names = PHYSICAL_PARAMETERS[key]
+    return names[0] if names else ""
+
+
+def mapped_parameters(physical, model=None):
+    """{[parameters] key: the [physical] key (or [model] key) that sets it} for a config's physical inputs.
+
+    ``mass_kg`` counts once the masses are used (:attr:`PhysicalConfig.masses_used`); with
+    ``[model] transmission_error = "table"`` the table replaces ``epsilon``.
+    """
+    out = {}
+    for key in physical.given():
+        for name in PHYSICAL_PARAMETERS[key]:
+            out[name] = key
+    if physical.masses_used and physical.mass_kg is None:
+        out["rho_p"] = out["rho_g"] = 'mass_kg (its default "blank", used since a bearing row is given physically)'
+    elif physical.masses_used:
+        out["rho_p"] = out["rho_g"] = "mass_kg"
+    if model is not None and model.transmission_error == "table":
+        out["epsilon"] = "[model] transmission_error"
+    return out
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -397,11 +500,30 @@ class ModelConfig(_Section):
 
     SECTION: ClassVar[str] = "model"
     dofs: str = _key("torsional-bending-axial", _Choice(("torsional-bending-axial", "torsional")))
-    stiffness: str = _key("micro-element", _Choice(("micro-element", "constant", "harmonic")))
+    stiffness: str = _key("micro-element", _Choice(("micro-element", "constant", "harmonic", "table")))
     stiffness_amplitude: float = _key(0.0, _real(ge=0, lt=1))
     coupling: str = _key("consistent", _Choice(("consistent", "as-printed")))
     friction: bool = _key(True, _FLAG)
     friction_signs: str = _key("consistent", _Choice(("consistent", "as-printed")))
+    transmission_error: str = _key("harmonic", _Choice(("harmonic", "table")))
+    table_file: str = _key("", _TEXT)
+    table_jumps: str | tuple[float, ...] = _key(
+        "detect", _WordOr("detect", "found from the table", _List(_real(ge=0, lt=1))))
+    te_harmonics: int = _key(8, _int(ge=1, le=64))
+
+    def _check_together(self):
+        users = [key for key, value in (("stiffness", self.stiffness), ("transmission_error",
+                                                                         self.transmission_error)) if value == "table"]
+        if users and not self.table_file:
+            raise ConfigError("model.table_file", self.table_file,
+                              f"must name a CSV file when {users[0]} = \"table\" (the mesh cycle table)")
+        jumps = self.table_jumps
+        if not isinstance(jumps, str):
+            for i in range(1, len(jumps)):
+                if not jumps[i] > jumps[i - 1]:
+                    raise ConfigError(f"model.table_jumps[{i}]", jumps[i],
+                                      f"must be above table_jumps[{i - 1}] = {jumps[i - 1]:g}: the jump phases "
+                                      "increase strictly")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -510,7 +632,7 @@ class SweepConfig(_Grid, _Section):
     """``[sweep]``: the swept parameter, its grid, and how the grid is cut into parallel blocks."""
 
     SECTION: ClassVar[str] = "sweep"
-    parameter: str = _key("omega", _Choice(SWEEPABLE))
+    parameter: str = _key("omega", _Choice(SWEEP_CHOICES))
     start: float = _key(0.5, _real())
     stop: float = _key(3.0, _real())
     points: int = _key(1000, _int(ge=1))
@@ -641,12 +763,13 @@ class OutputConfig(_Section):
     file: str = _key("", _TEXT)
     trajectory_samples_per_period: int = _key(64, _int(ge=4))
     store_lyapunov_history: bool = _key(True, _FLAG)
+    engineering_samples_per_period: int = _key(64, _int(ge=0))
 
 
-SECTIONS = {cls.SECTION: cls for cls in (GearConfig, ParametersConfig, ModelConfig, IntegrationConfig,
-                                         InitialConfig, SweepConfig, PlaneConfig, BasinsConfig, ContinuationConfig,
-                                         LyapunovConfig, LabelConfig, OutputConfig)}  # TOML section name -> dataclass,
-                                                                                      # in file order
+SECTIONS = {cls.SECTION: cls for cls in (GearConfig, ParametersConfig, PhysicalConfig, ModelConfig,
+                                         IntegrationConfig, InitialConfig, SweepConfig, PlaneConfig, BasinsConfig,
+                                         ContinuationConfig, LyapunovConfig, LabelConfig,
+                                         OutputConfig)}  # TOML section name -> dataclass, in file order
 
 
 MAX_GRID_POINTS = 1_000_000  # most points of a sweep or plane, or starts of a basin map, in one run and file: the
@@ -666,14 +789,27 @@ def _check_grid(grid):
             check(value)
         except _Invalid as bad:
             raise ConfigError(f"{grid.SECTION}.{key}", value,
-                              f"{bad.reason} (the range of [parameters] {grid.parameter})",
+                              f"{bad.reason} (the range of {_range_of(grid.parameter)})",
                               related={f"{grid.SECTION}.parameter": grid.parameter}, effect="out of range") from None
 
 
 def _parameter_check(name):
-    """The check of one value of [parameters] ``name`` (one component for the (x, y, z) keys)."""
-    check = next(f for f in fields(ParametersConfig) if f.name == name).metadata["check"]
+    """The check of one value of the sweepable ``name`` (one component for the (x, y, z) keys).
+
+    ``name`` is a [parameters] key or ``physical.<key>``.
+    """
+    section, _, key = name.rpartition(".")
+    cls = PhysicalConfig if section == "physical" else ParametersConfig
+    check = next(f for f in fields(cls) if f.name == key).metadata["check"]
+    if isinstance(check, _Optional):
+        check = check.other
     return check.item if isinstance(check, _List) else check
+
+
+def _range_of(name):
+    """How the range of a sweepable is named in messages: ``[parameters] omega``, ``[physical] speed_rpm``."""
+    section, _, key = name.rpartition(".")
+    return f"[{section or 'parameters'}] {key}"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -686,6 +822,7 @@ class Config:
 
     gear: GearConfig = field(default_factory=GearConfig)
     parameters: ParametersConfig = field(default_factory=ParametersConfig)
+    physical: PhysicalConfig = field(default_factory=PhysicalConfig)
     model: ModelConfig = field(default_factory=ModelConfig)
     integration: IntegrationConfig = field(default_factory=IntegrationConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
@@ -733,26 +870,55 @@ class Config:
                 raise ConfigError(f"continuation.{key}", value,
                                   f"{bad.reason} (the range of [parameters] {cont.parameter})",
                                   related={"continuation.parameter": cont.parameter}, effect="out of range") from None
+        phys, model = self.physical, self.model
+        if model.transmission_error == "table" and not phys.has_length:
+            raise ConfigError("model.transmission_error", "table",
+                              "needs the length unit b for the table's te_um column: give [physical] "
+                              "length_scale_um or backlash_um > 0")
+        if model.transmission_error == "table" and (phys.te_amplitude_um is not None
+                                                    or self.sweep.parameter == "physical.te_amplitude_um"):
+            raise ConfigError("physical.te_amplitude_um", phys.te_amplitude_um if phys.te_amplitude_um is not None
+                              else MISSING, "is replaced by the table of [model] transmission_error = \"table\"; "
+                              "give one of them")
+        if phys.mesh_stiffness_N_per_m is not None and model.stiffness in ("micro-element", "table"):
+            raise ConfigError("physical.mesh_stiffness_N_per_m", phys.mesh_stiffness_N_per_m,
+                              f"is given by the {model.stiffness} mesh model (its mean k_av); give it only with "
+                              "[model] stiffness = \"constant\" or \"harmonic\"")
 
     def replace_parameter(self, name: str, value) -> "Config":
-        """A copy with ``[parameters] name = value``, checked; for the (x, y, z) keys a number sets all three.
+        """A copy with ``[parameters] name = value`` (or ``[physical] key = value`` for ``name =
+        "physical.key"``), checked; for the (x, y, z) keys a number sets all three.
+
+        A physical value changes the inputs only: :func:`bevelsweep.gear.physical.resolve` maps them.
 
         Parameters
         ----------
-        name : str, one of :data:`SWEEPABLE`
-        value : float, or a sequence of 3 floats for k_p, k_g, zeta_p, zeta_g
+        name : str, one of :data:`SWEEP_CHOICES`
+        value : float, or a sequence of 3 floats for k_p, k_g, zeta_p, zeta_g and the bearing keys of [physical]
 
         Raises
         ------
         ConfigError
-            For an unknown name or a value outside the parameter's range.
+            For an unknown name, a value outside the parameter's range, or a [parameters] key that the
+            physical inputs set.
         """
-        if name not in SWEEPABLE:
-            raise ConfigError(f"parameters.{name}", MISSING, "unknown parameter" + _suggest(name, SWEEPABLE))
-        current = getattr(self.parameters, name)
+        section, _, key = name.rpartition(".")
+        if section == "physical" and name in PHYSICAL_SWEEPABLE:
+            target, label = self.physical, "physical"
+        elif not section and name in SWEEPABLE:
+            target, label = self.parameters, "parameters"
+            owner = mapped_parameters(self.physical, self.model).get(name)
+            if owner is not None:
+                raise ConfigError(f"parameters.{name}", MISSING,
+                                  f"is set by {_owner_text(owner)}; sweep or set that instead")
+        else:
+            raise ConfigError(f"parameters.{name}", MISSING, "unknown parameter" + _suggest(name, SWEEP_CHOICES))
+        current = getattr(target, key)
         if isinstance(current, tuple) and isinstance(value, numbers.Real) and not isinstance(value, bool):
             value = (value,) * len(current)
-        return dataclasses.replace(self, parameters=dataclasses.replace(self.parameters, **{name: value}))
+        if label == "physical" and current is None and isinstance(value, numbers.Real) and key in _BEARING_KEYS:
+            value = (value,) * 3
+        return dataclasses.replace(self, **{label: dataclasses.replace(target, **{key: value})})
 
     def output_path(self) -> Path:
         """The HDF5 result file: ``[output] file``, else ``<config stem>.h5`` (``bevelsweep.h5``) here."""
@@ -762,18 +928,38 @@ class Config:
         return Path((Path(self.source).stem if from_file else "bevelsweep") + ".h5")
 
     def to_toml(self) -> str:
-        """The fully resolved configuration as TOML text; :func:`loads_config` reads it back equal."""
+        """The fully resolved configuration as TOML text; :func:`loads_config` reads it back equal.
+
+        The [parameters] keys that the physical inputs set are left out (as comments): they follow from
+        [physical] when the text is read back.
+        """
         lines = [f"# bevelsweep {__version__} resolved configuration (source: {self.source or 'code'})"]
+        mapped = set_elsewhere(self)
         for name in SECTIONS:
             section = getattr(self, name)
             lines += ["", f"[{name}]"]
             for f in fields(section):
                 value = getattr(section, f.name)
-                if value is None:  # a default derived from other keys (x_n = D + F): leave the key out
+                if name == "parameters" and f.name in mapped:
+                    lines.append(f"# {f.name} is set by {_owner_text(mapped[f.name])}")
+                elif value is None and name == "physical":
+                    lines.append(f"# {f.name} not given")
+                elif value is None and name == "initial" and f.name == "x_n":  # derived: D + F, at each point
+                    swept = {self.sweep.parameter, self.plane.parameter}
+                    given = not {"D", "F"} & (set(mapped) | swept)
+                    here = f" = {self.parameters.D + self.parameters.F:.12g} here" if given else ""
+                    lines.append(f"# x_n not set: its default D + F{here} applies (the static deflection; "
+                                 "derived at each point from its D and F)")
+                elif value is None:  # a default derived from other keys: leave the key out
                     lines.append(f"# {f.name} not set: its default, derived from other keys, applies")
                 else:
                     lines.append(f"{f.name} = {_toml_value(value)}")
         return "\n".join(lines) + "\n"
+
+
+def _owner_text(owner):
+    """How the key that sets a mapped [parameters] key is named in messages."""
+    return owner if owner.startswith(("[", "the ")) else f"[physical] {owner}"
 
 
 def _toml_value(value):
@@ -857,13 +1043,39 @@ def _build(table, source, overrides):
         _check_names({section: {key: value}}, OVERRIDE_SOURCE)
         table.setdefault(section, {})[key] = value
         origins[f"{section}.{key}"] = OVERRIDE_SOURCE
+    overridden = {tuple(k.split(".", 1)) for k, where in origins.items() if where == OVERRIDE_SOURCE}
     try:
-        return Config(**{name: cls(**table.get(name, {})) for name, cls in SECTIONS.items()}, source=source)
+        cfg = Config(**{name: cls(**table.get(name, {})) for name, cls in SECTIONS.items()}, source=source)
+        _check_both_given(cfg, table, overridden, source)
+        return cfg
     except ConfigError as err:
+        if err.source is not None:  # already attributed (a quantity given twice: both places are named)
+            raise
         # blame the keys that were set (an override before the file), never a default they make invalid
         involved = {k: origins[k] for k in (key.partition("[")[0] for key in err.keys) if k in origins}
         culprit = OVERRIDE_SOURCE if OVERRIDE_SOURCE in involved.values() else source
         raise err.attributed(culprit, involved) from None
+
+
+def set_elsewhere(cfg):
+    """{[parameters] key: what sets it} for a config: its physical inputs, a TE table and a swept [physical] key."""
+    mapped = mapped_parameters(cfg.physical, cfg.model)
+    section, _, key = cfg.sweep.parameter.rpartition(".")
+    if section == "physical":
+        for name in PHYSICAL_PARAMETERS[key]:
+            mapped.setdefault(name, f"the swept [physical] {key}")
+    return mapped
+
+
+def _check_both_given(cfg, table, overridden, source):
+    """Reject a [parameters] key that the physical inputs (or a TE table, or a swept physical key) set as well."""
+    given = table.get("parameters", {})
+    for name, owner in set_elsewhere(cfg).items():
+        if name in given:
+            culprit = OVERRIDE_SOURCE if ("parameters", name) in overridden else source
+            raise ConfigError(f"parameters.{name}", given[name],
+                              f"given together with {_owner_text(owner)}, which sets it; give one of them",
+                              source=culprit)
 
 
 def _keys(section):

@@ -7,8 +7,6 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-KEY = re.compile(r"^()(\w+)\s*=\s*(.*?)\s*(#\s*(.*))?$")  # key = value  # comment
-DERIVED = re.compile(r"^(# )(\w+)\s*=\s*(\S+)\s+(#\s*(.*))$")  # # key = example  # comment: a derived default
 
 
 def rows(text):
@@ -20,12 +18,13 @@ def rows(text):
                 yield section, key, value, " ".join(comment)
             section, key = m.group(1), None
             continue
-        # a key, or a key commented out, followed by its comment: its default derives from other keys (x_n = D + F)
-        m = KEY.match(line) or DERIVED.match(line)
+        m = re.match(r"^(# )?(\w+)\s*=\s*(.*?)\s*(#\s*(.*))?$", line)
         if m and section:
             if key:
                 yield section, key, value, " ".join(comment)
-            key, value, comment = m.group(2), "derived" if m.group(1) else m.group(3), [m.group(5) or ""]
+            # a key commented out has no default value: not set (derived from other keys, or not given), e.g.
+            key, value = m.group(2), ("not set, e.g. " + m.group(3) if m.group(1) else m.group(3))
+            comment = [m.group(5) or ""]
             continue
         m = re.match(r"^\s{8,}#\s*(.*)$", line)
         if m and key:
@@ -43,7 +42,8 @@ def main():
     print("|---|---|---|")
     for section, key, value, comment in rows((ROOT / "configs/default.toml").read_text()):
         comment = comment.replace("|", "\\|").strip()
-        print(f"| `{section}.{key}` | `{value}` | {comment} |")
+        shown = f"{value.split(', e.g. ')[0]}, e.g. `{value.split(', e.g. ')[1]}`" if value.startswith("not set") else f"`{value}`"
+        print(f"| `{section}.{key}` | {shown} | {comment} |")
 
 
 if __name__ == "__main__":

@@ -231,3 +231,38 @@ def kill_after_a_chunk(path, overrides, chunks_done, timeout=120):
         os.kill(child.pid, signal.SIGKILL)
     finally:
         child.wait()
+
+
+# --- netCDF-style files ------------------------------------------------------------------------
+
+UNITS = r"^(1|[A-Za-z]+(-?\d+)?( [A-Za-z]+(-?\d+)?)*)$"  # UDUNITS products: "1", "s", "N m-1", "kg m2", "rad s-1"
+
+
+def assert_netcdf(path):
+    """Every group of ``path`` opens with xarray (h5netcdf) on its own: every axis a named dimension with a
+    coordinate, no phony dimension; every numeric variable with UDUNITS ``units``, every variable described;
+    and the whole file opens as a DataTree. Returns {group: Dataset}."""
+    import re
+
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    groups = [""]
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: groups.append(name) if isinstance(obj, h5py.Group) else None)
+    out = {}
+    for g in groups:
+        with xr.open_dataset(path, group=g or None, engine="h5netcdf", phony_dims="access") as ds:
+            ds = ds.load()
+        phony = [d for d in ds.dims if str(d).startswith("phony_dim")]
+        assert not phony, f"{path}:/{g}: unlabelled axes {phony} in {[v for v in ds.variables if set(ds[v].dims) & set(phony)]}"
+        assert set(ds.dims) <= set(ds.coords), f"{path}:/{g}: dimensions without a coordinate {set(ds.dims) - set(ds.coords)}"
+        for name, var in ds.variables.items():
+            where = f"{path}:/{g}/{name}"
+            assert var.attrs.get("description") or var.attrs.get("long_name"), f"{where}: no description"
+            if var.dtype.kind in "fiu" and "flag_values" not in var.attrs:
+                units = var.attrs.get("units")
+                assert units is not None and re.match(UNITS, units), f"{where}: units {units!r}"
+        out[g] = ds
+    tree = xr.open_datatree(path, engine="h5netcdf")
+    tree.close()
+    return out

@@ -19,9 +19,11 @@ Equations, in a given contact state (mesh phase φ = frac(ωt / 2π)):
     F_m   = K (x_n − D) + 2ζ ẋ_n   (drive-side contact, side-0 tables)
           = K (x_n + D) + 2ζ ẋ_n   (back-side contact, side-1 tables)
           = 0                      (no contact)
-    q̈_j  = −2ζ_j q̇_j − k_j f2(q_j) + s_j r_{j mod 3} F_m,   s = (+, −, +, −, +, −)
-    ẍ_n  = F + ε ω² cos ωt − h F_m + Σ_j c_j q̈_j
+    q̈_j  = −2ζ_j q̇_j − k_j f2(q_j) + ρ_j s_j r_{j mod 3} F_m,   s = (+, −, +, −, +, −)
+    ẍ_n  = F + ε ω² cos ωt + Σ_n (nω)² (a_n cos nωt + b_n sin nωt) − h F_m + Σ_j c_j q̈_j
 
+with ρ_j the mass ratio of q_j's member (ρ_p for the pinion rows, ρ_g for the gear rows) and (a_n, b_n) the
+harmonics of a tabulated transmission error e_T(t) (its −ë_T)
 with f2 the dead-zone function of half-width d.  Contact rule: drive-side contact iff x_n > D and the side-0
 trial force K (x_n − D) + 2ζ ẋ_n > 0; back-side contact iff x_n < −D and the side-1 trial force
 K (x_n + D) + 2ζ ẋ_n < 0; no contact otherwise.
@@ -87,6 +89,8 @@ class ReferenceModel:
         evaluate,
         torsional=False,
         degree=None,
+        rho=(1.0, 1.0),
+        te_harmonics=(),
     ):
         self.omega = float(omega)
         self.F = float(F)
@@ -99,6 +103,8 @@ class ReferenceModel:
         self.c = np.asarray(coupling, dtype=float).reshape(6)
         self.kappa = float(kappa)
         self.torsional = bool(torsional)
+        self.rho_q = np.repeat(np.asarray(rho, dtype=float).reshape(2), 3)
+        self.te = np.asarray(te_harmonics, dtype=float).reshape(-1, 2)
         self.period = 2.0 * np.pi / self.omega
         self.bp = np.asarray(breakpoints, dtype=float)
         if self.bp[0] != 0.0 or self.bp[-1] != 1.0 or np.any(np.diff(self.bp) <= 0):
@@ -151,6 +157,7 @@ class ReferenceModel:
             evaluate=tables.evaluate,
             torsional=cfg.model.dofs == "torsional",
             degree=getattr(cfg.gear, "table_degree", None),
+            rho=(getattr(p, "rho_p", 1.0), getattr(p, "rho_g", 1.0)),
         )
 
     # ------------------------------------------------------------------------------------------------------------
@@ -225,17 +232,24 @@ class ReferenceModel:
             q = y[0:12:2]
             qd = y[1:12:2]
             f2 = (q - pieces * self.d) * np.abs(pieces)
-            qdd = -2.0 * self.zeta_q * qd - self.k_q * f2 + FORCE_SIGN * np.tile(r, 2) * Fm
+            qdd = -2.0 * self.zeta_q * qd - self.k_q * f2 + self.rho_q * FORCE_SIGN * np.tile(r, 2) * Fm
             dy[0:12:2] = qd
             dy[1:12:2] = qdd
         dy[12] = vn
         dy[13] = (
             self.F
             + self.epsilon * self.omega**2 * np.cos(self.omega * t)
+            + self.te_forcing(t)
             - h * Fm
             + (0.0 if self.torsional else float(self.c @ qdd))
         )
         return dy
+
+    def te_forcing(self, t):
+        """−ë_T(t) of the transmission-error harmonics (0 without them)."""
+        n = np.arange(1, self.te.shape[0] + 1)
+        w = n * self.omega
+        return float(np.sum(w**2 * (self.te[:, 0] * np.cos(w * t) + self.te[:, 1] * np.sin(w * t))))
 
     # ------------------------------------------------------------------------------------------------------------
     def switching(self, i, t, y, seg, period_index):

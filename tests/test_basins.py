@@ -99,7 +99,9 @@ def test_the_file_holds_the_grid_the_attractors_and_the_starts(basins_41):
         assert a["points"].shape == (2, 1, 14) and list(a["point_count"][()]) == [1, 1]
         for group in (g, a):
             for name, ds in group.items():
-                assert "units" in ds.attrs and "description" in ds.attrs, name
+                assert "description" in ds.attrs, name
+                if ds.dtype.kind in "fiub" and "flag_values" not in ds.attrs:  # numbers have units, codes and text not
+                    assert "units" in ds.attrs, name
         # the start of row i N2 + j is (x_n[i], dx_n[j]), the other variables at [initial]
         row = 5 * 41 + 7
         assert f["sweep/value"][row] == row

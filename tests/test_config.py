@@ -14,6 +14,10 @@ from bevelsweep.config import (
 from bevelsweep.errors import ConfigError
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+PHYSICAL_KEYS = ("speed_rpm", "torque_Nm", "backlash_um", "length_scale_um", "te_amplitude_um", "bearing_clearance_um",
+                 "mesh_damping_N_s_per_m", "mesh_stiffness_N_per_m", "pinion_bearing_stiffness_N_per_m",
+                 "gear_bearing_stiffness_N_per_m", "pinion_bearing_damping_N_s_per_m",
+                 "gear_bearing_damping_N_s_per_m")
 
 
 # --- defaults and the shipped files -------------------------------------------------------------------------------
@@ -153,9 +157,9 @@ def test_output_path(write_config):
 MESSAGES = [
     # structure
     ("[swep]\npoints = 3", (), "run.toml: [swep]: unknown section (did you mean [sweep]?)"),
-    ("[foo]\nx = 3", (), "run.toml: [foo]: unknown section (the sections are [gear], [parameters], [model], "
-                         "[integration], [initial], [sweep], [plane], [basins], [continuation], [lyapunov], "
-                         "[label], [output])"),
+    ("[foo]\nx = 3", (), "run.toml: [foo]: unknown section (the sections are [gear], [parameters], [physical], "
+                         "[model], [integration], [initial], [sweep], [plane], [basins], [continuation], "
+                         "[lyapunov], [label], [output])"),
     ("omega = 1.3", (), "run.toml: omega = 1.3: must be inside a section (did you mean [parameters] omega?)"),
     ("gear = 3", (), "run.toml: gear = 3: must be a section: a line [gear], then its keys"),
     ("[parameters]\nomgea = 1.3", (), "run.toml: [parameters] omgea = 1.3: unknown key (did you mean 'omega'?)"),
@@ -212,7 +216,8 @@ MESSAGES = [
     # sweep
     ("[sweep]\nparameter = 'omgea'", (), "run.toml: [sweep] parameter = 'omgea': must be one of \"omega\", \"F\", "
                                          "\"epsilon\", \"zeta\", \"D\", \"d\", \"zeta_p\", \"zeta_g\", \"k_p\", "
-                                         "\"k_g\", \"mu_d\", \"mu_k\" (did you mean \"omega\"?)"),
+                                         "\"k_g\", \"rho_p\", \"rho_g\", \"mu_d\", \"mu_k\", " + ", ".join(
+                                             f'"physical.{k}"' for k in PHYSICAL_KEYS) + " (did you mean \"omega\"?)"),
     ("[sweep]\nstart = 1\nstop = 1", (), "run.toml: [sweep] stop = 1.0: must differ from start = 1 when "
                                          "points > 1 (an empty range); set points = 1 for a single value"),
     ("[sweep]\nstart = -0.5", (), "run.toml: [sweep] start = -0.5: must be a number > 0 "

@@ -67,7 +67,9 @@ def test_the_file_is_netcdf_style(branch_file):
 
         def check(name, obj):
             if isinstance(obj, h5py.Dataset):
-                assert "units" in obj.attrs and obj.attrs.get("description"), name
+                assert obj.attrs.get("description"), name
+                if obj.dtype.kind in "fiub" and "flag_values" not in obj.attrs:  # numbers have units; text has none
+                    assert "units" in obj.attrs, name
                 assert obj.is_scale or all(len(obj.dims[i]) == 1 for i in range(obj.ndim)), f"{name}: an axis " \
                     "without a scale"
 

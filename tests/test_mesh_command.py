@@ -46,7 +46,7 @@ def test_output_file(tmp_path):
         assert f.attrs["kind"] == "mesh"
         assert f.attrs["bevelsweep_version"] == bevelsweep.__version__
         assert f.attrs["config_toml"].startswith("[gear]")
-        assert f["grid/phase"].shape == (1001,)
+        assert f["drive/phase"].shape == f["back/phase"].shape == (1001,)
         for side in ("drive", "back"):
             for q in QUANTITIES:
                 assert f[f"{side}/{q}"].shape == (1001,)

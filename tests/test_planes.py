@@ -73,7 +73,9 @@ def test_the_grid_view_holds_each_point_s_results(tmp_path):
         for name in ("tle", "x_n_max", "back_impacts"):
             assert np.array_equal(g[name][()], pf.on_grid(name), equal_nan=True)
         for name, ds in g.items():
-            assert "units" in ds.attrs and "description" in ds.attrs, name
+            assert "description" in ds.attrs, name
+            if ds.dtype.kind in "fiub" and "flag_values" not in ds.attrs:  # numbers have units; codes and text not
+                assert "units" in ds.attrs, name
     row = pf.grid.row[0, 1, 2]  # ω = 1.1, F = 0.15: the down sweep runs F from 0.2, so its second point
     assert row == 4 + 1 and f.value[row] == pytest.approx(0.15) and pf.outer_value[row] == 1.1
     t = f.sections["time"].of(row)[1]

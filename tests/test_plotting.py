@@ -187,7 +187,7 @@ def test_up_and_down_sweeps_in_two_colours(files):
 def test_sweep_file_writes_the_combined_figure_and_each_panel(files, tmp_path):
     paths = plot_file(files["up"], tmp_path, warn=pytest.fail)
     assert [p.name for p in paths] == ["sweep.png", "strip.png", "bifurcation.png", "impacts.png", "tle.png",
-                                       "floquet.png"]
+                                       "floquet.png", "outputs.png"]
     assert all(p.stat().st_size > 5000 for p in paths)
     svg = plot_file(files["up"], tmp_path, fmt="svg", var="dx_n", warn=pytest.fail)
     assert svg[0].suffix == ".svg" and "<image" in svg[0].read_text()  # the clouds are rasterised
@@ -209,7 +209,7 @@ def test_an_interrupted_sweep_draws_what_is_complete(files, tmp_path):
     assert sum(b.count for b in missing) == f.points - done.sum()
     warnings = []
     paths = plot_file(files["partial"], tmp_path, warn=warnings.append)
-    assert len(paths) == 6 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
+    assert len(paths) == 7 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
 
 
 def test_dense_sweep_is_one_artist_per_cloud(up, tmp_path):
@@ -298,7 +298,7 @@ def test_cli_plot(files, tmp_path):
     done = runner.invoke(main, ["plot", str(files["partial"]), "-o", str(tmp_path / "p"), "--format", "pdf"])
     assert done.exit_code == 0, done.output
     assert done.stdout.splitlines() == [f"wrote {tmp_path / 'p' / n}.pdf" for n in
-                                        ("sweep", "strip", "bifurcation", "impacts", "tle", "floquet")]
+                                        ("sweep", "strip", "bifurcation", "impacts", "tle", "floquet", "outputs")]
     assert "points computed" in done.stderr
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
@@ -326,3 +326,64 @@ def test_back_side_impacts_are_in_the_legend_only_when_there_are_some(files):
     labels = [line.get_label() for line in sp.plot_impacts(f, ax=_ax())]
     assert any("Γp" in name for name in labels)
     assert any("Γq" in name for name in labels) == (f.sections["back"].point.size > 0)
+
+
+# --- physical units and engineering outputs -------------------------------------------------------------------------
+
+def test_the_cli_lists_the_outputs_of_the_layout():
+    from bevelsweep.commands.plot import OUTPUT_FIELDS
+    from bevelsweep.io.layout import OUTPUT_FIELDS as LAYOUT
+
+    assert OUTPUT_FIELDS == LAYOUT
+
+
+@pytest.fixture(scope="module")
+def rpm(tmp_path_factory):
+    """A speed sweep in rpm of the torsional model (physical inputs)."""
+    from bevelsweep.sweeps.run import run_sweep
+
+    cfg = load_config(None, [*SHORT, "physical.backlash_um=50", "physical.torque_Nm=10",
+                             "sweep.parameter=physical.speed_rpm", "sweep.start=40000", "sweep.stop=200000"])
+    path = tmp_path_factory.mktemp("rpm") / "rpm.h5"
+    run_sweep(cfg, path=path, jobs=1, progress=False)
+    return read_sweep(path)
+
+
+def test_physical_axis_with_the_dimensionless_one_below(rpm):
+    from bevelsweep.plotting.outputs import view
+
+    v = view(rpm)
+    assert v.physical and rpm.dimensionless_parameter == "omega"
+    fwd, inv, label = v.secondary
+    np.testing.assert_allclose(fwd(rpm.value), rpm.dimensionless_value, rtol=1e-12)  # rpm -> omega, linear
+    np.testing.assert_allclose(inv(fwd(np.array([35000.0, 210000.0]))), [35000.0, 210000.0], rtol=1e-12)
+    fig = sp.sweep_figure(rpm)
+    bif = fig.axes[1]
+    assert fig.axes[4].get_xlabel() == "pinion speed n_p [rpm]" and "[µm]" in bif.get_ylabel()
+    x, y = bif.lines[0].get_xdata(), bif.lines[0].get_ydata()
+    np.testing.assert_array_equal(x, rpm.value[rpm.sections["time"].point])
+    np.testing.assert_allclose(y, rpm.sections["time"].state[:, X_N] * 25.0, rtol=1e-15)  # b = 25 um
+    assert any(getattr(a, "get_xlabel", lambda: "")() == "mesh frequency ω" for a in fig.axes[4].child_axes)
+    dim = view(rpm, "dimensionless")
+    np.testing.assert_array_equal(dim.file.value, rpm.dimensionless_value) and dim.secondary is None
+
+
+def test_outputs_in_physical_units_and_one_output_on_its_own(rpm, tmp_path):
+    from bevelsweep.plotting.outputs import output_values
+
+    dte, unit = output_values(rpm, "dte_rms", True)
+    assert unit == "µm" and np.allclose(dte, rpm.dte_rms * 25.0)
+    force, unit = output_values(rpm, "force_rms", True)
+    assert unit == "N" and np.allclose(force, rpm.force_rms * rpm.scale_force_N)
+    rate, unit = output_values(rpm, "impacts_per_period", True)
+    # impacts per second = impacts per mesh period x the mesh frequency z_p n_p / 60
+    assert unit == "per second" and np.allclose(rate, rpm.impacts_per_period * 10 * rpm.value / 60, rtol=1e-12)
+    paths = plot_file(rpm.path, tmp_path, var="load_factor", warn=pytest.fail)
+    assert [p.name for p in paths][-2:] == ["outputs.png", "load_factor.png"]
+
+
+def test_physical_units_need_physical_inputs(up, tmp_path):
+    with pytest.raises(BevelsweepError, match="--units physical needs physical inputs"):
+        plot_file(up.path, tmp_path, units="physical", warn=pytest.fail)
+    runner = CliRunner()
+    assert runner.invoke(main, ["plot", str(up.path), "--units", "physical"]).exit_code == 2

@@ -205,6 +205,18 @@ def test_full_model_matches_reference(point):
     _assert_agree(bs, ref)
 
 
+def test_full_model_with_mass_ratios_matches_reference():
+    # the mass ratios multiply the mesh force of the bearing rows only: the reference writes them in its own rows
+    cfg = _config("configs/case_disengage.toml", ["parameters.rho_p=0.35", "parameters.rho_g=0.22"])
+    bs, ref = _compare(cfg)
+    assert len(ref.drive_t) >= 40  # about one drive-side impact per mesh period
+    assert any(i >= 4 for _, i, _ in ref.events)
+    _assert_agree(bs, ref)
+    # and they change the motion: the bearing excursions differ from those of the printed model
+    printed = simulate_point(_config("configs/case_disengage.toml", []))
+    assert np.max(np.abs(printed.strobe[:, :12] - bs.strobe[:, :12])) > 1e-2
+
+
 def test_torsional_harmonic_with_backside_impacts_matches_reference():
     cfg = _config(None, TORSIONAL_HARMONIC)
     bs, ref = _compare(cfg)

@@ -23,7 +23,9 @@ from helpers import assert_same_file, h5_content, tiny
 SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "tle_error", "status", "motion", "label", "floquet_modulus", "margin",
                   "critical", "multiplier_real", "multiplier_imag", "orbit_residual", "transient", "recorded",
                   "drive_impacts", "back_impacts", "x_n_max", "x_n_min", "start", "steps", "rejected", "events",
-                  "rhs_evaluations", "wall_time")
+                  "rhs_evaluations", "wall_time", "load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean",
+                  "drive_fraction", "free_fraction", "back_fraction", "impacts_per_period", "scale_length_um",
+                  "scale_force_N", "scale_frequency_Hz", "dimensionless_value")
 
 
 @pytest.fixture(scope="module")
@@ -51,21 +53,25 @@ def test_layout(swept):
         assert f.attrs["kind"] == "sweep" and f.attrs["bevelsweep_version"] == __version__
         assert f.attrs["parameter"] == "omega" and f.attrs["config_toml"] == cfg.to_toml()
         sw = f["sweep"]
-        assert set(sw) == set(SWEEP_DATASETS) | {"direction"}
-        for name in sw:
-            assert sw[name].shape == ((10, 14) if name.startswith("multiplier_") else (10,)) and "units" in sw[name].attrs
-        assert sw["value"].is_scale
-        for name in set(sw) - {"value"}:
-            assert [s.name for s in sw[name].dims[0].values()] == ["/sweep/value"]
+        assert set(sw) == (set(SWEEP_DATASETS) - {"value"}) | {"omega", "point", "multiplier", "direction"}
+        for name in set(sw) - {"multiplier"}:
+            assert sw[name].shape == ((10, 14) if name.startswith("multiplier_") else (10,))
+            assert "units" in sw[name].attrs or sw[name].dtype.kind == "O" or "flag_values" in sw[name].attrs, name
+        assert sw["point"].is_scale and sw["multiplier"].is_scale and list(sw["point"][()]) == list(range(10))
+        for name in set(sw) - {"point", "multiplier"}:
+            assert [s.name for s in sw[name].dims[0].values()] == ["/sweep/point"]
+        assert [s.name for s in sw["multiplier_real"].dims[1].values()] == ["/sweep/multiplier"]
+        assert sw["omega"].attrs["units"] == "1" and sw["label"].attrs["coordinates"] == "omega direction"
         assert list(sw["status"].attrs["messages"]) == [MESSAGES[s] for s in Status]
         assert list(sw["status"].attrs["names"])[Status.DIVERGED] == "diverged"
         assert list(sw["motion"].attrs["names"]) == [MOTION_NAMES[m] for m in Motion]
         for name in layout.SECTIONS:
             g = f["sections"][name]
-            assert set(g) == {"state", "point", "t"} and list(g["state"].attrs["columns"]) == list(STATE_NAMES)
+            assert set(g) == {"state", "point", "t", "section_point", "variable"}
+            assert list(g["state"].attrs["columns"]) == list(g["variable"].asstr()[()]) == list(STATE_NAMES)
             assert g["state"].shape[1] == 14 and g["point"].shape == g["t"].shape == g["state"].shape[:1]
             assert np.all(np.diff(g["point"][()]) >= 0)
-        assert set(f["lyapunov"]) == {"history", "point"}
+        assert set(f["lyapunov"]) == {"history", "point", "sample"}
         assert list(f["chunks/done"][()]) == [True] * 4 and f["chunks"].attrs["complete"]
         assert list(f["chunks/start"][()]) == [0, 3, 5, 8]
         assert list(f["chunks/chain"][()]) == [0, 0, 0, 0]  # one chain: the down sweep continues the up sweep
@@ -205,7 +211,7 @@ def test_orbit_file(tmp_path, orbit_point):
     assert f.kind == "orbit" and f.points == 1 and f.complete and f.label[0] == r.label and f.tle[0] == r.tle
     assert np.array_equal(f.sections["time"].state, r.strobe) and np.array_equal(f.sections["drive"].t, r.drive_t)
     tr = f.trajectory
-    assert set(tr) == {"t", "state", "F_m", "contact", "L1", "L2", "F1", "F2"}
+    assert set(tr) == {"t", "state", "F_m", "contact", "L1", "L2", "F1", "F2", "variable"}
     assert tr["state"].shape == (10 * cfg.output.trajectory_samples_per_period, 14)
     assert np.array_equal(tr["t"], r.trajectory["t"]) and np.array_equal(tr["F_m"], r.trajectory["F_m"])
     assert np.allclose(tr["L1"] + tr["L2"], 1.0) and np.allclose(tr["F1"] + tr["F2"], tr["F_m"])

@@ -45,7 +45,7 @@ def tle_from_logs(logs, periods_per_log, T):
     return float(history[-1]), history
 
 
-def two_trajectory(cfg, ref, pert, n_periods, columns):
+def two_trajectory(cfg, ref, pert, n_periods, columns, *, spp=0):
     """Benettin's two-trajectory estimate over ``n_periods``; advances both trajectories.
 
     Parameters
@@ -54,26 +54,29 @@ def two_trajectory(cfg, ref, pert, n_periods, columns):
     ref, pert : Trajectory, the reference and the perturbed trajectory, at the same time
     n_periods : int
     columns : sequence of int, the state variables the separation is measured in
+    spp : int, dense samples per period of the reference trajectory (0: none)
 
     Returns
     -------
     tle : float (nan when no full interval was integrated)
     history : ndarray, the running estimate after each interval
-    strobe, impacts : ndarray, what the reference trajectory recorded (its sections)
+    strobe, impacts : lists of ndarray, what the reference trajectory recorded (its sections)
+    records : list of Recorded, the reference trajectory's records (its dense samples)
     """
     lyc = cfg.lyapunov
     T = TWO_PI / cfg.parameters.omega
     d0 = lyc.perturbation
     cols = list(columns)
-    logs, strobe, impacts = [], [], []
+    logs, strobe, impacts, records = [], [], [], []
     block = lyc.renormalize_periods
     left = n_periods
     while left > 0 and ref.status == Status.OK and pert.status == Status.OK:
         nb = min(block, left)
-        r = ref.advance(nb, record=True)
+        r = ref.advance(nb, record=True, spp=spp)
         pert.advance(nb, record=False)
         strobe.append(r.strobe)
         impacts.append(r.impacts)
+        records.append(r)
         left -= nb
         if pert.status != Status.OK:
             break
@@ -86,4 +89,4 @@ def two_trajectory(cfg, ref, pert, n_periods, columns):
         pert.z[:N_STATE] = ref.z[:N_STATE] + dz * (d0 / dist)
         pert.reset_mode()
     tle, hist = tle_from_logs(np.array(logs), block, T)
-    return tle, hist, strobe, impacts
+    return tle, hist, strobe, impacts, records

@@ -14,6 +14,7 @@ import numpy as np
 from ..dynamics import integrator as ig
 from ..dynamics import model as md
 from ..dynamics.status import MESSAGES, Status
+from ..gear.physical import UM, resolve, scales
 from .classify import (  # noqa: F401  (START_*: re-exported)
     CLEARLY, START_INITIAL, START_NAMES, START_PREDECESSOR, START_RESTART, Motion, count_in_last,
     exponent_uncertainty, find_period, label, lag_residuals, motion_class,
@@ -21,6 +22,8 @@ from .classify import (  # noqa: F401  (START_*: re-exported)
 from .extrema import EXTREMA_SAMPLES, hermite_extremes
 from .floquet import orbit_distance, periodic_orbit
 from .lyapunov import tle_from_logs, two_trajectory
+from .outputs import empty as outputs_empty
+from .outputs import engineering_outputs
 from .trajectory import (  # noqa: F401  (re-exported: the point's building blocks)
     N_STATE, Recorded, SettleTest, Trajectory, active_columns, add_work, mesh_tables, model_tables, pack_options,
     pack_params, unit_tangent,
@@ -72,6 +75,11 @@ class PointResult:
     rhs_evaluations: int = 0
     wall_time: float = 0.0
     trajectory: dict = field(default_factory=dict)
+    outputs: dict = field(default_factory=outputs_empty)  # engineering outputs (analysis/outputs.py), dimensionless
+    scale_length_um: float = math.nan   # b of the physical inputs (NaN: dimensionless inputs only)
+    scale_force_N: float = math.nan     # m_e b ω_n²
+    scale_frequency_Hz: float = math.nan  # ω_n / 2π
+    dimensionless_value: float = math.nan  # the [parameters] value a swept physical value maps to (set by sweeps)
 
 
 # --- periodic orbits: from a settled transient or from a record ------------------------------------------------
@@ -181,6 +189,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     uncertainty name the motion (:func:`bevelsweep.analysis.classify.motion_class`).
     """
     wall0 = time.perf_counter()
+    cfg = resolve(cfg)
     if tables is None:
         tables = model_tables(cfg)
     if state is None:
@@ -190,7 +199,9 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     converged = it.transient_mode == "converged"
     record = it.record_periods if record is None else record
     T = md.TWO_PI / cfg.parameters.omega
-    spp = cfg.output.trajectory_samples_per_period if trajectory else EXTREMA_SAMPLES  # dense samples per period
+    # dense samples per period: the trajectory's, else enough for the x_n extremes and the engineering outputs
+    spp = (cfg.output.trajectory_samples_per_period if trajectory
+           else max(EXTREMA_SAMPLES, cfg.output.engineering_samples_per_period))
 
     # --- transient: fixed, or until settled on a stable periodic orbit ---
     traj = Trajectory(cfg, state, tables, t0_period=t0_period)
@@ -216,7 +227,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
 
     # --- recording ---
     tle, history, tle_error = math.nan, np.zeros(0), math.nan
-    dense = None  # the dense samples, recorded by the variational (or no-TLE) run only
+    dense = None  # the dense samples of the record
     final = traj
     final_start = start_state  # the state the record starts from
     if traj.status != Status.OK:
@@ -224,6 +235,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     elif orbit is not None:
         m = orbit.period
         periods = record if trajectory else it.settled_record_periods
+        start_state = orbit.state
         final = Trajectory(cfg, orbit.state, tables, t0_period=start_period)
         final_start = orbit.state
         rec = final.advance(m * -(-periods // m), record=True, spp=spp)
@@ -233,9 +245,11 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         pert_state = start_state + lyc.perturbation * unit_tangent(cfg)
         ref = Trajectory(cfg, start_state, tables, t0_period=start_period)
         pert = Trajectory(cfg, pert_state, tables, t0_period=start_period)
-        tle, history, strobes, impacts = two_trajectory(cfg, ref, pert, record, active_columns(cfg))
+        tle, history, strobes, impacts, records = two_trajectory(cfg, ref, pert, record, active_columns(cfg),
+                                                                 spp=spp)
         strobe = np.concatenate(strobes) if strobes else np.zeros((0, N_STATE))
         imp = np.concatenate(impacts) if impacts else np.zeros((0, ig.IMPACT_COLS))
+        dense = Recorded.joined(records)
         final = ref
         add_work(traj.work, ref.work)
     else:
@@ -297,6 +311,15 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
         steps=int(w["steps"]), rejected=int(w["rejected"]), events=int(w["events"]),
         rhs_evaluations=int(w["rhs"]), wall_time=time.perf_counter() - wall0,
     )
+    engineering = cfg.output.engineering_samples_per_period > 0  # 0: no outputs (the x_n extremes still sampled)
+    if dense is not None and status == Status.OK and dense.samples_t.size and engineering:
+        result.outputs = engineering_outputs(cfg, mesh_tables(cfg), start_state, dense.samples_t, dense.samples_y,
+                                             dense.samples_F, dense.samples_contact, imp.shape[0], strobe.shape[0])
+    if cfg.physical.given():
+        sc = scales(cfg)
+        result.scale_length_um = sc.length_m / UM
+        result.scale_force_N = sc.force_N
+        result.scale_frequency_Hz = sc.natural_frequency_Hz
     if trajectory and dense is not None:
         result.trajectory = {
             "t": dense.samples_t, "state": dense.samples_y, "F_m": dense.samples_F,

@@ -17,6 +17,8 @@ from ..dynamics import model as md
 from ..dynamics.kernel_tables import KernelTables
 from ..dynamics.status import BUFFER_FULL, SETTLED, Status
 from ..gear.coupling import coupling_vector
+from ..gear.physical import resolve, te_coefficients
+from ..gear.tables import model_key, tables_for_key
 
 N_STATE = md.N_STATE
 TORSIONAL_COLUMNS = (md.IX, md.IV)
@@ -26,39 +28,31 @@ EVENT_SAMPLES = 4    # interpolant samples per step for event detection (OPTIONS
 
 # --- set-up: config -> kernel arrays -----------------------------------------------------------
 
-@lru_cache(maxsize=8)
-def _tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs):
-    from ..gear import tables
-
-    if stiffness == "micro-element":
-        return tables.build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
-    return tables.lumped_tables(gear)
-
-
-def _table_key(cfg):
-    par, model = cfg.parameters, cfg.model
-    return cfg.gear, model.stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs
-
-
 def mesh_tables(cfg):
     """The master mesh tables of the model of ``cfg`` (built once per gear pair and cached by content)."""
-    return _tables_cached(*_table_key(cfg))
+    return tables_for_key(model_key(cfg))
 
 
 @lru_cache(maxsize=8)
-def _kernel_tables_cached(*key):
-    return KernelTables.from_mesh(_tables_cached(*key))
+def _kernel_tables_cached(key):
+    return KernelTables.from_mesh(tables_for_key(key))
 
 
 def model_tables(cfg):
     """The kernel's tables of the model of ``cfg`` (:class:`KernelTables`, cached by content)."""
-    return _kernel_tables_cached(*_table_key(cfg))
+    return _kernel_tables_cached(model_key(cfg))
 
 
 def pack_params(cfg):
-    """The kernel's parameter vector (layout in :mod:`bevelsweep.dynamics.model`)."""
+    """The kernel's parameter vector (layout in :mod:`bevelsweep.dynamics.model`).
+
+    The config is resolved first (:func:`bevelsweep.gear.physical.resolve`: physical inputs mapped onto
+    [parameters]); a tabulated transmission error adds its harmonics after ``N_PARAMS``.
+    """
+    cfg = resolve(cfg)
     par = cfg.parameters
-    p = np.zeros(md.N_PARAMS)
+    te = te_coefficients(cfg)
+    p = np.zeros(md.N_PARAMS + te.size)
     p[md.P_OMEGA] = par.omega
     p[md.P_F] = par.F
     p[md.P_EPS] = par.epsilon
@@ -71,6 +65,10 @@ def pack_params(cfg):
     if cfg.model.stiffness == "harmonic":
         p[md.P_KAPPA] = cfg.model.stiffness_amplitude
     p[md.P_TORSIONAL] = 1.0 if cfg.model.dofs == "torsional" else 0.0
+    p[md.P_RHO_P] = par.rho_p
+    p[md.P_RHO_G] = par.rho_g
+    p[md.P_NH] = te.shape[0]
+    p[md.P_TE:] = te.ravel()
     return p
 
 
@@ -151,6 +149,18 @@ class Recorded:
     lyap_log: np.ndarray         # (l,) log growth of the tangent per renormalisation interval
     periods: int                 # periods integrated
     settled: int = 0             # the period n with which the settle test stopped the call (0: it did not)
+
+    @classmethod
+    def joined(cls, records):
+        """One record of consecutive records (their samples, sections and impacts end to end)."""
+        if not records:
+            return cls.empty()
+        cat = np.concatenate
+        return cls(strobe=cat([r.strobe for r in records]), impacts=cat([r.impacts for r in records]),
+                   samples_t=cat([r.samples_t for r in records]), samples_y=cat([r.samples_y for r in records]),
+                   samples_F=cat([r.samples_F for r in records]),
+                   samples_contact=cat([r.samples_contact for r in records]),
+                   lyap_log=cat([r.lyap_log for r in records]), periods=sum(r.periods for r in records))
 
     @classmethod
     def empty(cls):

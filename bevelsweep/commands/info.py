@@ -85,6 +85,8 @@ def describe(path, warn=print):
 
 
 def _table(path, kind, warn):
+    import numpy as np
+
     from ..analysis.classify import MOTION_NAMES, Motion
     from ..errors import Status
     from ..io.output import writer
@@ -101,6 +103,9 @@ def _table(path, kind, warn):
          "chunks_done": int(f.chunk_done.sum())}
     d["_cfg"] = f.config  # for the text (not printed as data)
     done = f.done
+    if f.scale_length_um is not None and np.isfinite(f.scale_length_um[done]).any():  # physical inputs
+        d["scales"] = {name: _span(getattr(f, f"scale_{name}")[done])
+                       for name in ("length_um", "force_N", "frequency_Hz")}
     for what, names, codes in (("motion", {int(m): MOTION_NAMES[m] for m in Motion}, f.motion[done]),
                                ("status", {int(s): s.name.lower() for s in Status}, f.status[done])):
         d[what], unknown = _counts(names, codes)
@@ -224,7 +229,20 @@ def _grid_text(grid, unit="points"):
     return f"from {grid.start:g} to {grid.stop:g} ({grid.points} {unit})"
 
 
+def _span(values):
+    import numpy as np
+
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return "-"
+    lo, hi = float(v.min()), float(v.max())
+    return f"{lo:.5g}" if lo == hi else f"{lo:.5g} to {hi:.5g}"
+
+
 def _value(v):
+    if isinstance(v, str):
+        return f'"{v}"'
     if isinstance(v, tuple):
         return "[" + ", ".join(f"{x:g}" for x in v) + "]"
     return f"{v:g}"
@@ -236,7 +254,10 @@ def _config_lines(d):
         return [f"  configuration: does not load with this version ({d['config_error']})"]
     kind = d["kind"]
     sw, m, it, par, pl, b = cfg.sweep, cfg.model, cfg.integration, cfg.parameters, cfg.plane, cfg.basins
-    swept = {"sweep": (sw.parameter,), "plane": (sw.parameter, pl.parameter)}.get(kind, ())
+    from ..config import dimensionless_axis
+
+    swept = {"sweep": (sw.parameter, dimensionless_axis(sw.parameter)),
+             "plane": (sw.parameter, pl.parameter)}.get(kind, ())
     fixed = ", ".join(f"{name} = {_value(getattr(par, name))}" for name in par.__slots__ if name not in swept)
     lines = []
     if kind in ("sweep", "plane"):
@@ -257,9 +278,22 @@ def _config_lines(d):
                  "when settled)")
     exponent = (f"TLE {cfg.lyapunov.method}" if cfg.lyapunov.enabled else
                 "TLE of periodic orbits only (their Floquet exponent; [lyapunov] off for the others)")
+    stiffness = f"stiffness from the table {m.table_file}" if m.stiffness == "table" else f"{m.stiffness} stiffness"
+    if m.transmission_error == "table":
+        stiffness += f", transmission error from {m.table_file} ({m.te_harmonics} harmonics)"
     lines += [
-        f"  model: {m.dofs}, {m.stiffness} stiffness, {m.coupling} coupling, friction {friction}",
+        f"  model: {m.dofs}, {stiffness}, {m.coupling} coupling, friction {friction}",
         f"  parameters: {fixed}",
+    ]
+    given = cfg.physical.given()
+    if given:
+        lines.append("  physical inputs: " + ", ".join(f"{k} = {_value(getattr(cfg.physical, k))}" for k in given
+                                                       if not sw.parameter.endswith("." + k) or kind != "sweep"))
+    if d.get("scales"):
+        sc = d["scales"]
+        lines.append(f"  scales: b = {sc['length_um']} um, force unit {sc['force_N']} N, "
+                     f"omega_n / 2 pi = {sc['frequency_Hz']} Hz")
+    lines += [
         f"  integration: {transient} + {it.record_periods} recorded periods, "
         f"rtol {it.rtol:g}, atol {it.atol:g}; {exponent}",
     ]

@@ -22,8 +22,12 @@ SAMPLE_FILE = 180    # bytes of the file per trajectory sample
 
 
 def swept_value(cfg):
-    """The value of ``[sweep] parameter`` at the point (the first component of an (x, y, z) triple)."""
-    value = getattr(cfg.parameters, cfg.sweep.parameter)
+    """The value of ``[sweep] parameter`` at the point (the first component of an (x, y, z) triple; NaN for a
+    physical key that is not given)."""
+    section, _, key = cfg.sweep.parameter.rpartition(".")
+    value = getattr(cfg.physical if section == "physical" else cfg.parameters, key)
+    if value is None:
+        return math.nan
     return float(value[0] if isinstance(value, tuple) else value)
 
 
@@ -90,8 +94,10 @@ def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_js
     """
     from contextlib import nullcontext
 
+    from ..gear.physical import resolve
     from ..io.output import check_room, claim, config_file
 
+    cfg = resolve(cfg)  # the [parameters] its physical inputs set; bad physical input stops here
     if output is None and cfg.output.file:
         output = Path(cfg.output.file)
     record, per_period = cfg.integration.record_periods, cfg.output.trajectory_samples_per_period

@@ -4,6 +4,7 @@ Example::
 
     bevelsweep plot omega.h5                      # omega_plots/sweep.png, strip.png, bifurcation.png, ...
     bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
+    bevelsweep plot omega.h5 --var dte_rms --units physical   # dte_rms.png in µm over the swept rpm
     bevelsweep plot drive.h5                      # an orbit file: orbit.png, phase.png, force.png, ...
     bevelsweep plot branch.h5 --sweep omega.h5    # a branch file over a sweep: branch.png
     bevelsweep plot plane.h5                      # a plane: plane.png, labels.png, tle.png, back.png
@@ -16,11 +17,15 @@ from pathlib import Path
 import click
 
 from ..config import STATE_NAMES
+
+OUTPUT_FIELDS = ("load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean", "drive_fraction", "free_fraction",
+                 "back_fraction", "impacts_per_period")  # = bevelsweep.io.layout.OUTPUT_FIELDS (tested): no h5py here
 from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=print, warn=echo_err, style=None):
+def plot(path, *, out_dir=None, fmt="png", var=None, units=None, sweep=None, row=None, echo=print, warn=echo_err,
+         style=None):
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
@@ -28,7 +33,10 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=
     path : path of a sweep, orbit, mesh, branch, plane or basin file
     out_dir : path, optional (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
-    var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n)
+    var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n), or an
+        engineering output of a sweep
+    units : "physical" or "dimensionless", optional, of a sweep's or orbit's figures (default: physical for a file
+        with physical inputs)
     sweep : path, optional, a sweep drawn under the branches of a branch file
     row : float, optional, for a plane: the sweep plots of the outer row nearest this value
     echo : callable, receives each ``wrote <path>`` line (stdout)
@@ -41,7 +49,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=
     """
     from ..plotting import plot_file
 
-    paths = plot_file(path, out_dir, fmt=fmt, var=var, row=row, warn=warn, sweep=sweep, style=style)
+    paths = plot_file(path, out_dir, fmt=fmt, var=var, row=row, units=units, warn=warn, sweep=sweep, style=style)
     for p in paths:
         echo(f"wrote {p}")
     return paths
@@ -53,9 +61,14 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=
               help="Write the figures into DIR (default: <file stem>_plots/ next to FILE).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="png", show_default=True,
               help="File format of the figures (pdf and svg are vector files).")
-@click.option("--var", type=click.Choice(STATE_NAMES), metavar="NAME",
+@click.option("--var", type=click.Choice(STATE_NAMES + OUTPUT_FIELDS), metavar="NAME",
               help="State variable of the bifurcation diagram of a sweep or plane row (default x_n; one of "
-                   + ", ".join(STATE_NAMES) + ").")
+                   + ", ".join(STATE_NAMES) + "), or an engineering output of a sweep drawn on its own as NAME.png "
+                   "(one of " + ", ".join(OUTPUT_FIELDS) + ").")
+@click.option("--units", type=click.Choice(("physical", "dimensionless")),
+              help="Units of a sweep's or orbit's figures: physical (the swept rpm, N m or um on the axis with the "
+                   "dimensionless value below it, x_n in um, F_m in N, rates per second; needs [physical] inputs) "
+                   "or dimensionless (default: physical when the file has physical inputs).")
 @click.option("--sweep", type=click.Path(dir_okay=False, path_type=Path), metavar="SWEEP",
               help="For a branch file: draw the branches over this sweep of the same parameter (default: the "
                    "sweep the branch started from, if any).")
@@ -70,7 +83,7 @@ def plot(path, *, out_dir=None, fmt="png", var=None, sweep=None, row=None, echo=
 @click.option("--ylim", type=float, nargs=2, metavar="LOW HIGH",
               help="Limits of the bifurcation diagram of a sweep or branch, of a plane's outer parameter, or of "
                    "dx_n in an orbit's phase portrait.")
-def command(file, out_dir, fmt, var, sweep, row, dpi, title, xlim, ylim):
+def command(file, out_dir, fmt, var, units, sweep, row, dpi, title, xlim, ylim):
     """Figures of a sweep, orbit, mesh, branch, plane or basin file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
@@ -79,17 +92,21 @@ def command(file, out_dir, fmt, var, sweep, row, dpi, title, xlim, ylim):
     branches over the bifurcation diagram of a sweep (--sweep), stable solid, unstable dashed, special points
     marked. A plane: the n-p-q, TLE and back-side-contact maps (--row VALUE: the sweep plots of one row). A basin
     map: the attractor of every start, with the attractors' stroboscopic points. A run still going or
-    interrupted is drawn as far as it is complete, with a note on stderr and in the figures.
+    interrupted is drawn as far as it is complete, with a note on stderr and in the figures; a file with [physical]
+    inputs is drawn in physical units (--units dimensionless for the model's own), with its engineering outputs
+    in outputs.png.
 
     \b
     Example:
       bevelsweep plot omega.h5
       bevelsweep plot omega.h5 -o figs --format pdf --var dx_n
       bevelsweep plot omega.h5 --no-title --dpi 300 --xlim 1.0 1.5
+      bevelsweep plot rpm.h5 --var dte_rms --units physical
       bevelsweep plot branch.h5 --sweep omega.h5
       bevelsweep plot plane_omega_F.h5 --row 0.14
     """
     from ..plotting.common import Style
 
     style = Style(dpi=dpi, title=title, xlim=tuple(xlim) if xlim else None, ylim=tuple(ylim) if ylim else None)
-    plot(file, out_dir=out_dir, fmt=fmt, var=var, sweep=sweep, row=row, echo=click.echo, warn=echo_err, style=style)
+    plot(file, out_dir=out_dir, fmt=fmt, var=var, units=units, sweep=sweep, row=row, echo=click.echo, warn=echo_err,
+         style=style)

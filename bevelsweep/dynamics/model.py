@@ -6,12 +6,15 @@ The state (paper's order in Γ) is
 
 and the equations, with q = (x_p, y_p, z_p, x_g, y_g, z_g) the bearing coordinates, are
 
-    q̈_j + 2 ζ_j q̇_j + k_j f2(q_j) = s_j r_{j mod 3}(φ) F_m
-    ẍ_n − c·q̈ + h(φ) F_m = F + ε ω² cos ωt
+    q̈_j + 2 ζ_j q̇_j + k_j f2(q_j) = ρ_j s_j r_{j mod 3}(φ) F_m
+    ẍ_n − c·q̈ + h(φ) F_m = F + ε ω² cos ωt − ë_T(t)
 
 with s = (+1, −1, +1, −1, +1, −1) (the signs of Eq. 43), r = (r_x, r_y, r_z) and h the meshing-state
-functions of Appendix B read from the mesh tables at the mesh phase φ, and c the kinematic coupling
-(docs/model.md §5).  The mesh force is
+functions of Appendix B read from the mesh tables at the mesh phase φ, c the kinematic coupling
+(docs/model.md §5), ρ_j the mass ratio of the member of q_j (ρ_p = m_e/m_p for the pinion rows,
+ρ_g = m_e/m_g for the gear rows; 1 in the printed Eq. 37) and e_T(t) = Σ_n a_n cos nωt + b_n sin nωt
+the harmonics of a tabulated transmission error (none unless given; ``P_NH = 0``), whose −ë_T is
+added to the x_n row only when present.  The mesh force is
 
     F_m = K(t) f(x_n) + 2 ζ ẋ_n   in contact,   0 otherwise,
     K(t) = k(φ) (1 + κ cos ωt).
@@ -52,7 +55,11 @@ P_KB = 12        # 6 bearing stiffnesses k_j
 P_C = 18         # 6 kinematic coupling coefficients c_j
 P_KAPPA = 24     # harmonic stiffness amplitude κ
 P_TORSIONAL = 25  # 1.0: torsional model (q frozen), 0.0: full model
-N_PARAMS = 26
+P_RHO_P = 26     # mass ratio ρ_p = m_e/m_p of the pinion bearing rows (1: the printed model)
+P_RHO_G = 27     # mass ratio ρ_g = m_e/m_g of the gear bearing rows
+P_NH = 28        # number of transmission-error harmonics n_h that follow (0: none)
+P_TE = 29        # a_1, b_1, a_2, b_2, ..., a_nh, b_nh: e_T(t) = Σ a_n cos nωt + b_n sin nωt
+N_PARAMS = 29    # length of the vector without harmonics; with them N_PARAMS + 2 n_h
 
 # The sizes and indices the kernels pass to one another are numpy integers: numba compiles a
 # separate copy of a function for every plain-int constant it is called with (a literal type),
@@ -78,7 +85,7 @@ FORCE_SIGN = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 GearSystem = namedtuple("GearSystem", ["p", "bp", "coef", "kbound"])
 GearSystem.__doc__ = """What the gear field reads that is fixed for a run (numba reads the fields by name).
 
-p : float64 (N_PARAMS,), the parameter vector (layout ``P_*``)
+p : float64 (N_PARAMS + 2 n_h,), the parameter vector (layout ``P_*``)
 bp : float64 (S + 1,), the breakpoints of the mesh tables (phases in [0, 1])
 coef : float64 (2, S, M, 5, n), the kernel's piecewise Chebyshev tables
     (:func:`bevelsweep.dynamics.kernel_tables.kernel_tables`)
@@ -180,6 +187,26 @@ def stiffness_factor(t, p):
 
 
 @leaf
+def te_forcing(t, p):
+    """−ë_T(t) = Σ_n (nω)² (a_n cos nωt + b_n sin nωt) of the tabulated transmission error.
+
+    The harmonics cos nωt, sin nωt follow from cos ωt, sin ωt by the angle-addition recurrence.
+    """
+    omega = p[P_OMEGA]
+    nh = int(p[P_NH])
+    c1 = math.cos(omega * t)
+    s1 = math.sin(omega * t)
+    cn = c1
+    sn = s1
+    total = 0.0
+    for n in range(1, nh + 1):
+        w = n * omega
+        total += w * w * (p[P_TE + 2 * (n - 1)] * cn + p[P_TE + 2 * n - 1] * sn)
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return total
+
+
+@leaf
 def trial_force(t, x, xd, xr, a):
     """K f(x_n) + 2ζẋ_n on the side of region ``xr`` (+1 drive, -1 back), ignoring the contact test.
 
@@ -254,7 +281,7 @@ def _tangent_rhs(z, off, out, a, K, hh, contact, torsional):
         vqd = z[off + i + 1]
         da = -2.0 * zj * vqd - (kj * vq if mode[G_BEARING + j] != 0 else 0.0)
         if contact != 0:
-            da += FORCE_SIGN[j] * tab[1 + j % 3] * dF
+            da += FORCE_SIGN[j] * tab[1 + j % 3] * dF * p[P_RHO_P if j < 3 else P_RHO_G]
         out[off + i] = vqd
         out[off + i + 1] = da
         dacc += p[P_C + j] * da
@@ -309,12 +336,14 @@ def rhs(t, z, nz, a, out):
             f2 = 0.0
         acc_j = -2.0 * p[P_ZB + j] * z[i + 1] - p[P_KB + j] * f2
         if contact != 0:
-            acc_j += FORCE_SIGN[j] * tab[1 + j % 3] * Fm
+            acc_j += FORCE_SIGN[j] * tab[1 + j % 3] * Fm * p[P_RHO_P if j < 3 else P_RHO_G]
         out[i] = z[i + 1]
         out[i + 1] = acc_j
         acc += p[P_C + j] * acc_j
     out[IX] = z[IV]
     out[IV] = p[P_F] + p[P_EPS] * omega * omega * math.cos(omega * t) - hh * Fm + acc
+    if p[P_NH] > 0.0:
+        out[IV] += te_forcing(t, p)
     for off in range(N_STATE, nz, N_STATE):
         _tangent_rhs(z, off, out, a, K, hh, contact, torsional)
     return Fm

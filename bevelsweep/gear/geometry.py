@@ -157,6 +157,18 @@ def blank_inertia(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
     return np.pi * density * np.cos(d) * np.sin(d) ** 4 * (re**5 - ri**5) / 10.0
 
 
+def blank_mass(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
+    """Mass (kg) of the solid conical frustum of :func:`blank_inertia`.
+
+    Radius ``R sin(delta)`` over the axial length ``b cos(delta)``:
+    ``m = pi rho cos(delta) sin^2(delta) (R_e^3 - R_i^3) / 3``.
+    """
+    re = outer_cone_distance_mm * _MM
+    ri = (outer_cone_distance_mm - face_width_mm) * _MM
+    d = np.asarray(pitch_angle, float)
+    return np.pi * density * np.cos(d) * np.sin(d) ** 2 * (re**3 - ri**3) / 3.0
+
+
 def pair_geometry(gear):
     """Slices of virtual spur gears of a straight bevel pair.
 

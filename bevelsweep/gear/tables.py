@@ -27,6 +27,7 @@ of contact has ``L_i = 0``.  ``k_av`` is the mean of the drive-side stiffness ov
 """
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -59,6 +60,9 @@ class MeshTables:
     friction_signs : str, the reading of the friction signs (:func:`friction_sign_factors`)
     load_at_points : dict, load share of a pair at A, B (entering pair) and C, D (leaving pair)
     component_means : dict, ``{component: (mean stiffness alone N/m, mean deflection share)}``
+    source : str, "micro-element", "lumped" or "table" (a user's mesh-cycle table, :mod:`.cycletable`)
+    fit_residual : float, a table only: the largest |fit − row| of its stiffness over k_av
+    jumps : tuple, a table only: the jump phases kept as breakpoints
     """
 
     QUANTITIES: ClassVar[tuple] = QUANTITIES
@@ -76,6 +80,9 @@ class MeshTables:
     friction_signs: str = "consistent"
     load_at_points: dict = field(default_factory=dict)
     component_means: dict = field(default_factory=dict)
+    source: str = "micro-element"
+    fit_residual: float = float("nan")
+    jumps: tuple = ()
 
     @property
     def degree(self):
@@ -253,7 +260,7 @@ def lumped_tables(gear):
         breakpoints=np.array([0.0, 1.0]), coef=coef, contact_ratio=1.0, double_zone_fraction=0.0,
         base_pitch_mm=float(np.pi * gear.module_mm * np.cos(a)), k_mean_N_per_m=float("nan"),
         k_min_N_per_m=float("nan"), k_max_N_per_m=float("nan"), slices=1,
-        pitch_phase=(float("nan"), float("nan")), mu=(0.0, 0.0),
+        pitch_phase=(float("nan"), float("nan")), mu=(0.0, 0.0), source="lumped",
     )
 
 
@@ -270,3 +277,44 @@ def pair_loads(tables, t, contact, omega):
         drive_side, back_side = tables.evaluate(0, phi)[q], tables.evaluate(1, phi)[q]
         out.append(np.where(back, back_side, drive_side))
     return out
+
+
+@lru_cache(maxsize=8)
+def _model_tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs, table):
+    if stiffness == "micro-element":
+        return build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
+    if stiffness == "table":
+        from .cycletable import STIFFNESS_COLUMN, read_cycle_table, require, table_mesh_tables
+
+        path, jumps = table[0], table[1]
+        cycle = read_cycle_table(path, gear.teeth[0])
+        require(cycle, STIFFNESS_COLUMN, "stiffness")
+        return table_mesh_tables(gear, cycle, jumps)
+    return lumped_tables(gear)
+
+
+def model_key(cfg):
+    """What the mesh tables of a config depend on (hashable): gear, stiffness model, friction, the table file."""
+    par, model = cfg.parameters, cfg.model
+    table = None
+    if model.stiffness == "table":
+        import os
+
+        try:
+            st = os.stat(model.table_file)
+            stamp = (st.st_mtime_ns, st.st_size)
+        except OSError:
+            stamp = None  # reported by the reader
+        table = (model.table_file, model.table_jumps, stamp)
+    return cfg.gear, model.stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs, table
+
+
+def tables_for_key(key):
+    """The master mesh tables for a :func:`model_key` (built once per key and cached)."""
+    return _model_tables_cached(*key)
+
+
+def model_mesh_tables(cfg):
+    """The master mesh tables of the model of ``cfg``: micro-element, lumped (constant, harmonic) or a user table."""
+    return tables_for_key(model_key(cfg))
+

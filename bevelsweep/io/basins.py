@@ -33,7 +33,7 @@ from ..analysis.attractors import FAILED, UNBOUNDED, Attractor, AttractorMapper,
 from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES, loads_config
 from ..errors import MESSAGES, Status
-from .files import STR, dataset
+from .files import STR, dataset, flags
 from .read import TableFile, read_sweep
 
 GROUP, ATTRACTORS = "basins", "attractors"
@@ -78,7 +78,7 @@ def create_basins(f, grid):
 
 
 def _state_scale(g):
-    ds = dataset(g, "state", np.array(STATE_NAMES, dtype=object), dtype=STR, units="",
+    ds = dataset(g, "state", np.array(STATE_NAMES, dtype=object), dtype=STR, units=None,
                  description="the state variables, in the paper's order")
     ds.make_scale("state")
     return ds
@@ -237,13 +237,14 @@ def write_attractors(f, att):
     sample.make_scale("sample")
     state = _state_scale(g)
     columns = {
-        "label": (att.label, STR, "", "n-p-q label or motion class; unbounded or failed for starts that reach none"),
+        "label": (att.label, STR, None, "n-p-q label or motion class; unbounded or failed for starts that reach none"),
         "n": (att.n, np.int32, "1", "period n (0: none)"),
         "p": (att.p, np.int32, "1", "drive-side impacts per n periods"),
         "q": (att.q, np.int32, "1", "back-side impacts per n periods"),
         "motion": (att.motion, np.int8, "1", "Motion class; attr names"),
         "status": (att.status, np.int8, "1", "Status code of its starts; attr names"),
-        "tle": (att.tle, np.float64, "1 / dimensionless time", "top Lyapunov exponent of its first start"),
+        "tle": (att.tle, np.float64, "1", "top Lyapunov exponent of its first start, per unit of dimensionless "
+                "time"),
         "count": (att.count, np.int64, "1", "starts that reach it"),
         "fraction": (att.fraction, np.float64, "1", "basin fraction: the share of the computed starts that reach it"),
         "first_start": (att.first_start, np.int64, "1", "the /sweep row of the first start (in row order) reaching it"),
@@ -255,12 +256,12 @@ def write_attractors(f, att):
     for name, (values, dtype, units, description) in columns.items():
         data = np.asarray(values, dtype=object if dtype is STR else dtype)
         dataset(g, name, data, dtype=dtype, units=units, description=description, scales=(a,))
-    g["motion"].attrs["names"] = [MOTION_NAMES[m] for m in Motion]
-    g["status"].attrs.update(names=[s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
+    flags(g["motion"], [MOTION_NAMES[m] for m in Motion])
+    flags(g["status"], [s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
     points = np.full((att.size, k, len(STATE_NAMES)), np.nan)
     for i, p in enumerate(att.points):
         points[i, :p.shape[0]] = p
-    bound = dataset(g, "bound", np.array(["low", "high"], dtype=object), dtype=STR, units="",
+    bound = dataset(g, "bound", np.array(["low", "high"], dtype=object), dtype=STR, units=None,
                     description="the lower and the upper end of a box")
     bound.make_scale("bound")
     dataset(g, "box", att.box, units="1", scales=(a, bound, state),

@@ -61,7 +61,7 @@ def _axis(g, name, data, units, description):
 def _axes(g, n, k, rows, row_name, row_description):
     axes = {row_name: _axis(g, row_name, np.arange(rows), "1", row_description),
             "section": _axis(g, "section", np.arange(n), "1", "section i: the state at t = i T, T = 2 pi / omega"),
-            "state": _axis(g, "state", np.array(STATE_NAMES, dtype=object), "", "state variable")}
+            "state": _axis(g, "state", np.array(STATE_NAMES, dtype=object), None, "state variable")}
     if k is not None:
         axes["multiplier"] = _axis(g, "multiplier", np.arange(k), "1", "index of a Floquet multiplier, "
                                    "largest modulus first")
@@ -76,8 +76,8 @@ def _write_branch(g, br, parameter):
                    **{f"stop_{d}": reason for d, reason in br.stops.items()})
     ax = _axes(g, n, k, len(pts), "point", "branch point, in arclength order")
     by_point = (ax["point"],)
-    lam = dataset(g, parameter, np.array([p.parameter for p in pts]), units="1 (as [parameters] " + parameter + ")",
-                  description=f"the continued parameter {parameter}", scales=by_point)
+    lam = dataset(g, parameter, np.array([p.parameter for p in pts]), units="1",
+                  description=f"the continued parameter {parameter} ([parameters], dimensionless)", scales=by_point)
     lam.attrs["long_name"] = parameter
     coords = {"coordinates": parameter}
     u = np.array([p.u for p in pts])
@@ -95,7 +95,7 @@ def _write_branch(g, br, parameter):
         data = arc if value is None else np.array([value(p) for p in pts])
         d = dataset(g, name, data, units=units, description=description, scales=by_point)
         d.attrs.update(coords)
-    d = dataset(g, "label", np.array([p.label for p in pts], dtype=object), units="", dtype=STR,
+    d = dataset(g, "label", np.array([p.label for p in pts], dtype=object), units=None, dtype=STR,
                 description="n-p-q signature of the orbit", scales=by_point)
     d.attrs.update(coords)
     _write_special(g.create_group("special"), br, parameter, n)
@@ -111,10 +111,10 @@ def _write_special(g, br, parameter, n):
     def column(name, data, units, description, dtype=None):
         return dataset(g, name, data, units=units, description=description, scales=by, dtype=dtype)
 
-    column("kind", np.array([s.kind for s in sps], dtype=object), "",
+    column("kind", np.array([s.kind for s in sps], dtype=object), None,
            "start, end, fold, branch-point, period-doubling, neimark-sacker, grazing or clearance-grazing", STR)
-    column(parameter, np.array([s.parameter for s in sps]), "1 (as [parameters] " + parameter + ")",
-           f"the value of {parameter} at the special point")
+    column(parameter, np.array([s.parameter for s in sps]), "1",
+           f"the value of {parameter} at the special point ([parameters], dimensionless)")
     column("point", np.array([s.index for s in sps], dtype=np.int64), "1",
            "the branch point before it: it lies between this point and the next (an end or a grazing end: "
            "this point itself)")
@@ -123,7 +123,7 @@ def _write_special(g, br, parameter, n):
     mu = np.array([s.multiplier for s in sps], dtype=complex)
     column("multiplier_real", mu.real, "1", "real part of the critical multiplier (NaN: none)")
     column("multiplier_imag", mu.imag, "1", "imaginary part of the critical multiplier")
-    column("note", np.array([s.note for s in sps], dtype=object), "", "the end's reason, a grazing's signatures", STR)
+    column("note", np.array([s.note for s in sps], dtype=object), None, "the end's reason, a grazing's signatures", STR)
     secs = np.array([s.point.sections if s.point is not None else np.full_like(template, np.nan) for s in sps])
     dataset(g, "sections", secs.reshape(len(sps), n, len(STATE_NAMES)), units="1",
             description="the located orbit (for a grazing: the last of the old signature)",

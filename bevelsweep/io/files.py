@@ -35,16 +35,36 @@ def kinds_text():
 STR = h5py.string_dtype("utf-8")  # the dtype of text datasets
 
 
-def dataset(group, name, data=None, *, units, description=None, scales=(), **kw):
-    """Create ``group[name]`` with its ``units`` (and ``description``) attributes; attach ``scales`` per axis."""
+def dataset(group, name, data=None, *, units, description=None, long_name=None, scales=(), **kw):
+    """Create ``group[name]`` with its ``units`` (UDUNITS text, "1" when dimensionless; None for text and flags),
+    ``description`` and ``long_name`` (CF: the axis label) attributes; attach ``scales`` per axis."""
     d = group.create_dataset(name, data=data, **kw)
-    d.attrs["units"] = units
+    if units is not None:
+        d.attrs["units"] = units
     if description:
         d.attrs["description"] = description
+    if long_name:
+        d.attrs["long_name"] = long_name
     for axis, scale in enumerate(scales):
         if scale is not None:
             d.dims[axis].attach_scale(scale)
     return d
+
+
+def flags(ds, names, *, messages=None, fill=None):
+    """Mark the integer dataset ``ds`` as a code: the attribute ``names`` (the meaning of code i, indexed by
+    the code) and the CF attributes ``flag_values`` / ``flag_meanings`` that xarray and netCDF tools read;
+    ``messages`` (a sentence per code) optional; ``fill`` the name of code −1 (points not computed), if used."""
+    import numpy as np
+
+    values, meanings = list(range(len(names))), list(names)
+    if fill is not None:
+        values, meanings = [-1] + values, [fill] + meanings
+    ds.attrs["names"] = list(names)
+    ds.attrs["flag_values"] = np.asarray(values, dtype=ds.dtype)
+    ds.attrs["flag_meanings"] = " ".join(str(n).replace(" ", "_").replace("-", "_") for n in meanings)
+    if messages is not None:
+        ds.attrs["messages"] = list(messages)
 
 
 def fsync(path):

@@ -20,9 +20,9 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.classify import KIND_NONE, MOTION_NAMES, START_NAMES, Motion, multiplier_kind
-from ..config import STATE_NAMES
+from ..config import STATE_NAMES, dimensionless_axis
 from ..errors import MESSAGES, Status
-from .files import STR, dataset
+from .files import STR, dataset, flags
 
 KINDS = ("sweep", "orbit", "plane", "basins")  # the kinds of this layout (a plane or basin map adds its own groups)
 SECTIONS = ("time", "drive", "back", "orbit")  # /sections groups: Γn, Γp, Γq, the refined periodic orbit
@@ -64,10 +64,10 @@ FIELDS = {
     "n": Field(np.int32, NOT_COMPUTED, "1", "period n: distinct stroboscopic points (0: no period found)"),
     "p": Field(np.int32, NOT_COMPUTED, "1", "drive-side impacts in the last n periods (whole record if n = 0)"),
     "q": Field(np.int32, NOT_COMPUTED, "1", "back-side impacts in the last n periods (whole record if n = 0)"),
-    "tle": Field(np.float64, np.nan, "1 / dimensionless time",
-                 "top Lyapunov exponent: the Floquet exponent ln|mu_max| / (n T) of a settled periodic orbit, "
+    "tle": Field(np.float64, np.nan, "1",
+                 "top Lyapunov exponent per unit of dimensionless time: the Floquet exponent ln|mu_max| / (n T) of a settled periodic orbit, "
                  "else the Benettin estimate (NaN: not computed)"),
-    "tle_error": Field(np.float64, np.nan, "1 / dimensionless time",
+    "tle_error": Field(np.float64, np.nan, "1",
                        "uncertainty of tle: 0 for a Floquet exponent, else the standard error of the exponents of "
                        "10 blocks of the record"),
     "status": Field(np.int8, int(Status.NOT_RUN), "1", "Status code of the point; attrs names, messages"),
@@ -103,6 +103,30 @@ FIELDS = {
     "wall_time": Field(np.float64, np.nan, "s", "wall time of the point (differs between runs)"),
 }
 
+# engineering outputs (analysis/outputs.py): dimensionless, with the scales of physical inputs beside them
+_OUTPUTS = {
+    "load_factor": ("1", "dynamic load factor K_v = max F_m / F over the record"),
+    "dte_rms": ("1", "RMS of x_n about its mean (dynamic transmission error), in the length unit b"),
+    "dte_pp": ("1", "peak-to-peak x_n over the record, in the length unit b"),
+    "force_rms": ("1", "RMS of F_m about its mean (dynamic mesh force), in the force unit m_e b omega_n^2"),
+    "force_mean": ("1", "mean mesh force F_m over the record, in the force unit m_e b omega_n^2"),
+    "drive_fraction": ("1", "fraction of the record in drive-side contact"),
+    "free_fraction": ("1", "fraction of the record with the teeth apart (disengaged)"),
+    "back_fraction": ("1", "fraction of the record in back-side contact"),
+    "impacts_per_period": ("1", "drive- and back-side impacts per mesh period"),
+}
+for _name, (_units, _text) in _OUTPUTS.items():
+    FIELDS[_name] = Field(np.float64, np.nan, _units, _text + " (NaN: not computed)",
+                          lambda r, name=_name: r.outputs.get(name, np.nan))
+FIELDS.update({
+    "scale_length_um": Field(np.float64, np.nan, "um", "the length unit b of the physical inputs (NaN: none)"),
+    "scale_force_N": Field(np.float64, np.nan, "N", "the force unit m_e b omega_n^2 of the physical inputs"),
+    "scale_frequency_Hz": Field(np.float64, np.nan, "Hz", "omega_n / 2 pi of the physical inputs"),
+    "dimensionless_value": Field(np.float64, np.nan, "1", "the [parameters] value the swept value maps to "
+                                 "(attr parameter names it; the value itself for a [parameters] sweep)"),
+})
+OUTPUT_FIELDS = tuple(_OUTPUTS)  # the engineering outputs, in order
+
 
 def field_value(name, result):
     """The value of /sweep field ``name`` for the PointResult ``result``."""
@@ -126,6 +150,37 @@ _SECTION_DESCRIPTION = {
 }
 
 
+VALUE_AXIS = {"basins": ("1", "index of the start: row i N2 + j of the grid of [basins] variables")}  # not a parameter
+_RESERVED = ("point", "direction", "value", "outer", "multiplier")  # names /sweep uses for other things
+_UDUNITS = {"rpm": "min-1", "N m": "N m", "µm": "um", "N s/m": "N s m-1", "N/m": "N m-1", "kg": "kg"}
+
+
+def coordinate_name(parameter):
+    """The name of the swept value's coordinate in ``/sweep``: the parameter's key (``omega``; ``speed_rpm`` for
+    ``physical.speed_rpm``), or ``value`` where that name is taken (a basin map's start index)."""
+    key = parameter.rpartition(".")[2]
+    return "value" if key in FIELDS or key in _RESERVED else key
+
+
+def value_dataset(f):
+    """The coordinate of the swept value in the open file ``f`` (``/sweep/value`` in files before the name)."""
+    sw = f["sweep"]
+    name = coordinate_name(str(f.attrs["parameter"]))
+    return sw[name] if name in sw else sw["value"]
+
+
+def parameter_units(parameter):
+    """(UDUNITS units, long name) of a swept parameter: "1" for a [parameters] key, the physical unit for a
+    [physical] one (rpm as min-1)."""
+    section, _, key = parameter.rpartition(".")
+    if section == "physical":
+        from ..gear.physical import QUANTITIES
+
+        label, unit = {q[0]: (q[1], q[2]) for q in QUANTITIES}[key]
+        return _UDUNITS.get(unit, "1"), f"{label} [{unit}]"
+    return "1", f"{key} (dimensionless, [parameters] {key})"
+
+
 def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_start, chunk_stop,
                   store_history, version=__version__, validate=False, value_units=None, value_description=None,
                   chunk_chain=None):
@@ -138,22 +193,31 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     rows = len(values)
     f.attrs.update(bevelsweep_version=version, kind=kind, config_toml=config_toml, parameter=parameter)
     sw = f.create_group("sweep")
-    v = dataset(sw, "value", np.asarray(values, dtype=np.float64), units=value_units or "as [parameters] " + parameter,
-                 description=value_description or f"value of the swept parameter {parameter} at each point, in "
-                                                   "sweep order")
-    v.make_scale(parameter)
-    scaled = []
+    sw.attrs["description"] = "one row per point, in sweep order (the up sweep, then the down sweep)"
+    point = dataset(sw, "point", np.arange(rows, dtype=np.int64), units="1",
+                    description="index of the point: its row, in sweep order")
+    point.make_scale("point")
+    mult = dataset(sw, "multiplier", np.arange(MULTIPLIERS, dtype=np.int64), units="1",
+                   description="index of a Floquet multiplier, by decreasing modulus")
+    mult.make_scale("multiplier")
+    units, long_name = parameter_units(parameter) if value_units is None else (value_units, None)
+    name = coordinate_name(parameter)
+    v = dataset(sw, name, np.asarray(values, dtype=np.float64), units=units, long_name=long_name, scales=(point,),
+                description=value_description or f"value of the swept parameter {parameter} at each point, in "
+                                                  "sweep order")
+    v.attrs["parameter"] = parameter
+    coordinates = name
     if direction is not None:
-        scaled.append(dataset(sw, "direction", np.asarray(direction, dtype=np.int8), units="1",
-                               description="+1: the up sweep (grid order), -1: the down sweep (reversed)"))
-    for name, fd in FIELDS.items():
-        scaled.append(dataset(sw, name, empty_field(name, rows), units=fd.units, description=fd.description,
-                              dtype=fd.dtype))
-    sw["status"].attrs.update(names=[s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
-    sw["motion"].attrs["names"] = [MOTION_NAMES[m] for m in Motion]
-    sw["start"].attrs["names"] = [START_NAMES[k] for k in sorted(START_NAMES)]
-    for d in scaled:
-        d.dims[0].attach_scale(v)
+        dataset(sw, "direction", np.asarray(direction, dtype=np.int8), units="1", scales=(point,),
+                description="+1: the up sweep (grid order), -1: the down sweep (reversed)")
+        coordinates += " direction"
+    for key, fd in FIELDS.items():
+        d = dataset(sw, key, empty_field(key, rows), units=None if fd.dtype is STR else fd.units,
+                    description=fd.description, dtype=fd.dtype, scales=(point, mult if fd.width else None))
+        d.attrs["coordinates"] = coordinates
+    sw["dimensionless_value"].attrs["parameter"] = dimensionless_axis(parameter)
+    for key in CODES:
+        mark_codes(sw[key], key)
     sec = f.create_group("sections")
     for name in SECTIONS:
         g = sec.create_group(name)
@@ -165,11 +229,13 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
         dataset(g, "point", shape=(0,), maxshape=(None,), chunks=(SECTION_ROWS,), dtype=np.int64, units="1",
                  description="row of /sweep this section point belongs to")
         dataset(g, "t", shape=(0,), maxshape=(None,), chunks=(SECTION_ROWS,), dtype=np.float64,
-                 units="1 (dimensionless time)", description="time of the section point, from the start of its point")
+                 units="1", description="time of the section point in dimensionless time (ω_n t), from the start "
+                                        "of its point")
     if store_history:
         ly = f.create_group("lyapunov")
         dataset(ly, "history", shape=(0,), maxshape=(None,), chunks=(SECTION_ROWS,), dtype=np.float64,
-                 units="1 / dimensionless time", description="running TLE estimate after each renormalisation")
+                 units="1", description="running TLE estimate after each renormalisation, per unit of "
+                                        "dimensionless time")
         dataset(ly, "point", shape=(0,), maxshape=(None,), chunks=(SECTION_ROWS,), dtype=np.int64, units="1",
                  description="row of /sweep each history value belongs to")
     ch = f.create_group("chunks")
@@ -178,10 +244,62 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     dataset(ch, "chain", np.zeros(len(chunk_start), dtype=np.int64) if chunk_chain is None else
             np.asarray(chunk_chain, dtype=np.int64), units="1",
             description="first row of the chain of continuation of each chunk (a chunk that starts it needs no repair)")
-    dataset(ch, "done", np.zeros(len(chunk_start), dtype=bool), units="",
+    dataset(ch, "done", np.zeros(len(chunk_start), dtype=bool), units="1",
              description="chunk computed and written")
     ch.attrs["complete"] = False
     ch.attrs["validate"] = bool(validate)  # every chunk after the first needs a repair (continuation across chunks)
+
+
+CODES = ("status", "motion", "start")  # the integer fields that are codes (CF flags)
+
+
+def mark_codes(ds, name):
+    """The CF flag attributes (and ``names``) of the code field ``name`` on its dataset ``ds``."""
+    if name == "status":
+        flags(ds, [s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
+    elif name == "motion":
+        flags(ds, [MOTION_NAMES[m] for m in Motion], fill="not_computed")
+    elif name == "start":
+        flags(ds, [START_NAMES[k] for k in sorted(START_NAMES)], fill="not_computed")
+
+
+def label_axes(f):
+    """Name the axes of the appended datasets of a complete file (``/sections/*``, ``/lyapunov``) and of
+    ``/chunks``, each group with its own dimension scales, so that every group opens on its own in xarray."""
+    for name in SECTIONS:
+        g = f["sections"][name]
+        sp = dataset(g, "section_point", np.arange(g["t"].shape[0], dtype=np.int64), units="1",
+                     description="index of the section point (rows in point order, in time within a point)")
+        sp.make_scale("section_point")
+        var = variable_scale(g)
+        for key in ("state", "t", "point"):
+            g[key].dims[0].attach_scale(sp)
+        g["state"].dims[1].attach_scale(var)
+        g["state"].attrs["coordinates"] = "point t"
+    if "lyapunov" in f:
+        ly = f["lyapunov"]
+        ly.attrs["description"] = "the running TLE estimate of every point after each renormalisation"
+        sample = dataset(ly, "sample", np.arange(ly["history"].shape[0], dtype=np.int64), units="1",
+                         description="index of the history value (in point order)")
+        sample.make_scale("sample")
+        for key in ("history", "point"):
+            ly[key].dims[0].attach_scale(sample)
+    ch = f["chunks"]
+    ch.attrs["description"] = "the chunks of rows the run was cut into, and which are on disk"
+    chunk = dataset(ch, "chunk", np.arange(ch["start"].shape[0], dtype=np.int64), units="1",
+                    description="index of the chunk")
+    chunk.make_scale("chunk")
+    for key in ch:
+        if key != "chunk":
+            ch[key].dims[0].attach_scale(chunk)
+
+
+def variable_scale(g):
+    """The ``variable`` dimension scale of ``g``: the 14 state variable names (the columns of a state array)."""
+    d = dataset(g, "variable", np.array(STATE_NAMES, dtype=object), dtype=STR, units=None,
+                description="state variable (the columns of state)")
+    d.make_scale("variable")
+    return d
 
 
 def append(ds, data):

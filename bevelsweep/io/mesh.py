@@ -1,12 +1,12 @@
 """Mesh files (``kind = "mesh"``): the geometry, the mesh tables and the quantities on a phase grid.
 
-Layout (see docs/hdf5.md)::
+Layout (see docs/hdf5.md); netCDF-style, every group self-contained (its axes are dimension scales of
+its own), so that ``xarray.open_dataset(path, group=..., engine="h5netcdf")`` reads each one::
 
     /                 attrs: bevelsweep_version, kind = "mesh", config_toml (optional)
-    /geometry         attrs: scalars of the pair; datasets along the slice axis
-    /grid/phase       uniform mesh-phase grid (dimension scale "phase")
-    /drive, /back     every quantity of MeshTables.QUANTITIES on the grid; /drive/k_slice_N_per_m
-    /tables           breakpoints, coef (Chebyshev), attrs with the summary numbers
+    /geometry         attrs: scalars of the pair; datasets on (slice,) and (gear, slice)
+    /drive, /back     every quantity of MeshTables.QUANTITIES on (phase,); /drive/k_slice_N_per_m (phase, pair, slice)
+    /tables           breakpoints (breakpoint,), coef (side, segment, quantity, degree), attrs with the summary numbers
 """
 
 import h5py
@@ -17,13 +17,31 @@ from ..gear.geometry import BACK, DRIVE
 from ..gear.loadshare import face_load
 from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness
 from ..gear.tables import QUANTITIES, MeshTables
-from .files import dataset, new_file
+from .files import STR, dataset, new_file
 from .output import claim
 
 GRID_POINTS = 1001  # phases of the fine grid, 0 and 1 included
 _SIDES = {DRIVE: "drive", BACK: "back"}
-_UNITS = {"k": "1 (k_mean_N_per_m)", "k1": "1 (k_mean_N_per_m)", "k2": "1 (k_mean_N_per_m)",
-          "r_x": "1", "r_y": "1", "r_z": "1", "h": "1", "L1": "1", "L2": "1"}
+_UNITS = {q: "1" for q in QUANTITIES}
+_LONG_NAMES = {"k": "mesh stiffness k / k_mean", "k1": "stiffness of the entering pair / k_mean",
+               "k2": "stiffness of the leaving pair / k_mean", "r_x": "direction cosine r_x of the mesh force",
+               "r_y": "direction cosine r_y of the mesh force", "r_z": "direction cosine r_z of the mesh force",
+               "h": "friction term h", "L1": "load share of the entering pair", "L2": "load share of the leaving pair"}
+
+
+def _scale(group, name, values, *, units, description, **kw):
+    """A dimension scale named ``name`` in ``group`` (text values as UTF-8 strings)."""
+    values = np.asarray(values)
+    text = values.dtype.kind in "UO"
+    d = dataset(group, name, values.astype(object) if text else values, dtype=STR if text else None,
+                units=None if text else units, description=description, **kw)
+    d.make_scale(name)
+    return d
+
+
+def _phase(group, phase):
+    return _scale(group, "phase", phase, units="1", description="mesh phase phi in [0, 1] (mesh cycles)",
+                  long_name="mesh phase")
 
 
 def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRATURE_POINTS, overwrite=False,
@@ -37,20 +55,25 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRA
             f.attrs["config_toml"] = config_toml
         _write_geometry(f.create_group("geometry"), geom)
         phase = np.linspace(0.0, 1.0, grid_points)
-        grid = f.create_group("grid")
-        ph = dataset(grid, "phase", phase, units="1 (mesh cycles)", description="mesh phase phi in [0, 1]")
-        ph.make_scale("phase")
         for side, name in _SIDES.items():
             g = f.create_group(name)
+            g.attrs["description"] = f"the {name}-side mesh quantities over one mesh cycle, from the tables"
             g.attrs["mu"] = tables.mu[side]
             g.attrs["pitch_phase"] = tables.pitch_phase[side]
+            ph = _phase(g, phase)
             vals = tables.evaluate(side, phase)
             for q in QUANTITIES:
-                dataset(g, q, np.asarray(vals[q]), units=_UNITS[q], scales=(ph,))
+                dataset(g, q, np.asarray(vals[q]), units=_UNITS[q], scales=(ph,), long_name=_LONG_NAMES[q],
+                        description=_LONG_NAMES[q] + (" (k_mean: the /tables attribute k_mean_N_per_m)"
+                                                      if q.startswith("k") else ""))
+        d = f["drive"]
         ms = mesh_stiffness(geom, phase, DRIVE, quadrature_points=quadrature_points)
-        ks = dataset(f["drive"], "k_slice_N_per_m", np.moveaxis(ms.k_slice, 0, 1), units="N/m", scales=(ph,),
-                     description="stiffness of pair (entering, leaving) in each slice; axes phase, pair, slice")
-        ks.dims[2].attach_scale(f["geometry/cone_distance_mm"])
+        pair = _scale(d, "pair", np.array(["entering", "leaving"]), units=None, description="the two tooth pairs")
+        sl = _scale(d, "slice", np.arange(geom.cone_distance_mm.size), units="1",
+                    description="slice index along the face width, from the toe (/geometry/cone_distance_mm)")
+        dataset(d, "k_slice_N_per_m", np.moveaxis(ms.k_slice, 0, 1), units="N m-1", scales=(d["phase"], pair, sl),
+                long_name="slice stiffness", description="stiffness of each pair in each slice (0 when not in "
+                                                         "contact)")
         t = f.create_group("tables")
         t.attrs.update(
             quantities=list(QUANTITIES), sides=["drive", "back"], contact_ratio=tables.contact_ratio,
@@ -60,8 +83,17 @@ def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRA
             convention="numpy.polynomial.chebyshev; on segment s, x = 2 (phi - bp[s])/(bp[s+1] - bp[s]) - 1",
             **{f"load_{p}": v for p, v in tables.load_at_points.items()},
         )
-        dataset(t, "breakpoints", tables.breakpoints, units="1 (mesh cycles)")
-        dataset(t, "coef", tables.coef, units="as the quantity", description="axes side, segment, quantity, degree")
+        nseg, _, deg = tables.coef.shape[1:]
+        bp = _scale(t, "breakpoint", np.arange(tables.breakpoints.size), units="1",
+                    description="index of the segment ends")
+        dataset(t, "breakpoints", tables.breakpoints, units="1", scales=(bp,), long_name="segment ends",
+                description="segment ends in mesh cycles: every jump phase of either side, 0 and 1 included")
+        axes = (_scale(t, "side", np.array(["drive", "back"]), units=None, description="the flank in contact"),
+                _scale(t, "segment", np.arange(nseg), units="1", description="segment between breakpoints"),
+                _scale(t, "quantity", np.array(QUANTITIES), units=None, description="the tabulated quantity"),
+                _scale(t, "degree", np.arange(deg), units="1", description="Chebyshev degree"))
+        dataset(t, "coef", tables.coef, units="1", scales=axes, long_name="Chebyshev coefficients",
+                description="Chebyshev coefficients of each quantity on each segment (k in units of k_mean)")
 
 
 def _write_geometry(g, geom):
@@ -76,17 +108,23 @@ def _write_geometry(g, geom):
         bore_radius_mm=geom.bore_radius_mm, root_flank=geom.root_flank, youngs_modulus_Pa=geom.youngs_modulus_Pa,
         poisson_ratio=geom.poisson_ratio,
     )
-    ro = dataset(g, "cone_distance_mm", geom.cone_distance_mm, units="mm", description="R_o of slice centres")
-    ro.make_scale("slice")
-    for name, data, units in (
-        ("module_mm", geom.module_mm, "mm"), ("slice_width_mm", geom.slice_width_mm, "mm"),
-        ("base_pitch_mm", geom.base_pitch_mm, "mm"), ("J", face_load(geom), "1"),
-        ("arm_ratio", geom.arm_ratio, "1"),
+    g.attrs["description"] = "the gear pair: its virtual spur gears slice by slice along the face width"
+    sl = _scale(g, "slice", np.arange(geom.cone_distance_mm.size), units="1",
+                description="slice index along the face width, from the toe")
+    gear = _scale(g, "gear", np.array(["pinion", "gear"]), units=None, description="the member of the pair")
+    for name, data, units, text in (
+        ("cone_distance_mm", geom.cone_distance_mm, "mm", "cone distance R_o of the slice centre"),
+        ("module_mm", geom.module_mm, "mm", "module m_o of the slice"),
+        ("slice_width_mm", geom.slice_width_mm, "mm", "width b_o of the slice"),
+        ("base_pitch_mm", geom.base_pitch_mm, "mm", "base pitch p_bo of the slice"),
+        ("J", face_load(geom), "1", "load weight J_o of the slice (Eq. 13)"),
+        ("arm_ratio", geom.arm_ratio, "1", "arm ratio p_o of the slice"),
     ):
-        dataset(g, name, np.asarray(data), units=units, scales=(ro,))
+        dataset(g, name, np.asarray(data), units=units, scales=(sl,), long_name=text, description=text)
     for name in ("pitch_radius_mm", "base_radius_mm", "tip_radius_mm", "root_radius_mm"):
-        d = dataset(g, name, getattr(geom, name), units="mm", description="axes (pinion, gear), slice")
-        d.dims[1].attach_scale(ro)
+        what = name.removesuffix("_mm").replace("_", " ")
+        dataset(g, name, getattr(geom, name), units="mm", scales=(gear, sl), long_name=f"virtual-gear {what}",
+                description=f"{what} of the virtual spur gear of each member in each slice")
 
 
 def read_config_toml(path):

@@ -8,7 +8,7 @@ from ..config import STATE_NAMES
 from ..gear.tables import pair_loads
 from .files import dataset, new_file
 from .output import claim, config_file
-from .layout import create_layout, point_rows, put_rows
+from .layout import create_layout, label_axes, point_rows, put_rows, variable_scale
 
 
 def write_orbit(path, cfg, result, *, value, tables, overwrite=False):
@@ -35,6 +35,7 @@ def write_orbit(path, cfg, result, *, value, tables, overwrite=False):
         f["chunks/done"][0] = True
         f["chunks"].attrs["complete"] = True
         _write_trajectory(f.create_group("trajectory"), result.trajectory, cfg.parameters.omega, tables)
+        label_axes(f)
 
 
 def _write_trajectory(g, traj, omega, tables):
@@ -44,10 +45,12 @@ def _write_trajectory(g, traj, omega, tables):
     F_m = np.asarray(traj.get("F_m", np.zeros(0)), dtype=np.float64)
     contact = np.asarray(traj.get("contact", np.zeros(0)), dtype=np.int8)
     L1, L2 = pair_loads(tables, t, contact, omega) if t.size else (np.zeros(0), np.zeros(0))
-    ts = dataset(g, "t", t, units="1 (dimensionless time)", description="sample times, from the start of the run")
+    ts = dataset(g, "t", t, units="1", description="sample times in dimensionless time (ω_n t), from the start of "
+                                                 "the run")
     ts.make_scale("t")
     st = dataset(g, "state", state, units="1", description="full state; columns in attr columns")
     st.attrs["columns"] = list(STATE_NAMES)
+    st.dims[1].attach_scale(variable_scale(g))
     data = [st,
             dataset(g, "F_m", F_m, units="1", description="total normal mesh force F_m"),
             dataset(g, "contact", contact, units="1",

@@ -21,10 +21,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..analysis.classify import MOTION_NAMES, Motion
-from ..errors import MESSAGES, Status
 from .files import STR, dataset
-from .layout import FIELDS, empty_field
+from .layout import FIELDS, empty_field, mark_codes, value_dataset
 from .read import TableFile, read_sweep
 
 GROUP = "plane"
@@ -56,14 +54,15 @@ def create_plane(f, grid):
     """
     outer_name, inner_parameter = grid.outer_parameter, str(f.attrs["parameter"])
     f.attrs["outer_parameter"] = outer_name
-    value = f["sweep/value"]
+    value = value_dataset(f)
     rows = value.shape[0]
     row = np.asarray(grid.row, dtype=np.int64)
     per_row = np.zeros(rows)
     for d in range(row.shape[0]):
         per_row[row[d]] = np.asarray(grid.outer, dtype=np.float64)[:, None]
-    out = dataset(f["sweep"], "outer", per_row, units="as [parameters] " + outer_name,
-                  description=f"value of the outer parameter {outer_name} at each point", scales=(value,))
+    out = dataset(f["sweep"], "outer", per_row, units="1", long_name=f"{outer_name} (dimensionless, [parameters] "
+                  f"{outer_name})", description=f"value of the outer parameter {outer_name} at each point",
+                  scales=(f["sweep/point"],))
     out.attrs["parameter"] = outer_name
     g = f.create_group(GROUP)
     g.attrs["description"] = (f"the points on the grid of {outer_name} (outer, the rows) and {inner_parameter} "
@@ -82,12 +81,9 @@ def create_plane(f, grid):
             description="the row of /sweep holding the grid point (its sections: /sections/*/point)")
     for name in PLANE_FIELDS:
         fd = FIELDS[name]
-        ds = dataset(g, name, empty_field(name, row.size).reshape(row.shape), units=fd.units,
+        ds = dataset(g, name, empty_field(name, row.size).reshape(row.shape), units=None if fd.dtype is STR else fd.units,
                      description=fd.description, scales=scales, dtype=fd.dtype)
-        if name == "status":
-            ds.attrs.update(names=[s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
-        if name == "motion":
-            ds.attrs["names"] = [MOTION_NAMES[m] for m in Motion]
+        mark_codes(ds, name)
 
 
 def grid_of(f):

@@ -8,8 +8,9 @@ import numpy as np
 
 from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
+from ..gear.physical import resolve
 from .files import STR, file_kind
-from .layout import FIELDS, KINDS, SECTIONS, empty_field
+from .layout import FIELDS, KINDS, SECTIONS, empty_field, value_dataset
 from .parts import PartGone, chunk_chains, chunks_final, read_part, rows_done, sources
 
 
@@ -71,6 +72,20 @@ class SweepFile:
     chunk_done: np.ndarray
     complete: bool
     row_done: np.ndarray = None                   # bool per row: the point is on disk (see `done`)
+    load_factor: np.ndarray = None                # engineering outputs (io/layout.py OUTPUT_FIELDS), dimensionless
+    dte_rms: np.ndarray = None
+    dte_pp: np.ndarray = None
+    force_rms: np.ndarray = None
+    force_mean: np.ndarray = None
+    drive_fraction: np.ndarray = None
+    free_fraction: np.ndarray = None
+    back_fraction: np.ndarray = None
+    impacts_per_period: np.ndarray = None
+    scale_length_um: np.ndarray = None            # the scales of physical inputs (NaN: dimensionless inputs)
+    scale_force_N: np.ndarray = None
+    scale_frequency_Hz: np.ndarray = None
+    dimensionless_value: np.ndarray = None        # the [parameters] value each swept value maps to
+    dimensionless_parameter: str = ""             # its name ("" when none)
     sections: dict = field(default_factory=dict)  # name -> Section (when read with sections=True)
     lyapunov_history: Section | None = None       # state holds the values (1-D); t is empty
     trajectory: dict | None = None                # orbit files: t, state, F_m, contact, L1, L2, F1, F2
@@ -166,8 +181,15 @@ def _read(path, f, kind, sections, keep):
         cfg, error = loads_config(toml, source=str(path)), ""
     except ConfigError as exc:
         cfg, error = None, str(exc)
+    if cfg is not None:
+        try:
+            cfg = resolve(cfg)  # the [parameters] its physical inputs set
+        except BevelsweepError:
+            pass  # e.g. a mesh-cycle table not at hand: the inputs as stored
+
     sw = f["sweep"]
-    n_rows = sw["value"].shape[0]
+    value = value_dataset(f)[()]
+    n_rows = value.shape[0]
     arrays = {name: ((sw[name].asstr()[()] if FIELDS[name].dtype is STR else sw[name][()]) if name in sw
                      else empty_field(name, n_rows))  # a file from before the field: "not computed"
               for name in FIELDS}
@@ -186,7 +208,7 @@ def _read(path, f, kind, sections, keep):
                 rows[f"{group}/{col}"] = [_select(f[group][col][()], point, keep) if keep is None else
                                           _read_points(f[group][col], point, keep)]
     if kind != "orbit" and not complete:
-        row_done = rows_done(path, sw["value"].shape[0])
+        row_done = rows_done(path, n_rows)
         chunk_done = chunks_final(path, row_done, f["chunks/start"][()], f["chunks/stop"][()], chunk_chains(f),
                                   bool(f["chunks"].attrs.get("validate", False)))
         for part_file, lo, hi in sources(path):
@@ -199,10 +221,12 @@ def _read(path, f, kind, sections, keep):
                     rows[key].append(_select(data, part[f"{group}/point"], keep))
     out = SweepFile(
         path=path, kind=kind, version=str(f.attrs["bevelsweep_version"]), parameter=str(f.attrs["parameter"]),
-        config_toml=toml, config=cfg, config_error=error, value=sw["value"][()],
+        config_toml=toml, config=cfg, config_error=error, value=value,
         direction=sw["direction"][()] if "direction" in sw else None, **arrays,
         chunk_start=f["chunks/start"][()], chunk_stop=f["chunks/stop"][()], chunk_done=chunk_done,
         complete=complete, row_done=row_done,
+        dimensionless_parameter=str(sw["dimensionless_value"].attrs.get("parameter", "")) if "dimensionless_value"
+        in sw else "",
     )
     if not sections:
         return out

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BevelsweepError
+from .layout import VALUE_AXIS
 from .parts import remove_parts
 from .read import read_sweep
 from .sweep import create_sweep
@@ -20,7 +21,6 @@ from .sweep import create_sweep
 IGNORED_OUTPUT_KEYS = ("file", "trajectory_samples_per_period")  # keys that do not change a sweep file
 IGNORED_SECTIONS = {"sweep": ("plane", "basins", "continuation"), "plane": ("basins", "continuation"),
                     "basins": ("sweep", "plane", "continuation")}  # sections that do not change a file of each kind
-VALUE_AXIS = {"basins": ("1", "index of the start: row i N2 + j of the grid of [basins] variables")}  # /sweep/value
 
 
 def _keys_added(stored_toml, config, ignored=()):

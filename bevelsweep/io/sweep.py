@@ -13,7 +13,8 @@ import numpy as np
 from ..errors import BevelsweepError
 from . import basins, plane
 from .files import new_file
-from .layout import APPENDED, create_layout, point_rows
+from .grid import write_grid
+from .layout import APPENDED, VALUE_AXIS, create_layout, label_axes, point_rows, value_dataset
 from .parts import (KINDS, chunk_chains, chunks_final, open_part, parts, read_part, remove_parts, rows_done, sources,
                     write_part)
 
@@ -82,7 +83,7 @@ def write_points(path, start, points, omegas, *, repair=False):
     with h5py.File(path, "r") as f:
         if f["chunks"].attrs["complete"]:
             return True
-        rows = f["sweep/value"].shape[0]
+        rows = f["sweep/point"].shape[0] if "point" in f["sweep"] else f["sweep/value"].shape[0]
         history = "lyapunov" in f
         chunk_start, chunk_chain = f["chunks/start"][()], chunk_chains(f)
         validate = bool(f["chunks"].attrs.get("validate", False))
@@ -120,14 +121,14 @@ def finish_sweep(path):
             return
         sw = src["sweep"]
         kind = str(src.attrs["kind"])
+        units, description = VALUE_AXIS.get(kind, (None, None))
         layout = dict(kind=kind, config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
-                      values=sw["value"][()], direction=sw["direction"][()] if "direction" in sw else None,
+                      values=value_dataset(src)[()], direction=sw["direction"][()] if "direction" in sw else None,
                       chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
                       chunk_chain=chunk_chains(src), store_history="lyapunov" in src,
                       version=src.attrs["bevelsweep_version"],
                       validate=bool(src["chunks"].attrs.get("validate", False)),
-                      value_units=sw["value"].attrs.get("units"),
-                      value_description=sw["value"].attrs.get("description"))
+                      value_units=units, value_description=description)
         grid = KIND_GROUPS[kind][1](src) if kind in KIND_GROUPS else None
     rows = layout["values"].size
     done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"], layout["validate"])
@@ -167,4 +168,7 @@ def finish_sweep(path):
         dst["chunks"].attrs["complete"] = True
         if kind in KIND_GROUPS:
             KIND_GROUPS[kind][2](dst)
+        elif kind == "sweep":
+            write_grid(dst)
+        label_axes(dst)
     remove_parts(path, strict=False)

@@ -38,7 +38,8 @@ def file_kind(path):
     return known_kind(path, "plot")
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr, sweep=None, style=None):
+def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, units=None, warn=_stderr, sweep=None,
+              style=None):
     """Write the figures of a sweep, orbit, mesh, branch, plane or basin file; returns the paths written.
 
     Parameters
@@ -47,9 +48,12 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr
     out_dir : path, optional, created if needed (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
     var : str, optional, the state variable of a sweep's bifurcation diagram (a name of
-        ``bevelsweep.config.STATE_NAMES``; default x_n)
+        ``bevelsweep.config.STATE_NAMES``; default x_n), or an engineering output drawn on its own
+        (``bevelsweep.io.layout.OUTPUT_FIELDS``)
     row : float, optional, for a plane file: draw the sweep plots of the outer row nearest this value
         (into ``<out_dir>/row_<parameter>=<value>/``) instead of the maps
+    units : "physical", "dimensionless" or None, optional: the units of a sweep's or orbit's figures (default:
+        physical when the file has physical inputs)
     warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
     style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
     sweep : path, optional, for a branch file: the sweep drawn underneath (default: the sweep the
@@ -69,8 +73,12 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr
 
     if fmt not in FORMATS:
         raise BevelsweepError(f"format {fmt!r}: must be one of {', '.join(FORMATS)}")
-    if var is not None and var not in STATE_NAMES:
-        raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES)}")
+    from ..io.layout import OUTPUT_FIELDS
+
+    if var is not None and var not in STATE_NAMES + OUTPUT_FIELDS:
+        raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES + OUTPUT_FIELDS)}")
+    if units is not None and units not in ("physical", "dimensionless"):
+        raise BevelsweepError(f"--units {units!r}: must be physical or dimensionless")
     kind = file_kind(path)
     out = Path(out_dir) if out_dir is not None else default_out_dir(path)
     from .common import DEFAULT_STYLE
@@ -90,7 +98,7 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr
     if kind in ("mesh", "basins") and (style.xlim or style.ylim):
         warn(f"{path}: --xlim and --ylim apply to sweep, orbit, branch and plane figures; ignored for a {kind} file")
     if kind == "sweep":
-        return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, warn=warn, style=style)
+        return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, units=units, warn=warn, style=style)
     if kind == "plane":
         return _plot_plane(path, out, fmt=fmt, var=var or DEFAULT_VAR, row=row, warn=warn, style=style)
     if kind == "basins":
@@ -105,11 +113,11 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, warn=_stderr
     if kind == "orbit":
         from .orbit import plot_orbit_file
 
-        return plot_orbit_file(path, out, fmt=fmt, style=style)
+        return plot_orbit_file(path, out, fmt=fmt, units=units, style=style)
     return _plot_mesh(path, out, fmt=fmt, style=style)
 
 
-def _plot_sweep(path, out, *, fmt, var, warn, style):
+def _plot_sweep(path, out, *, fmt, var, units, warn, style):
     from ..io.read import read_sweep
     from .sweep import missing_caption, write_sweep_plots
 
@@ -118,7 +126,7 @@ def _plot_sweep(path, out, *, fmt, var, warn, style):
     if caption:
         warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
              "drawing what is complete")
-    return write_sweep_plots(f, out, fmt=fmt, var=var, style=style)
+    return write_sweep_plots(f, out, fmt=fmt, var=var, units=units, style=style)
 
 
 def _plot_branch(path, out, *, fmt, var, sweep, warn, style):

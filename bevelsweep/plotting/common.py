@@ -19,8 +19,19 @@ PARAMETER_LABELS = {
     "zeta": "mesh damping ratio ζ", "D": "half backlash D", "d": "bearing clearance d",
     "zeta_p": "pinion bearing damping ζ₁", "zeta_g": "gear bearing damping ζ₂",
     "k_p": "pinion bearing stiffness k₁", "k_g": "gear bearing stiffness k₂",
+    "rho_p": "pinion mass ratio ρ_p = m_e/m_p", "rho_g": "gear mass ratio ρ_g = m_e/m_g",
     "mu_d": "friction coefficient μ_d (drive side)", "mu_k": "friction coefficient μ_k (back side)",
-}  # x-axis labels of the swept [parameters] keys (all dimensionless)
+    "physical.speed_rpm": "pinion speed n_p [rpm]", "physical.torque_Nm": "pinion torque T_p [N m]",
+    "physical.backlash_um": "backlash 2 D_n [µm]", "physical.length_scale_um": "length unit b [µm]",
+    "physical.te_amplitude_um": "transmission-error amplitude e_a [µm]",
+    "physical.bearing_clearance_um": "bearing clearance 2 d_b [µm]",
+    "physical.mesh_damping_N_s_per_m": "mesh damping C_m [N s/m]",
+    "physical.mesh_stiffness_N_per_m": "mean mesh stiffness k_av [N/m]",
+    "physical.pinion_bearing_stiffness_N_per_m": "pinion bearing stiffness [N/m]",
+    "physical.gear_bearing_stiffness_N_per_m": "gear bearing stiffness [N/m]",
+    "physical.pinion_bearing_damping_N_s_per_m": "pinion bearing damping [N s/m]",
+    "physical.gear_bearing_damping_N_s_per_m": "gear bearing damping [N s/m]",
+}  # x-axis labels of the swept keys: [parameters] (dimensionless) and [physical]
 
 
 def parameter_label(name):

@@ -50,13 +50,14 @@ class PhaseArtists(NamedTuple):
     bounds: list        # the lines x_n = D and x_n = -D
 
 
-def plot_phase(f, *, ax=None):
+def plot_phase(f, *, ax=None, length_um=None):
     """Phase portrait (x_n, ẋ_n) of the recorded periods with the lines x_n = ±D (Figs. 10a–12a).
 
     Parameters
     ----------
     f : SweepFile of kind "orbit", read with ``sections=True``
     ax : matplotlib Axes, optional
+    length_um : float, optional, the length unit b of a file in physical units (:func:`.outputs.scaled_orbit`)
 
     Returns
     -------
@@ -68,9 +69,8 @@ def plot_phase(f, *, ax=None):
                       rasterized=state.shape[0] > 50_000)
     bounds = []
     if f.config is not None:
-        bounds = _boundaries(ax, state[:, X_N], f.config.parameters.D)
-    ax.set_xlabel("relative displacement $x_n$")
-    ax.set_ylabel(r"relative velocity $\dot{x}_n$")
+        bounds = _boundaries(ax, state[:, X_N], f.config.parameters.D * (length_um or 1.0))
+    _phase_labels(ax, length_um)
     if bounds:
         ax.legend(loc="upper left", fontsize=8)
     return PhaseArtists(traj, bounds)
@@ -80,7 +80,17 @@ class PoincareArtists(NamedTuple):
     points: object  # Line2D of the stroboscopic points (markers)
 
 
-def plot_poincare(f, *, ax=None):
+def _phase_labels(ax, length_um):
+    """(x_n, ẋ_n) axis labels, in µm and mm/s for a file in physical units."""
+    if length_um is None:
+        ax.set_xlabel("relative displacement $x_n$")
+        ax.set_ylabel(r"relative velocity $\dot{x}_n$")
+    else:
+        ax.set_xlabel("relative displacement $x_n$ [µm]")
+        ax.set_ylabel(r"relative velocity $\dot{x}_n$ [mm/s]")
+
+
+def plot_poincare(f, *, ax=None, length_um=None):
     """The Poincaré map: the stroboscopic points Γn in (x_n, ẋ_n), one per recorded mesh period (the paper's "●").
 
     A periodic motion of period n shows n points, a quasi-periodic one a closed curve, a chaotic one a
@@ -91,8 +101,7 @@ def plot_poincare(f, *, ax=None):
     many = strobe.shape[0] > 50
     (points,) = ax.plot(strobe[:, X_N], strobe[:, DX_N], ls="none", marker="o", ms=2.0 if many else 5.0, mew=0.0,
                         color=POINCARE_COLOUR, label="Γn", zorder=3)
-    ax.set_xlabel("relative displacement $x_n$")
-    ax.set_ylabel(r"relative velocity $\dot{x}_n$")
+    _phase_labels(ax, length_um)
     n = int(f.n[0])
     if 0 < n and strobe.shape[0]:
         ax.text(0.02, 0.97, f"{n} point{'s' if n != 1 else ''} (period {n})", transform=ax.transAxes, ha="left",
@@ -133,7 +142,7 @@ class HistoryArtists(NamedTuple):
     bounds: list    # the lines x_n = ±D drawn
 
 
-def plot_history(f, *, periods=HISTORY_PERIODS, ax=None):
+def plot_history(f, *, periods=HISTORY_PERIODS, ax=None, length_um=None):
     """x_n(t) over the last ``periods`` mesh periods, with the contact boundaries x_n = ±D when near."""
     ax = axes_or_current(ax)
     tr = f.trajectory
@@ -142,14 +151,14 @@ def plot_history(f, *, periods=HISTORY_PERIODS, ax=None):
     (line,) = ax.plot(_periods(f, tr["t"][rows]), x, "-", lw=0.8, color=TRAJECTORY_COLOUR, label="$x_n$")
     bounds = []
     if f.config is not None and x.size:
-        D = f.config.parameters.D
+        D = f.config.parameters.D * (length_um or 1.0)
         lo, hi = float(x.min()), float(x.max())
         span = max(hi - lo, 1e-3)
         for b in (D, -D):
             if lo - span <= b <= hi + span:
                 bounds.append(ax.axhline(b, color="0.3", ls="--", lw=0.8))
     ax.set_xlabel(_time_label(f))
-    ax.set_ylabel("relative displacement $x_n$")
+    ax.set_ylabel("relative displacement $x_n$" + (" [µm]" if length_um is not None else ""))
     return HistoryArtists(line, bounds)
 
 
@@ -176,7 +185,7 @@ def amplitude_spectrum(f):
     return np.arange(amp.size) / periods, amp
 
 
-def plot_spectrum(f, *, orders=SPECTRUM_ORDERS, ax=None):
+def plot_spectrum(f, *, orders=SPECTRUM_ORDERS, ax=None, length_um=None):
     """Amplitude spectrum of x_n against frequency in multiples of the mesh frequency (log scale)."""
     ax = axes_or_current(ax)
     order, amp = amplitude_spectrum(f)
@@ -193,7 +202,7 @@ def plot_spectrum(f, *, orders=SPECTRUM_ORDERS, ax=None):
         ax.set_ylim(max(a.min(), 1e-8 * a.max()), 3.0 * a.max())
     ax.set_xlim(0.0, orders)
     ax.set_xlabel("frequency / mesh frequency ω/2π")
-    ax.set_ylabel("amplitude of $x_n$")
+    ax.set_ylabel("amplitude of $x_n$" + (" [µm]" if length_um is not None else ""))
     return SpectrumArtists(line, peaks)
 
 
@@ -312,12 +321,35 @@ def _limits(ax, stem, style):
             ax.set_ylim(*style.ylim)
 
 
-def orbit_figure(f, *, style=DEFAULT_STYLE):
-    """The six panels: phase portrait and Poincaré map, x_n(t) and its spectrum, F_m and the pair forces."""
+LENGTH_PANELS = ("phase", "poincare", "history", "spectrum")  # drawn in µm for a file in physical units
+FORCE_PANELS = ("force", "pair_forces")                      # in N for a file in physical units
+
+
+def _newtons(axes):
+    """The force axes' labels in newtons (a file in physical units)."""
+    for ax in axes:
+        ax.set_ylabel(ax.get_ylabel() + " [N]")
+
+
+def _draw(f, stem, ax, length_um):
+    draw = PANELS[stem][0]
+    if stem in LENGTH_PANELS:
+        draw(f, ax=ax, length_um=length_um)
+    else:
+        draw(f, ax=ax)
+        if length_um is not None:
+            _newtons([ax])
+
+
+def orbit_figure(f, *, style=DEFAULT_STYLE, length_um=None):
+    """The six panels: phase portrait and Poincaré map, x_n(t) and its spectrum, F_m and the pair forces.
+
+    ``length_um``: the file is in physical units (:func:`.outputs.scaled_orbit`), b in µm.
+    """
     fig = Figure(figsize=(13.0, 11.0), layout="constrained")
     axes = fig.subplots(3, 2, gridspec_kw={"height_ratios": [1.3, 1.0, 1.0]})
     for ax, (stem, (draw, _, tag)) in zip(axes.ravel(), PANELS.items()):
-        draw(f, ax=ax)
+        _draw(f, stem, ax, length_um)
         _limits(ax, stem, style)
         ax.set_title(tag, fontsize=9, loc="left")
         ax.grid(alpha=0.25, lw=0.5)
@@ -326,14 +358,16 @@ def orbit_figure(f, *, style=DEFAULT_STYLE):
     return fig
 
 
-def plot_orbit_file(path, out_dir, *, fmt="png", style=DEFAULT_STYLE):
-    """Write ``orbit.<fmt>`` (the three panels) and each panel on its own into ``out_dir``.
+def plot_orbit_file(path, out_dir, *, fmt="png", units=None, style=DEFAULT_STYLE):
+    """Write ``orbit.<fmt>`` (the six panels) and each panel on its own into ``out_dir``.
 
     Parameters
     ----------
     path : path of an orbit file (``bevelsweep orbit -o``)
     out_dir : path, created if needed
     fmt : "png", "pdf" or "svg"
+    units : "physical" (x_n in µm, ẋ_n in mm/s, forces in N), "dimensionless", or None (physical when the file
+        has physical inputs)
 
     Returns
     -------
@@ -343,25 +377,30 @@ def plot_orbit_file(path, out_dir, *, fmt="png", style=DEFAULT_STYLE):
     Raises
     ------
     BevelsweepError
-        When ``path`` is not an orbit file.
+        When ``path`` is not an orbit file, or for ``units = "physical"`` without physical inputs.
     """
     from ..io.read import read_sweep
 
     f = read_sweep(path, what="orbit")
-    return write_orbit_plots(f, out_dir, fmt=fmt, style=style)
+    return write_orbit_plots(f, out_dir, fmt=fmt, units=units, style=style)
 
 
-def write_orbit_plots(f, out_dir, *, fmt="png", style=DEFAULT_STYLE):
+def write_orbit_plots(f, out_dir, *, fmt="png", units=None, style=DEFAULT_STYLE):
     """:func:`plot_orbit_file` for an orbit file already read."""
+    from .outputs import scaled_orbit, view
+
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
+    length_um = None
+    if view(f, units).physical:
+        f, length_um = scaled_orbit(f)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [save(orbit_figure(f, style=style), out / f"orbit.{fmt}", style)]
+    paths = [save(orbit_figure(f, style=style, length_um=length_um), out / f"orbit.{fmt}", style)]
     for stem, (draw, size, _) in PANELS.items():
         fig = Figure(figsize=size, layout="constrained")
         ax = fig.subplots()
-        draw(f, ax=ax)
+        _draw(f, stem, ax, length_um)
         _limits(ax, stem, style)
         ax.grid(alpha=0.25, lw=0.5)
         if style.title:

@@ -27,11 +27,13 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..analysis.classify import MOTION_NAMES, Motion, label_runs
+from ..errors import BevelsweepError
 from ..config import STATE_NAMES
 from ..sweeps.plan import DIRECTION_NAMES
 from .common import (  # noqa: F401
     DEFAULT_STYLE, DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label,
 )
+from .outputs import OUTPUTS, add_secondary, output_figure, outputs_figure, state_unit, view
 
 
 # --- how things look ---------------------------------------------------------------------------------------------
@@ -479,8 +481,28 @@ def _transition_lines(ax, strip):
                   zorder=0)
 
 
-def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), style=DEFAULT_STYLE):
-    """The combined figure: strip, bifurcation diagram, impact sections, TLE and |μ_max| on one parameter axis."""
+def _physical_labels(axes, var, physical):
+    """The y labels of the bifurcation, impact and TLE panels in physical units (µm, mm/s, 1/s)."""
+    if not physical:
+        return
+    bif, imp, tle = axes
+    if bif is not None:
+        bif.set_ylabel(f"{state_label(var)} [{state_unit(var)}] in Γn")
+    if imp is not None:
+        imp.set_ylabel(f"impact velocity {state_label('dx_n')} [mm/s]")
+    if tle is not None:
+        tle.set_ylabel("TLE λ₁ [1/s]")
+
+
+def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), units=None, style=DEFAULT_STYLE):
+    """The combined figure: strip, bifurcation diagram, impact sections, TLE and |μ_max| on one parameter axis.
+
+    ``units``: "physical" (a physical sweep's axis in its unit, with the dimensionless value on a secondary
+    axis; lengths in µm, velocities in mm/s, the TLE per second), "dimensionless", or None (physical when the
+    file has physical inputs).
+    """
+    v = view(f, units)
+    f = v.file
     fig = Figure(figsize=figsize, layout="constrained")
     axes = fig.subplots(5, 1, sharex=True,
                         gridspec_kw={"height_ratios": [0.55 * len(_directions(f)), 3.0, 2.2, 1.6, 1.3]})
@@ -489,11 +511,13 @@ def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), style=DEFAULT_STYLE):
     plot_impacts(f, ax=axes[2])
     plot_tle(f, ax=axes[3])
     plot_floquet(f, ax=axes[4])
+    _physical_labels(axes[1:4], var, v.physical)
     strip_key(fig, strip)
     for ax in axes[1:]:
         _transition_lines(ax, strip)
         ax.grid(alpha=0.25, lw=0.5)
     axes[-1].set_xlabel(parameter_label(f.parameter))
+    add_secondary(axes[-1], v)
     axes[0].set_xlim(*(style.xlim or _x_limits(f)))
     if style.ylim:
         axes[1].set_ylim(*style.ylim)
@@ -519,8 +543,10 @@ PANELS = {  # file stem: (drawing function (file, axes, variable, x limits), hei
 }
 
 
-def panel_figure(f, panel, *, var="x_n", style=DEFAULT_STYLE):
+def panel_figure(f, panel, *, var="x_n", units=None, style=DEFAULT_STYLE):
     """One panel of the combined figure on its own."""
+    v = view(f, units)
+    f = v.file
     draw, height = PANELS[panel]
     fig = Figure(figsize=(10.0, height + (0.4 if missing_caption(f) else 0.0)), layout="constrained")
     ax = fig.subplots()
@@ -533,34 +559,58 @@ def panel_figure(f, panel, *, var="x_n", style=DEFAULT_STYLE):
     ax.set_xlabel(parameter_label(f.parameter))
     if panel != "strip":
         ax.grid(alpha=0.25, lw=0.5)
+        slots = {"bifurcation": 0, "impacts": 1, "tle": 2}
+        if panel in slots:
+            panels = [None, None, None]
+            panels[slots[panel]] = ax
+            _physical_labels(panels, var, v.physical)
+        add_secondary(ax, v)
     _titles(fig, f, style)
     return fig
 
 
-def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n", style=DEFAULT_STYLE):
-    """Write the combined figure ``sweep.<fmt>`` and each panel on its own into ``out_dir``.
+def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n", units=None, style=DEFAULT_STYLE):
+    """Write the combined figure ``sweep.<fmt>``, each panel on its own and the engineering outputs into ``out_dir``.
 
     Parameters
     ----------
     f : SweepFile, read with ``sections=True``
     out_dir : path, created if needed
     fmt : "png", "pdf" or "svg"
-    var : str, the state variable of the bifurcation panel
+    var : str, the state variable of the bifurcation panel, or an engineering output (:data:`OUTPUTS`), which
+        is then drawn on its own as ``<var>.<fmt>`` too (the bifurcation panel shows x_n)
+    units : "physical", "dimensionless" or None (physical when the file has physical inputs)
     style : Style, resolution, title and axis limits
 
     Returns
     -------
     list of Path
-        ``sweep``, ``strip``, ``bifurcation``, ``impacts``, ``tle``, ``floquet``, in that order.
+        ``sweep``, ``strip``, ``bifurcation``, ``impacts``, ``tle``, ``floquet``, ``outputs`` (when the file holds
+        them) and ``<var>``, in that order.
     """
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
+    output = var if var in OUTPUTS else None
+    if output is not None:
+        var = "x_n"
     state_label(var)  # checks the name
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = [save(sweep_figure(f, var=var, style=style), out / f"sweep.{fmt}", style)]
+    paths = [save(sweep_figure(f, var=var, units=units, style=style), out / f"sweep.{fmt}", style)]
     for panel in PANELS:
-        paths.append(save(panel_figure(f, panel, var=var, style=style), out / f"{panel}.{fmt}", style))
+        paths.append(save(panel_figure(f, panel, var=var, units=units, style=style), out / f"{panel}.{fmt}", style))
+    v = view(f, units)
+    head = title(v.file)
+    computed = f.load_factor is not None and np.any(np.isfinite(f.dte_rms))
+    if output is not None and not computed:
+        raise BevelsweepError(f"{f.path}: --var {output}: the file holds no engineering outputs (written before "
+                              "them, or with [output] engineering_samples_per_period = 0)")
+    if computed:  # a file from before the outputs, or written without them, has none to draw
+        paths.append(save(outputs_figure(v.file, physical=v.physical, secondary=v.secondary,
+                                         title=f"{head}: engineering outputs"), out / f"outputs.{fmt}", style))
+    if output is not None:
+        paths.append(save(output_figure(v.file, output, physical=v.physical, secondary=v.secondary, title=head),
+                          out / f"{output}.{fmt}", style))
     return paths
 
 

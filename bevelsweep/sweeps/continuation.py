@@ -33,6 +33,8 @@ A plane (``[plane]``) is a chain per outer row; a basin map's starts are indepen
 from ..analysis.attractors import BOX_OVERLAP, SAME_ORBIT, Signature, same_attractor, signature_of  # noqa: F401
 from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.point import active_columns, model_tables, simulate_point
+from ..config import dimensionless_axis
+from ..gear.physical import resolve
 from ..errors import Status
 
 TABLE_PARAMETERS = ("mu_d", "mu_k")  # swept parameters that change the mesh tables
@@ -78,10 +80,14 @@ def _transient(cfg, state):
 
 
 def _point(cfg, value, state, code, tables):
-    point = cfg.replace_parameter(cfg.sweep.parameter, float(value))
+    point = resolve(cfg.replace_parameter(cfg.sweep.parameter, float(value)))
     r = simulate_point(point, state, tables=tables if tables is not None else model_tables(point),
                        transient=_transient(cfg, state), t0_period=0)
     r.start = code
+    axis = dimensionless_axis(cfg.sweep.parameter)
+    if axis:
+        mapped = getattr(point.parameters, axis)
+        r.dimensionless_value = float(mapped[0] if isinstance(mapped, tuple) else mapped)
     return r
 
 

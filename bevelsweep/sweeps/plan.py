@@ -238,10 +238,15 @@ def plan_size(cfg, rows, piece_points):
 
 
 def swept_omegas(cfg, values):
-    """ω at each of the swept ``values`` (the value itself in a sweep of ω)."""
-    if cfg.sweep.parameter == "omega":
+    """ω at each of the swept ``values`` (the value itself in a sweep of ω; mapped in a sweep of physical inputs)."""
+    from ..gear.physical import resolve
+
+    name = cfg.sweep.parameter
+    if name == "omega":
         return np.asarray(values, dtype=np.float64)
-    return np.full(len(values), cfg.parameters.omega)
+    if name.startswith("physical."):
+        return np.array([resolve(cfg.replace_parameter(name, float(v))).parameters.omega for v in values])
+    return np.full(len(values), resolve(cfg).parameters.omega)
 
 
 def plan_omegas(cfg, plan):

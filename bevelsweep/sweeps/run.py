@@ -30,8 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
-from ..analysis.point import active_columns, model_tables
+from ..analysis.point import active_columns, model_tables, pack_params
 from ..errors import Status, WorkerLost
+from ..gear.physical import resolve
 from ..interrupts import uninterrupted
 from .continuation import TABLE_PARAMETERS, repair, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
@@ -220,6 +221,8 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
     from .schedule import PIECE_POINTS
 
     path = Path(path)
+    cfg = resolve(cfg)
+    _check_values(cfg, plan)
     what = {"basins": "a basin map", "plane": "a plane"}.get(plan.kind, "a sweep")
     room = (*plan_size(cfg, plan.rows, PIECE_POINTS), f"{what} of {plan.rows} rows")  # checked before allocating
     with claim(path, overwrite=overwrite, resumes=(plan.kind,), protect=(config_file(cfg),), note=note,
@@ -231,6 +234,21 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
             if found != RESUME:  # a run that stopped before its first point leaves no file behind
                 discard_unstarted(path)
             raise
+
+
+def _check_values(cfg, plan):
+    """Bad input (a [parameters] key the physical inputs set, a bad table, a physical value that does not map)
+    stops here, before the file is touched, not in a worker."""
+    if not plan.rows:
+        return
+    if plan.basins is not None:
+        pack_params(cfg)
+        return
+    first = chunk_config(cfg, plan, plan.chunks[0]) if plan.chunks else cfg
+    pack_params(first.replace_parameter(plan.parameter, float(plan.values[0])))
+    if plan.parameter.startswith("physical."):  # every value must map (a zero backlash as the length unit)
+        for value in np.unique(plan.values):
+            resolve(cfg.replace_parameter(plan.parameter, float(value)))
 
 
 def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite, on_chunk, note):

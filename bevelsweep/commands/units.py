@@ -1,0 +1,103 @@
+"""``bevelsweep units``: the conversion table between the physical and the dimensionless inputs of a config.
+
+Example::
+
+    bevelsweep units configs/physical.toml
+    bevelsweep units configs/physical.toml --json
+    bevelsweep units --set physical.speed_rpm=3000      # what 3000 rpm is for the Table 1 pair
+"""
+
+import json
+import math
+
+import click
+
+from ..config import load_config
+from .options import config_options
+
+
+def _num(v, digits=5):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, (list, tuple)):
+        if len(set(v)) == 1:
+            return _num(v[0], digits)
+        return "[" + ", ".join(_num(x, digits) for x in v) + "]"
+    return f"{v:.{digits}g}"
+
+
+def text_lines(report, source):
+    """The readable form of :func:`bevelsweep.gear.physical.units_report`."""
+    s = report["scales"]
+    m = report["mesh"]
+    lines = [f"conversion table of {source}", "  scales (docs/model.md §13)"]
+    rows = [
+        ("base radii R_bp, R_bg", f"{_num(s['base_radius_mm'])} mm (real, at the mean cone distance)"),
+        ("inertias I_p, I_g", f"{_num(s['inertia_kg_m2'])} kg m^2 ({s['inertia_source']})"),
+        ("masses m_p, m_g", f"{_num(s['mass_kg'])} kg ({s['mass_source']}; "
+                            f"{'set rho_p, rho_g' if s['masses_used'] else 'not used: rho from [parameters]'})"),
+        ("equivalent mass m_e", f"{_num(s['equivalent_mass_kg'])} kg"),
+        ("mean mesh stiffness k_av", f"{_num(s['k_av_N_per_m'])} N/m ({s['k_av_source']})"),
+        ("natural frequency omega_n", f"{_num(s['omega_n_rad_per_s'])} rad/s = {_num(s['natural_frequency_Hz'])} Hz"),
+        ("length unit b", f"{_num(s['length_scale_um'])} um ({s['length_scale_source']})"),
+        ("force unit m_e b omega_n^2", f"{_num(s['force_scale_N'])} N"),
+        ("mesh frequency f_h", f"{_num(s['mesh_frequency_Hz'])} Hz"),
+        ("mean mesh force", f"{_num(s['mean_mesh_force_N'])} N, static deflection "
+                                     f"{_num(s['static_deflection_um'])} um"),
+    ]
+    lines += [f"    {name:<28}{value}" for name, value in rows]
+    lines.append(f"  {'quantity':<32}{'physical':<30}{'dimensionless':<34}from")
+    for q in report["quantities"]:
+        phys = f"{_num(q['physical'])} {q['unit']}"
+        dim = f"{q['parameter']} = {_num(q['dimensionless'])}"
+        lines.append(f"    {q['quantity']:<30}{phys:<30}{dim:<34}{q['source']}")
+    lines.append(f"  mesh model: {m['stiffness']} stiffness: {m['contact']}")
+    if "table_file" in m:
+        jumps = ", ".join(f"{j:.6g}" for j in m["jumps"]) or "none"
+        lines.append(f"    table {m['table_file']}: jumps at {jumps}; fit residual {m['fit_residual_over_k_av']:.2g} of "
+                     f"k_av; k from {_num(m['k_min_N_per_m'])} to {_num(m['k_max_N_per_m'])} N/m")
+    if "te_harmonics" in m:
+        lines.append(f"  transmission error: table, {m['te_harmonics']} harmonics, amplitude "
+                     f"{_num(m['te_amplitude_um'])} um, fit residual {_num(m['te_fit_residual_rms_um'], 3)} um RMS")
+    else:
+        lines.append("  transmission error: epsilon cos(omega t)")
+    return lines
+
+
+def units(cfg, *, as_json=False, echo=print):
+    """Print the conversion table of ``cfg`` (:func:`bevelsweep.gear.physical.units_report`).
+
+    Returns
+    -------
+    dict, the report
+    """
+    from ..gear.physical import units_report
+
+    report = units_report(cfg)
+    if as_json:
+        echo(json.dumps(report))
+    else:
+        for line in text_lines(report, cfg.source):
+            echo(line)
+    return report
+
+
+@click.command("units")
+@config_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout instead of the table.")
+def command(config, overrides, as_json):
+    """The physical inputs, the scales derived from them and the dimensionless values they map to (paper §3.1).
+
+    For every dynamics input: its physical value, its dimensionless value and where it was given ([physical] or
+    [parameters]); the equivalent mass, k_av, omega_n (rad/s and Hz), the length and force units, the mesh frequency;
+    and what the stiffness model assumes about load sharing and friction.
+
+    \b
+    Example:
+      bevelsweep units configs/physical.toml
+      bevelsweep units --set physical.speed_rpm=3000 --json
+    """
+    units(load_config(config, overrides), as_json=as_json, echo=click.echo)
+
+
+__all__ = ["units", "text_lines", "command"]

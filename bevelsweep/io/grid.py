@@ -1,0 +1,57 @@
+"""The grid view of a complete sweep file: ``/grid``, its points on (direction, <parameter>).
+
+``/sweep`` holds one row per point in sweep order (up, then down, on one ``point`` axis); ``/grid`` holds
+the same fields on the axes a reader selects by, so that
+``xarray.open_dataset(path, group="grid", engine="h5netcdf").sel(omega=1.3, method="nearest")`` is a
+point of each direction.  The values of the parameter are sorted (``.sel`` needs a monotonic index); a
+value given twice in ``[sweep] values`` keeps its later row.  Written when the file is rebuilt complete.
+"""
+
+import numpy as np
+
+from .files import STR, dataset
+from .layout import FIELDS, coordinate_name, empty_field, mark_codes, value_dataset
+
+GROUP = "grid"
+GRID_FIELDS = ("label", "n", "p", "q", "motion", "status", "tle", "tle_error", "margin", "floquet_modulus",
+               "drive_impacts", "back_impacts", "recorded", "x_n_max", "x_n_min", "transient", "start",
+               "orbit_residual", "load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean", "drive_fraction",
+               "free_fraction", "back_fraction", "impacts_per_period")
+
+
+def write_grid(f):
+    """Write ``/grid`` of the open, complete sweep file ``f`` from its ``/sweep`` rows."""
+    sw = f["sweep"]
+    v = value_dataset(f)
+    values = v[()]
+    direction = sw["direction"][()] if "direction" in sw else np.ones(values.size, dtype=np.int8)
+    signs = [s for s in (1, -1) if np.any(direction == s)]
+    axis = np.unique(values)
+    row = np.full((len(signs), axis.size), -1, dtype=np.int64)
+    for i, s in enumerate(signs):
+        points = np.flatnonzero(direction == s)
+        row[i, np.searchsorted(axis, values[points])] = points
+    g = f.create_group(GROUP)
+    parameter = str(f.attrs["parameter"])
+    g.attrs["description"] = (f"the points on the grid of {parameter} per sweep direction (the /sweep rows placed "
+                              "by value; fill where a direction has no point at a value)")
+    d = dataset(g, "direction", np.asarray(signs, dtype=np.int8), units="1",
+                description="sweep direction: +1 up (the [sweep] grid in its order), -1 down (reversed)")
+    d.make_scale("direction")
+    name = coordinate_name(parameter)
+    p = dataset(g, name, axis, units=v.attrs.get("units", "1"), long_name=v.attrs.get("long_name"),
+                description=f"the values of the swept parameter {parameter}, sorted")
+    p.make_scale(name)
+    scales = (d, p)
+    dataset(g, "row", row, units="1", scales=scales, description="the row of /sweep at the grid point (-1: none)")
+    has = row >= 0
+    for key in GRID_FIELDS:
+        if key not in sw:
+            continue
+        fd = FIELDS[key]
+        column = sw[key].asstr()[()] if fd.dtype is STR else sw[key][()]
+        data = empty_field(key, row.size).reshape(row.shape)
+        data[has] = column[row[has]]
+        ds = dataset(g, key, data, units=None if fd.dtype is STR else fd.units, description=fd.description,
+                     scales=scales, dtype=fd.dtype)
+        mark_codes(ds, key)

@@ -1,0 +1,102 @@
+"""Every file kind opens in xarray: named dimensions with coordinates, UDUNITS units, descriptions, the
+whole file as a DataTree (``tests.helpers.assert_netcdf``), and ``bevelsweep.read`` returns what xarray reads."""
+
+import numpy as np
+import pytest
+
+from bevelsweep.analysis.point import mesh_tables, simulate_point
+from bevelsweep.config import load_config
+from bevelsweep.io.orbit import write_orbit
+from bevelsweep.sweeps.basins import run_basins
+from bevelsweep.sweeps.run import run_sweep
+from helpers import FAST, TORSIONAL, assert_netcdf, bevelsweep, tiny
+
+xr = pytest.importorskip("xarray")
+pytest.importorskip("h5netcdf")
+
+OSCILLATOR = [*TORSIONAL, "parameters.F=0.1", "parameters.epsilon=0.06", "parameters.zeta=0.05", "parameters.D=1",
+              "parameters.omega=0.7", "lyapunov.enabled=false"]
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("netcdf")
+    out = {}
+    run_sweep(tiny(), path=tmp / "up.h5", jobs=1, progress=False)
+    run_sweep(tiny("sweep.direction=both"), path=tmp / "both.h5", jobs=1, progress=False)
+    run_sweep(tiny("plane.parameter=F", "plane.values=[0.1, 0.14]"), path=tmp / "plane.h5", jobs=1, progress=False)
+    run_basins(load_config(None, [*OSCILLATOR, *FAST, "basins.points=[5, 4]"]), path=tmp / "basins.h5", jobs=1,
+               progress=False)
+    cfg = tiny("parameters.omega=1.3")
+    write_orbit(tmp / "orbit.h5", cfg, simulate_point(cfg, trajectory=True), value=1.3, tables=mesh_tables(cfg))
+    done = bevelsweep("mesh", "-o", tmp / "mesh.h5")
+    assert done.returncode == 0, done.stderr
+    sets = [*OSCILLATOR, "continuation.min=0.5", "continuation.max=1.0", "integration.transient_periods=200",
+            "integration.transient_mode=fixed", "initial.x_n=0.62", "initial.dx_n=0.095"]
+    done = bevelsweep("continue", *[a for s in sets for a in ("--set", s)], "-o", tmp / "branch.h5")
+    assert done.returncode == 0, done.stderr
+    for name in ("up", "both", "plane", "basins", "orbit", "mesh", "branch"):
+        out[name] = tmp / f"{name}.h5"
+    return out
+
+
+@pytest.mark.parametrize("kind", ["up", "both", "plane", "basins", "orbit", "mesh", "branch"])
+def test_every_group_opens_in_xarray(files, kind):
+    assert_netcdf(files[kind])
+
+
+def test_the_sweep_is_indexed_by_its_parameter(files):
+    with xr.open_dataset(files["up"], group="sweep", engine="h5netcdf") as sw:
+        assert "omega" in sw.coords and sw["omega"].dims == ("point",) and sw["omega"].attrs["units"] == "1"
+        assert sw["label"].dims == ("point",) and sw["multiplier_real"].dims == ("point", "multiplier")
+        picked = sw.swap_dims(point="omega").sel(omega=1.3, method="nearest")
+        assert float(picked["omega"]) == pytest.approx(1.314285714, abs=1e-6)  # linspace(0.8, 2.0, 8)[3]
+    with xr.open_dataset(files["up"], group="sections/time", engine="h5netcdf") as tm:
+        assert tm["state"].dims == ("section_point", "variable") and list(tm["variable"].values)[12:] == ["x_n",
+                                                                                                          "dx_n"]
+
+
+def test_both_directions_on_a_grid(files):
+    with xr.open_dataset(files["both"], group="grid", engine="h5netcdf") as g, \
+            xr.open_dataset(files["both"], group="sweep", engine="h5netcdf") as sw:
+        assert g["label"].dims == ("direction", "omega") and list(g["direction"].values) == [1, -1]
+        at = g.sel(omega=1.3, method="nearest")
+        for sign in (1, -1):
+            row = int(at["row"].sel(direction=sign))
+            assert int(sw["direction"][row]) == sign and float(sw["omega"][row]) == float(at["omega"])
+            assert str(at["label"].sel(direction=sign).values) == str(sw["label"][row].values)
+            np.testing.assert_array_equal(at["tle"].sel(direction=sign), sw["tle"][row])
+
+
+def test_codes_carry_their_meanings(files):
+    with xr.open_dataset(files["up"], group="sweep", engine="h5netcdf") as sw:
+        motion = sw["motion"]
+        meanings = motion.attrs["flag_meanings"].split()
+        assert list(motion.attrs["flag_values"]) == list(range(-1, len(meanings) - 1))
+        assert meanings[0] == "not_computed" and "periodic" in meanings
+
+
+def test_read_is_the_datatree_xarray_opens(files):
+    import bevelsweep
+
+    for kind in ("up", "both", "orbit", "basins"):
+        tree = bevelsweep.read(files[kind])
+        with xr.open_datatree(files[kind], engine="h5netcdf") as ref:
+            assert set(tree.groups) == set(ref.groups)
+            xr.testing.assert_identical(tree["sweep"].to_dataset(), ref["sweep"].to_dataset().load())
+
+
+def test_read_of_a_sweep_still_running(files, tmp_path):
+    import bevelsweep
+    from helpers import Stop, stop
+
+    path = tmp_path / "cut.h5"
+    with pytest.raises(Stop):
+        run_sweep(tiny(), path=path, jobs=1, progress=False, on_chunk=stop)
+    tree = bevelsweep.read(path)
+    sw = tree["sweep"].to_dataset()
+    with xr.open_dataset(files["up"], group="sweep", engine="h5netcdf") as whole:
+        done = sw["status"].values != list(whole["status"].attrs["names"]).index("not_run")
+        assert 0 < done.sum() < sw.sizes["point"]
+        np.testing.assert_array_equal(sw["label"].values[done], whole["label"].values[done])
+        np.testing.assert_array_equal(sw["omega"].values, whole["omega"].values)
