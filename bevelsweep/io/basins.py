@@ -34,6 +34,7 @@ from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES, loads_config
 from ..errors import MESSAGES, Status
 from .files import STR, dataset, flags
+from .layout import names_scale
 from .read import TableFile, read_sweep
 
 GROUP, ATTRACTORS = "basins", "attractors"
@@ -67,7 +68,7 @@ def create_basins(f, grid):
                      description=f"initial {name} of the starts ({('first', 'second')[k]} axis of the grid)")
         ds.make_scale(name)
         scales.append(ds)
-    state = _state_scale(g)
+    state = names_scale(g, "state", "the state variables, in the paper's order")
     dataset(g, "base_state", np.asarray(grid.base, dtype=np.float64), units="1", scales=(state,),
             description="the initial state of every start, but for the two grid variables")
     shape = (len(grid.axes[0]), len(grid.axes[1]))
@@ -75,13 +76,6 @@ def create_basins(f, grid):
             description="the row of /sweep holding the start (its sections: /sections/*/point)")
     dataset(g, "attractor", np.full(shape, -1, dtype=np.int32), units="1", scales=scales,
             description="the attractor the start reaches: a row of /attractors (-1: not computed)")
-
-
-def _state_scale(g):
-    ds = dataset(g, "state", np.array(STATE_NAMES, dtype=object), dtype=STR, units=None,
-                 description="the state variables, in the paper's order")
-    ds.make_scale("state")
-    return ds
 
 
 def grid_of(f):
@@ -235,7 +229,7 @@ def write_attractors(f, att):
     sample = dataset(g, "sample", np.arange(k, dtype=np.int32), units="1",
                      description="index of a representative stroboscopic point")
     sample.make_scale("sample")
-    state = _state_scale(g)
+    state = names_scale(g, "state", "the state variables, in the paper's order")
     columns = {
         "label": (att.label, STR, None, "n-p-q label or motion class; unbounded or failed for starts that reach none"),
         "n": (att.n, np.int32, "1", "period n (0: none)"),

@@ -9,8 +9,8 @@ value given twice in ``[sweep] values`` keeps its later row.  Written when the f
 
 import numpy as np
 
-from .files import STR, dataset
-from .layout import FIELDS, coordinate_name, empty_field, mark_codes, value_dataset
+from .files import dataset
+from .layout import DIRECTION_DESCRIPTION, coordinate_name, empty_field, field_dataset, read_field, value_dataset
 
 GROUP = "grid"
 GRID_FIELDS = ("label", "n", "p", "q", "motion", "status", "tle", "tle_error", "margin", "floquet_modulus",
@@ -35,8 +35,7 @@ def write_grid(f):
     parameter = str(f.attrs["parameter"])
     g.attrs["description"] = (f"the points on the grid of {parameter} per sweep direction (the /sweep rows placed "
                               "by value; fill where a direction has no point at a value)")
-    d = dataset(g, "direction", np.asarray(signs, dtype=np.int8), units="1",
-                description="sweep direction: +1 up (the [sweep] grid in its order), -1 down (reversed)")
+    d = dataset(g, "direction", np.asarray(signs, dtype=np.int8), units="1", description=DIRECTION_DESCRIPTION)
     d.make_scale("direction")
     name = coordinate_name(parameter)
     p = dataset(g, name, axis, units=v.attrs.get("units", "1"), long_name=v.attrs.get("long_name"),
@@ -46,12 +45,7 @@ def write_grid(f):
     dataset(g, "row", row, units="1", scales=scales, description="the row of /sweep at the grid point (-1: none)")
     has = row >= 0
     for key in GRID_FIELDS:
-        if key not in sw:
-            continue
-        fd = FIELDS[key]
-        column = sw[key].asstr()[()] if fd.dtype is STR else sw[key][()]
-        data = empty_field(key, row.size).reshape(row.shape)
-        data[has] = column[row[has]]
-        ds = dataset(g, key, data, units=None if fd.dtype is STR else fd.units, description=fd.description,
-                     scales=scales, dtype=fd.dtype)
-        mark_codes(ds, key)
+        if key in sw:
+            data = empty_field(key, row.size).reshape(row.shape)
+            data[has] = read_field(sw, key)[row[has]]
+            field_dataset(g, key, data, scales=scales)

@@ -65,8 +65,8 @@ FIELDS = {
     "p": Field(np.int32, NOT_COMPUTED, "1", "drive-side impacts in the last n periods (whole record if n = 0)"),
     "q": Field(np.int32, NOT_COMPUTED, "1", "back-side impacts in the last n periods (whole record if n = 0)"),
     "tle": Field(np.float64, np.nan, "1",
-                 "top Lyapunov exponent per unit of dimensionless time: the Floquet exponent ln|mu_max| / (n T) of a settled periodic orbit, "
-                 "else the Benettin estimate (NaN: not computed)"),
+                 "top Lyapunov exponent per unit of dimensionless time: the Floquet exponent ln|mu_max| / (n T) of a "
+                 "settled periodic orbit, else the Benettin estimate (NaN: not computed)"),
     "tle_error": Field(np.float64, np.nan, "1",
                        "uncertainty of tle: 0 for a Floquet exponent, else the standard error of the exponents of "
                        "10 blocks of the record"),
@@ -209,15 +209,12 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     coordinates = name
     if direction is not None:
         dataset(sw, "direction", np.asarray(direction, dtype=np.int8), units="1", scales=(point,),
-                description="+1: the up sweep (grid order), -1: the down sweep (reversed)")
+                description=DIRECTION_DESCRIPTION)
         coordinates += " direction"
     for key, fd in FIELDS.items():
-        d = dataset(sw, key, empty_field(key, rows), units=None if fd.dtype is STR else fd.units,
-                    description=fd.description, dtype=fd.dtype, scales=(point, mult if fd.width else None))
+        d = field_dataset(sw, key, empty_field(key, rows), scales=(point, mult if fd.width else None))
         d.attrs["coordinates"] = coordinates
     sw["dimensionless_value"].attrs["parameter"] = dimensionless_axis(parameter)
-    for key in CODES:
-        mark_codes(sw[key], key)
     sec = f.create_group("sections")
     for name in SECTIONS:
         g = sec.create_group(name)
@@ -250,10 +247,25 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
     ch.attrs["validate"] = bool(validate)  # every chunk after the first needs a repair (continuation across chunks)
 
 
-CODES = ("status", "motion", "start")  # the integer fields that are codes (CF flags)
+DIRECTION_DESCRIPTION = "sweep direction: +1 up (the [sweep] grid in its order), -1 down (reversed)"
 
 
-def mark_codes(ds, name):
+def field_dataset(group, name, data, *, scales):
+    """``group[name]``, the /sweep field ``name`` (or its values on a grid) with its dtype, units (none for
+    text), description and, for a code, its CF flags."""
+    fd = FIELDS[name]
+    ds = dataset(group, name, data, units=None if fd.dtype is STR else fd.units, description=fd.description,
+                 dtype=fd.dtype, scales=scales)
+    _mark_codes(ds, name)
+    return ds
+
+
+def read_field(sw, name):
+    """The values of field ``name`` of the /sweep group ``sw`` (text as str)."""
+    return sw[name].asstr()[()] if FIELDS[name].dtype is STR else sw[name][()]
+
+
+def _mark_codes(ds, name):
     """The CF flag attributes (and ``names``) of the code field ``name`` on its dataset ``ds``."""
     if name == "status":
         flags(ds, [s.name.lower() for s in Status], messages=[MESSAGES[s] for s in Status])
@@ -271,7 +283,7 @@ def label_axes(f):
         sp = dataset(g, "section_point", np.arange(g["t"].shape[0], dtype=np.int64), units="1",
                      description="index of the section point (rows in point order, in time within a point)")
         sp.make_scale("section_point")
-        var = variable_scale(g)
+        var = names_scale(g)
         for key in ("state", "t", "point"):
             g[key].dims[0].attach_scale(sp)
         g["state"].dims[1].attach_scale(var)
@@ -294,11 +306,10 @@ def label_axes(f):
             ch[key].dims[0].attach_scale(chunk)
 
 
-def variable_scale(g):
-    """The ``variable`` dimension scale of ``g``: the 14 state variable names (the columns of a state array)."""
-    d = dataset(g, "variable", np.array(STATE_NAMES, dtype=object), dtype=STR, units=None,
-                description="state variable (the columns of state)")
-    d.make_scale("variable")
+def names_scale(g, name="variable", description="state variable (the columns of state)"):
+    """The dimension scale ``name`` of ``g``: the 14 state variable names (the columns of a state array)."""
+    d = dataset(g, name, np.array(STATE_NAMES, dtype=object), dtype=STR, units=None, description=description)
+    d.make_scale(name)
     return d
 
 

@@ -8,7 +8,7 @@ from ..config import STATE_NAMES
 from ..gear.tables import pair_loads
 from .files import dataset, new_file
 from .output import claim, config_file
-from .layout import create_layout, label_axes, point_rows, put_rows, variable_scale
+from .layout import create_layout, label_axes, point_rows, put_rows, names_scale
 
 
 def write_orbit(path, cfg, result, *, value, tables, overwrite=False):
@@ -50,7 +50,7 @@ def _write_trajectory(g, traj, omega, tables):
     ts.make_scale("t")
     st = dataset(g, "state", state, units="1", description="full state; columns in attr columns")
     st.attrs["columns"] = list(STATE_NAMES)
-    st.dims[1].attach_scale(variable_scale(g))
+    st.dims[1].attach_scale(names_scale(g))
     data = [st,
             dataset(g, "F_m", F_m, units="1", description="total normal mesh force F_m"),
             dataset(g, "contact", contact, units="1",

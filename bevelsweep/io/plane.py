@@ -21,8 +21,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .files import STR, dataset
-from .layout import FIELDS, empty_field, mark_codes, value_dataset
+from .files import dataset
+from .layout import DIRECTION_DESCRIPTION, empty_field, field_dataset, read_field, value_dataset
 from .read import TableFile, read_sweep
 
 GROUP = "plane"
@@ -68,7 +68,7 @@ def create_plane(f, grid):
     g.attrs["description"] = (f"the points on the grid of {outer_name} (outer, the rows) and {inner_parameter} "
                               "(inner, the sweep of each row), per sweep direction")
     d = dataset(g, "direction", np.asarray(grid.directions, dtype=np.int8), units="1",
-                description="sweep direction: +1 up (the [sweep] grid in its order), -1 down (reversed)")
+                description=DIRECTION_DESCRIPTION)
     d.make_scale("direction")
     o = dataset(g, outer_name, np.asarray(grid.outer, dtype=np.float64), units="1",
                 description=f"the outer parameter {outer_name} ([plane] grid), one value per row of the plane")
@@ -80,10 +80,7 @@ def create_plane(f, grid):
     dataset(g, "row", row, units="1", scales=scales,
             description="the row of /sweep holding the grid point (its sections: /sections/*/point)")
     for name in PLANE_FIELDS:
-        fd = FIELDS[name]
-        ds = dataset(g, name, empty_field(name, row.size).reshape(row.shape), units=None if fd.dtype is STR else fd.units,
-                     description=fd.description, scales=scales, dtype=fd.dtype)
-        mark_codes(ds, name)
+        field_dataset(g, name, empty_field(name, row.size).reshape(row.shape), scales=scales)
 
 
 def grid_of(f):
@@ -99,9 +96,7 @@ def fill_plane(f):
     g = f[GROUP]
     row = g["row"][()]
     for name in PLANE_FIELDS:
-        column = f["sweep"][name]
-        values = column.asstr()[()] if FIELDS[name].dtype is STR else column[()]
-        g[name][...] = values[row]
+        g[name][...] = read_field(f["sweep"], name)[row]
 
 
 @dataclass

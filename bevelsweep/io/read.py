@@ -9,8 +9,8 @@ import numpy as np
 from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from ..gear.physical import resolve
-from .files import STR, file_kind
-from .layout import FIELDS, KINDS, SECTIONS, empty_field, value_dataset
+from .files import file_kind
+from .layout import FIELDS, KINDS, SECTIONS, empty_field, read_field, value_dataset
 from .parts import PartGone, chunk_chains, chunks_final, read_part, rows_done, sources
 
 
@@ -190,7 +190,7 @@ def _read(path, f, kind, sections, keep):
     sw = f["sweep"]
     value = value_dataset(f)[()]
     n_rows = value.shape[0]
-    arrays = {name: ((sw[name].asstr()[()] if FIELDS[name].dtype is STR else sw[name][()]) if name in sw
+    arrays = {name: (read_field(sw, name) if name in sw
                      else empty_field(name, n_rows))  # a file from before the field: "not computed"
               for name in FIELDS}
     complete = bool(f["chunks"].attrs["complete"])

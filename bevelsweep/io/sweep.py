@@ -83,7 +83,7 @@ def write_points(path, start, points, omegas, *, repair=False):
     with h5py.File(path, "r") as f:
         if f["chunks"].attrs["complete"]:
             return True
-        rows = f["sweep/point"].shape[0] if "point" in f["sweep"] else f["sweep/value"].shape[0]
+        rows = value_dataset(f).shape[0]
         history = "lyapunov" in f
         chunk_start, chunk_chain = f["chunks/start"][()], chunk_chains(f)
         validate = bool(f["chunks"].attrs.get("validate", False))
