@@ -2,8 +2,8 @@
 
 Description
 -----------
-The record is sampled at ``EXTREMA_SAMPLES`` equal steps per mesh period (the kernel's dense output:
-x_n and ẋ_n at every sample).  Between two consecutive samples (t₀, x₀, v₀) and (t₁, x₁, v₁), with
+The record is sampled at equal steps, at least ``EXTREMA_SAMPLES`` per mesh period (those of the engineering
+outputs, ``[output] engineering_samples_per_period``; the kernel's dense output: x_n and ẋ_n at every sample).  Between two consecutive samples (t₀, x₀, v₀) and (t₁, x₁, v₁), with
 h = t₁ − t₀ and s = t − t₀, x_n is interpolated by the cubic Hermite polynomial
 
     p(s) = x₀ + v₀ s + a s² + b s³,    a = (3Δ/h − 2v₀ − v₁)/h,    b = (v₀ + v₁ − 2Δ/h)/h²,    Δ = x₁ − x₀,
@@ -13,12 +13,13 @@ in (0, h) is a local extremum of p.  The extremes over the record are those of t
 these interior extrema.  The interpolation error is of order h⁴ max|x⁽⁴⁾| / 384, and, within an
 interval that holds an impact (where ẍ_n jumps), of order h² |Δẍ_n|.  Measured with 16 samples per
 period: 1e-5 of the amplitude of a harmonic motion; 4e-5 of it at the impacting 1-1-0 orbit of
-Fig. 13 at ω = 1.8, against the same construction on 64 samples per period.
+Fig. 13 at ω = 1.8, against the same construction on 64 samples per period; up to 1.5e-3 of the x_n
+range on the Fig. 13 sweep near ω = 0.53 (several bearing-mode oscillations in one long mesh period).
 """
 
 import numpy as np
 
-EXTREMA_SAMPLES = 16  # dense samples per recorded mesh period from which the extremes of x_n are found
+EXTREMA_SAMPLES = 16  # the fewest dense samples per recorded mesh period from which the extremes of x_n are found
 
 
 def hermite_extremes(x, v, t):
