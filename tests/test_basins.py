@@ -95,7 +95,7 @@ def test_the_file_holds_the_grid_the_attractors_and_the_starts(basins_41):
         assert [s.name for s in g["attractor"].dims[0].values()] == ["/basins/x_n"]
         assert [s.name for s in g["attractor"].dims[1].values()] == ["/basins/dx_n"]
         assert np.array_equal(g["attractor"][()], b.ids) and np.array_equal(g["row"][()].ravel(), np.arange(1681))
-        assert list(g["state"].asstr()[()])[12:] == ["x_n", "dx_n"]
+        assert list(g["variable"].asstr()[()])[12:] == ["x_n", "dx_n"]
         assert a["points"].shape == (2, 1, 14) and list(a["point_count"][()]) == [1, 1]
         for group in (g, a):
             for name, ds in group.items():
@@ -116,10 +116,10 @@ def test_xarray_reads_the_groups(basins_41):
     pytest.importorskip("h5netcdf")
     path, _, b = basins_41
     grid = xr.open_dataset(path, group="basins", engine="h5netcdf")
-    assert dict(grid.sizes) == {"x_n": 41, "dx_n": 41, "state": 14}
+    assert dict(grid.sizes) == {"x_n": 41, "dx_n": 41, "variable": 14}
     assert np.array_equal(grid["attractor"].values, b.ids)
     att = xr.open_dataset(path, group="attractors", engine="h5netcdf")
-    assert list(att["label"].values) == ["1-1-0", "1-0-0"] and att["points"].dims == ("attractor", "sample", "state")
+    assert list(att["label"].values) == ["1-1-0", "1-0-0"] and att["points"].dims == ("attractor", "sample", "variable")
 
 
 def test_the_basin_fractions_converge_with_the_grid(tmp_path, basins_41):

@@ -75,13 +75,13 @@ def test_the_file_is_netcdf_style(branch_file):
 
         f.visititems(check)
         g = f["branches/0"]
-        assert [d[0].name.rsplit("/", 1)[1] for d in g["sections"].dims] == ["point", "section", "state"]
+        assert [d[0].name.rsplit("/", 1)[1] for d in g["sections"].dims] == ["point", "section", "variable"]
         assert [d[0].name.rsplit("/", 1)[1] for d in g["multiplier_real"].dims] == ["point", "multiplier"]
     xr = pytest.importorskip("xarray")
     pytest.importorskip("h5netcdf")
     ds = xr.open_dataset(tmp / "branch.h5", group="branches/0", engine="h5netcdf")
-    assert ds["sections"].dims == ("point", "section", "state") and "omega" in ds.coords
-    assert list(ds["state"].values[-2:]) == ["x_n", "dx_n"] and ds["omega"].attrs["units"].startswith("1")
+    assert ds["sections"].dims == ("point", "section", "variable") and "omega" in ds.coords
+    assert list(ds["variable"].values[-2:]) == ["x_n", "dx_n"] and ds["omega"].attrs["units"].startswith("1")
     sp = xr.open_dataset(tmp / "branch.h5", group="branches/0/special", engine="h5netcdf")
     assert list(sp["kind"].values).count("fold") == 2
 

@@ -68,7 +68,7 @@ def create_basins(f, grid):
                      description=f"initial {name} of the starts ({('first', 'second')[k]} axis of the grid)")
         ds.make_scale(name)
         scales.append(ds)
-    state = names_scale(g, "state", "the state variables, in the paper's order")
+    state = names_scale(g, "variable", "state variable, in the paper's order")
     dataset(g, "base_state", np.asarray(grid.base, dtype=np.float64), units="1", scales=(state,),
             description="the initial state of every start, but for the two grid variables")
     shape = (len(grid.axes[0]), len(grid.axes[1]))
@@ -229,7 +229,7 @@ def write_attractors(f, att):
     sample = dataset(g, "sample", np.arange(k, dtype=np.int32), units="1",
                      description="index of a representative stroboscopic point")
     sample.make_scale("sample")
-    state = names_scale(g, "state", "the state variables, in the paper's order")
+    state = names_scale(g, "variable", "state variable, in the paper's order")
     columns = {
         "label": (att.label, STR, None, "n-p-q label or motion class; unbounded or failed for starts that reach none"),
         "n": (att.n, np.int32, "1", "period n (0: none)"),

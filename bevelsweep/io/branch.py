@@ -61,7 +61,7 @@ def _axis(g, name, data, units, description):
 def _axes(g, n, k, rows, row_name, row_description):
     axes = {row_name: _axis(g, row_name, np.arange(rows), "1", row_description),
             "section": _axis(g, "section", np.arange(n), "1", "section i: the state at t = i T, T = 2 pi / omega"),
-            "state": _axis(g, "state", np.array(STATE_NAMES, dtype=object), None, "state variable")}
+            "state": _axis(g, "variable", np.array(STATE_NAMES, dtype=object), None, "state variable")}
     if k is not None:
         axes["multiplier"] = _axis(g, "multiplier", np.arange(k), "1", "index of a Floquet multiplier, "
                                    "largest modulus first")
