@@ -1009,6 +1009,28 @@ def load_config(path: str | Path | None, overrides: Sequence[str] = ()) -> Confi
     return loads_config(text, overrides, source=source)
 
 
+def broadcast_keys(path: str | Path | None, overrides: Sequence[str] = ()) -> list[tuple[str, object]]:
+    """The keys of a config (file, then ``--set``) whose list of three is given as one number, and that number.
+
+    One number for a bearing triple (``k_p = 0.2``) stands for all three directions, in a file, in
+    ``--set`` and as a swept value alike; the command line says so in a note.  Call after
+    :func:`load_config` has accepted the same inputs.
+    """
+    table = tomllib.loads(Path(path).read_text(encoding="utf-8")) if path is not None else {}
+    for text in overrides:
+        section, key, value = parse_override(text)
+        table.setdefault(section, {})[key] = value
+    found = []
+    for name, cls in SECTIONS.items():
+        for f in fields(cls):
+            check = f.metadata.get("check") if f.metadata else None
+            value = table.get(name, {}).get(f.name)
+            if (isinstance(check, _List) and check.broadcast and isinstance(value, numbers.Real)
+                    and not isinstance(value, bool)):
+                found.append((f"{name}.{f.name}", value))
+    return found
+
+
 def loads_config(text: str, overrides: Sequence[str] = (), *, source: str | None = None) -> Config:
     """Like :func:`load_config`, from TOML text (such as the output of :meth:`Config.to_toml`)."""
     try:

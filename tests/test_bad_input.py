@@ -210,7 +210,11 @@ CASES = [
          words=("--set: [sweep] parameter = 'mu_d' makes the default [sweep] stop = 3.0 out of range",)),
     Case("rtol makes the default settle tolerance too small", ["orbit", "--set", "integration.rtol=1e-5"],
          words=("--set: [integration] rtol = 1e-05 makes the default [integration] settle_tolerance",)),
-    Case("one number for a bearing triple", ["mesh", "--set", "parameters.k_p=0.2", "--json"], status=0, lines=0),
+    Case("one number for a bearing triple", ["mesh", "--set", "parameters.k_p=0.2", "--json"], status=0,
+         words=("note: parameters.k_p = 0.2 sets all three directions (x, y, z)",)),
+    Case("one number for a bearing triple in the file", ["units", "triple.toml"], status=0,
+         words=("note: parameters.k_g = 0.3 sets all three directions (x, y, z)",),
+         prepare=_write("triple.toml", "[parameters]\nk_g = 0.3\n")),
     Case("two numbers for a bearing triple", ["mesh", "--set", "parameters.k_p=[0.2, 0.1]"],
          words=("[parameters] k_p = [0.2, 0.1]: must be a list of 3 items (x, y, z)", "or one number for all 3")),
     # --- the workers ---

@@ -8,8 +8,7 @@ Example::
 
 import click
 
-from ..config import load_config
-from .options import config_options, progress_default, run_options
+from .options import config_options, load, progress_default, run_options
 from .run import run
 
 
@@ -40,5 +39,5 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep basins configs/basins_backside.toml -j 2
       bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
     """
-    basins(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+    basins(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
            progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)

@@ -10,9 +10,8 @@ from pathlib import Path
 
 import click
 
-from ..config import load_config
 from ..errors import BevelsweepError
-from .options import config_options, echo_err
+from .options import config_options, load, echo_err
 
 SAME_MODEL = ("gear", "model")  # sections a sweep file must share with the config (and [parameters] but the
                                 # continued one) to give it a start
@@ -149,5 +148,5 @@ def command(config, overrides, output, source, at, row, overwrite):
     """
     if (at is not None or row is not None) and source is None:
         raise BevelsweepError("--at and --row need --from SWEEP")
-    continue_(load_config(config, overrides), output=output, source=source, at=at, row=row, overwrite=overwrite,
+    continue_(load(config, overrides), output=output, source=source, at=at, row=row, overwrite=overwrite,
               echo=click.echo, note=echo_err)

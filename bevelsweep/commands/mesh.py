@@ -12,8 +12,7 @@ from pathlib import Path
 
 import click
 
-from ..config import load_config
-from .options import config_options
+from .options import config_options, load
 
 _N_PER_MM_UM = 1e6  # N/m per N/(mm um) for each mm of face width
 
@@ -151,7 +150,7 @@ def command(config, overrides, output, plot_dir, as_json, overwrite):
       bevelsweep mesh configs/paper.toml --plot figures/ -o mesh.h5
       bevelsweep mesh --set gear.slices=40 --json
     """
-    cfg = load_config(config, overrides)
+    cfg = load(config, overrides)
     run(cfg.gear, mu_d=cfg.parameters.mu_d, mu_k=cfg.parameters.mu_k, friction=cfg.model.friction,
         friction_signs=cfg.model.friction_signs, output=output, plot_dir=plot_dir, as_json=as_json,
         config_toml=cfg.to_toml(), echo=click.echo, overwrite=overwrite, protect=(config,))

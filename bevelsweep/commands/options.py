@@ -54,6 +54,17 @@ def config_options(command):
     return click.argument("config", required=False, type=click.Path(dir_okay=False, path_type=Path))(command)
 
 
+def load(config, overrides):
+    """The checked config of a command (file, then ``--set``), with a note on stderr for each bearing triple
+    given as one number (it sets all three directions)."""
+    from ..config import broadcast_keys, load_config
+
+    cfg = load_config(config, overrides)
+    for key, value in broadcast_keys(config, overrides):
+        echo_err(f"note: {key} = {value} sets all three directions (x, y, z)")
+    return cfg
+
+
 def echo_err(line):
     """One line for people, on stderr (stdout is data)."""
     click.echo(line, err=True)

@@ -12,8 +12,7 @@ from pathlib import Path
 
 import click
 
-from ..config import load_config
-from .options import config_options, json_option
+from .options import config_options, load, json_option
 
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
@@ -163,5 +162,5 @@ def command(config, overrides, output, plot_dir, overwrite, as_json):
       bevelsweep orbit configs/case_drive.toml -o drive.h5 --plot figures/
       bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
     """
-    orbit(load_config(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo,
+    orbit(load(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo,
           as_json=as_json)

@@ -12,9 +12,8 @@ from pathlib import Path
 
 import click
 
-from ..config import load_config
 from ..errors import WorkerLost
-from .options import config_options, echo_err, echo_json, progress_default, run_options
+from .options import config_options, load, echo_err, echo_json, progress_default, run_options
 
 
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
@@ -87,5 +86,5 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep run --set sweep.points=200 --set sweep.direction=both -o fig13.h5
       bevelsweep run configs/plane_omega_F.toml
     """
-    run(load_config(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+    run(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
         progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)

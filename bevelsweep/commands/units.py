@@ -12,8 +12,7 @@ import math
 
 import click
 
-from ..config import load_config
-from .options import config_options
+from .options import config_options, load
 
 
 def _num(v, digits=5):
@@ -97,7 +96,7 @@ def command(config, overrides, as_json):
       bevelsweep units configs/physical.toml
       bevelsweep units --set physical.speed_rpm=3000 --json
     """
-    units(load_config(config, overrides), as_json=as_json, echo=click.echo)
+    units(load(config, overrides), as_json=as_json, echo=click.echo)
 
 
 __all__ = ["units", "text_lines", "command"]
