@@ -181,7 +181,7 @@ def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POI
     xl, yl = "position along the path of contact (mm from A)", "face width (mm from small end)"
     for name, z, zl, title in (
         ("mesh_stiffness_surface", k_unit, "stiffness per unit face width (N/(mm·µm))", "Mesh stiffness per slice"),
-        ("load_surface", load, "load of a slice / uniform load (L J_o N)", "Load distribution over the tooth"),
+        ("load_surface", load, "slice load / its uniform share, L·J_o·N (1: uniform)", "Load distribution over the tooth"),
     ):
         fig = Figure(figsize=(13, 4.8), layout="constrained")
         ax1 = fig.add_subplot(1, 2, 1)
