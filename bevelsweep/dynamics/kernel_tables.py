@@ -8,7 +8,7 @@ the trial-force test where the force cannot change sign.  :class:`KernelTables` 
 arrays the kernel reads; build it once per gear pair with :meth:`KernelTables.from_mesh`.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.polynomial import chebyshev
@@ -72,15 +72,19 @@ class KernelTables:
     breakpoints : float64 (S + 1,), phases of the segment ends (0 and 1 included)
     coef : float64 (2, S, KERNEL_PIECES, 5, KERNEL_DEGREE + 1), :func:`kernel_tables`
     kbound : float64 (2, S, 2), :func:`stiffness_bounds`
+    mesh : the master MeshTables they were made from (the engineering outputs read them), or None; they
+        travel with the kernel's tables to a worker, which then does not build them again
     """
 
     breakpoints: np.ndarray
     coef: np.ndarray
     kbound: np.ndarray
+    mesh: object = field(default=None, repr=False)
 
     @classmethod
     def from_mesh(cls, tables):
         """The kernel's tables of the master :class:`~bevelsweep.gear.tables.MeshTables` ``tables``."""
         bp = np.ascontiguousarray(tables.breakpoints, dtype=float)
         coef = kernel_tables(tables)
-        return cls(breakpoints=bp, coef=coef, kbound=stiffness_bounds(np.asarray(tables.breakpoints, float), coef))
+        return cls(breakpoints=bp, coef=coef, kbound=stiffness_bounds(np.asarray(tables.breakpoints, float), coef),
+                   mesh=tables)

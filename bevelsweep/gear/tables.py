@@ -281,8 +281,11 @@ def pair_loads(tables, t, contact, omega):
 
 @lru_cache(maxsize=8)
 def _model_tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs, table):
-    if stiffness == "micro-element":
-        return build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs)
+    if stiffness == "micro-element":  # kept on disk between runs (:mod:`.tablecache`)
+        from .tablecache import cached
+
+        return cached(lambda: build_tables(gear, mu_d=mu_d, mu_k=mu_k, friction=friction, friction_signs=friction_signs),
+                      MeshTables, gear, float(mu_d), float(mu_k), bool(friction), str(friction_signs))
     if stiffness == "table":
         from .cycletable import STIFFNESS_COLUMN, read_cycle_table, require, table_mesh_tables
 
