@@ -118,11 +118,11 @@ def part_e(tmp, converged, points, jobs):
     ref = tmp / "omega_long.h5"
     wall, _ = run_measured(sweep_command(ref, jobs, points, 2000, 600, "fixed")
                            + ["--set", "sweep.chunk_transient_periods=2000"])
-    _, _, diffs, worst = compare(ref, converged)
+    _, _, diffs, (worst, refined, unsettled) = compare(ref, converged)
     agree = 1.0 - len(diffs) / points
     print(f"(e) labels of the converged sweep against a 2000 + 600-period reference ({wall:.0f} s): the same at "
           f"{points - len(diffs)} of {points} points ({100 * agree:.1f} %); periodic orbits of the same label within "
-          f"{worst:.1g} (relative)")
+          f"{refined:.1g} when refined by Newton, {worst:.1g} as recorded ({len(unsettled)} beyond 1e-6) (relative)")
     return agree
 
 

@@ -11,7 +11,10 @@ For each row whose label differs the line names a likely cause:
 - otherwise ``class``.
 
 For rows periodic in both with the same label it also prints the largest distance between their
-stroboscopic orbits (each orbit's n points, as sets, relative to 1 + max |x|).
+stroboscopic orbits (each orbit's n points, as sets, relative to 1 + max |x|): the recorded ones (the last n
+points of each record) and the Newton-refined ones (``/sections/orbit``), and lists the rows whose recorded
+orbits differ by more than 1e-6 with their largest Floquet multiplier (a record next to a bifurcation, where
+|mu_max| is close to 1, approaches its orbit slowly).
 
     python scripts/compare_labels.py reference.h5 other.h5 [--list]
 """
@@ -26,6 +29,7 @@ from bevelsweep.analysis.classify import MOTION_NAMES, Motion
 from bevelsweep.io.read import read_sweep
 
 NEAR = 2  # grid steps around a transition of the reference
+SECTION_AGREEMENT = 1e-6  # periodic rows whose recorded orbits differ by more are listed with |mu_max|
 
 
 def _orbit(f, row):
@@ -62,12 +66,18 @@ def compare(ref_path, other_path):
         else:
             cause = "class"
         diffs.append((i, ref.value[i], ref.label[i], other.label[i], ref.tle[i], other.tle[i], cause))
-    worst = 0.0
+    worst, refined, unsettled = 0.0, 0.0, []
     for i in np.flatnonzero((ref.label == other.label) & (ref.motion == Motion.PERIODIC)):
         a, b = _orbit(ref, i), _orbit(other, i)
         if a is not None and b is not None and a.shape == b.shape:
-            worst = max(worst, orbit_distance(a, b))
-    return ref, other, diffs, worst
+            d = orbit_distance(a, b)
+            worst = max(worst, d)
+            if d > SECTION_AGREEMENT:
+                unsettled.append((i, d))
+        ra, rb = ref.sections["orbit"].of(i)[0], other.sections["orbit"].of(i)[0]
+        if ra.shape[0] and rb.shape[0]:
+            refined = max(refined, orbit_distance(ra, rb))
+    return ref, other, diffs, (worst, refined, unsettled)
 
 
 def counts(f):
@@ -81,18 +91,26 @@ def main(argv=None):
     ap.add_argument("other")
     ap.add_argument("--list", action="store_true", help="print every differing row")
     args = ap.parse_args(argv)
-    ref, other, diffs, worst = compare(args.reference, args.other)
+    ref, other, diffs, (worst, refined, unsettled) = compare(args.reference, args.other)
     print(f"{args.reference}: {counts(ref)}")
     print(f"{args.other}: {counts(other)}")
     agree = 1.0 - len(diffs) / ref.points
     causes = Counter(d[-1] for d in diffs)
     print(f"same label at {ref.points - len(diffs)} of {ref.points} rows ({100 * agree:.1f} %); differences: "
           + (", ".join(f"{n} {c}" for c, n in causes.most_common()) or "none"))
-    print(f"periodic rows with the same label: largest distance between their orbits {worst:.2g} (relative)")
+    print(f"periodic rows with the same label: largest distance between their recorded orbits {worst:.2g}, between "
+          f"their Newton-refined orbits {refined:.2g} (relative); recorded orbits further apart than "
+          f"{SECTION_AGREEMENT:g} at {len(unsettled)} rows")
+    mu_ref, mu_other = (np.abs(f.multipliers[:, 0]) for f in (ref, other)) if unsettled else (None, None)
+    for i, d in unsettled:
+        mu = [m[i] for m in (mu_ref, mu_other) if np.isfinite(m[i])]
+        print(f"  row {i:4d}  {ref.parameter} = {ref.value[i]:.5f}: {ref.label[i]} recorded orbits {d:.2g} apart, "
+              f"|mu_max| {', '.join(f'{m:.4f}' for m in mu) or 'not computed'}")
     if args.list:
         for i, v, a, b, ta, tb, cause in diffs:
             print(f"  row {i:4d}  {ref.parameter} = {v:.5f}: {a:>15s} -> {b:<15s} TLE {ta:+.2e} -> {tb:+.2e}  ({cause})")
-    print(f"label_agreement={agree:.4f} differences={len(diffs)} orbit_distance={worst:.2g}")
+    print(f"label_agreement={agree:.4f} differences={len(diffs)} orbit_distance={worst:.2g} "
+          f"refined_orbit_distance={refined:.2g}")
     return 0
 
 

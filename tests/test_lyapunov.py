@@ -111,7 +111,7 @@ def test_tle_equals_the_floquet_exponent_and_needs_the_saltation_matrix():
 
 
 def test_variational_and_two_trajectory_agree_on_a_chaotic_point():
-    base = ["parameters.omega=1.3", "integration.record_periods=1000"]
+    base = ["parameters.omega=1.3", "integration.max_transient_periods=2000", "integration.unsettled_record_periods=1000"]
     var = simulate_point(cfg_of(base))
     two = simulate_point(cfg_of(base, "lyapunov.method=two-trajectory"))
     assert var.label == "chaotic" and var.tle > 0

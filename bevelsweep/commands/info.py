@@ -275,7 +275,7 @@ def _config_lines(d):
     friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
     transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
                  f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} recorded "
-                 "when settled)")
+                 f"when settled, {it.unsettled_record_periods} when not)")
     exponent = (f"TLE {cfg.lyapunov.method}" if cfg.lyapunov.enabled else
                 "TLE of periodic orbits only (their Floquet exponent; [lyapunov] off for the others)")
     stiffness = f"stiffness from the table {m.table_file}" if m.stiffness == "table" else f"{m.stiffness} stiffness"
@@ -293,9 +293,9 @@ def _config_lines(d):
         sc = d["scales"]
         lines.append(f"  scales: b = {sc['length_um']} um, force unit {sc['force_N']} N, "
                      f"omega_n / 2 pi = {sc['frequency_Hz']} Hz")
+    recorded = f" + {it.record_periods} recorded periods" if it.transient_mode == "fixed" else ""
     lines += [
-        f"  integration: {transient} + {it.record_periods} recorded periods, "
-        f"rtol {it.rtol:g}, atol {it.atol:g}; {exponent}",
+        f"  integration: {transient}{recorded}, rtol {it.rtol:g}, atol {it.atol:g}; {exponent}",
     ]
     return lines
 
