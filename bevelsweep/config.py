@@ -548,6 +548,12 @@ class IntegrationConfig(_Section):
     settle_min_periods: int = _key(10, _int(ge=0))
     settled_record_periods: int = _key(12, _int(ge=1))
 
+    @property
+    def unsettled_record(self):
+        """Mesh periods a sweep's point records after a transient that did not settle: ``unsettled_record_periods``
+        in the converged mode, ``record_periods`` (every point) in the fixed one."""
+        return self.unsettled_record_periods if self.transient_mode == "converged" else self.record_periods
+
     def _check_together(self):
         if self.settle_tolerance < 10.0 * self.rtol:
             raise ConfigError("integration.settle_tolerance", self.settle_tolerance,

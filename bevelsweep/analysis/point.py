@@ -198,8 +198,8 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     state = np.asarray(state, dtype=float)
     it, lab, lyc = cfg.integration, cfg.label, cfg.lyapunov
     converged = it.transient_mode == "converged"
-    if record is None:  # a converged sweep's point that does not settle records unsettled_record_periods
-        record = it.unsettled_record_periods if converged and not trajectory else it.record_periods
+    if record is None:
+        record = it.record_periods if trajectory else it.unsettled_record
     T = md.TWO_PI / cfg.parameters.omega
     # dense samples per period: the trajectory's, else enough for the x_n extremes and the engineering outputs
     spp = (cfg.output.trajectory_samples_per_period if trajectory
@@ -315,7 +315,7 @@ def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
     )
     engineering = cfg.output.engineering_samples_per_period > 0  # 0: no outputs (the x_n extremes still sampled)
     if dense is not None and status == Status.OK and dense.samples_t.size and engineering:
-        mesh = tables.mesh if getattr(tables, "mesh", None) is not None else mesh_tables(cfg)
+        mesh = tables.mesh if tables.mesh is not None else mesh_tables(cfg)
         result.outputs = engineering_outputs(cfg, mesh, start_state, dense.samples_t, dense.samples_y,
                                              dense.samples_F, dense.samples_contact, imp.shape[0], strobe.shape[0])
     if cfg.physical.given():

@@ -15,6 +15,7 @@ import hashlib
 import os
 import pickle
 import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,7 @@ def cache_folder():
     return Path(root) / "tables" if root else None
 
 
+@lru_cache(maxsize=1)
 def _source_digest():
     h = hashlib.sha256()
     for path in [*sorted(_SOURCES.glob("*.py")), _CONFIG]:

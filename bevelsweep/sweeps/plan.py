@@ -233,9 +233,7 @@ def plan_size(cfg, rows, piece_points):
     if cfg.integration.transient_mode == "converged":
         periods = min(periods, cfg.integration.settled_record_periods)
     disk = 2 * rows * (ROW_FILE + periods * PERIOD_FILE)
-    longest = cfg.integration.record_periods
-    if cfg.integration.transient_mode == "converged":
-        longest = max(longest, cfg.integration.unsettled_record_periods)
+    longest = max(cfg.integration.record_periods, cfg.integration.unsettled_record)
     memory = rows * ROW_MEMORY + 2 * min(rows, piece_points) * longest * PERIOD_FILE
     return memory, disk
 
