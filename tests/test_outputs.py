@@ -86,3 +86,29 @@ def test_outputs_are_in_the_sweep_file(tmp_path):
         for name in ("time", "drive", "back"):
             np.testing.assert_array_equal(g[f"sections/{name}/state"][()], f[f"sections/{name}/state"][()])
         np.testing.assert_array_equal(g["sweep/tle"][()], f["sweep/tle"][()])
+
+
+def test_the_facts_of_the_tables_are_those_of_the_tables_given():
+    """The jumps and sample-phase stiffnesses the outputs keep per tables: recomputed for other tables (another
+    gear), equal to a fresh computation, and dropped with their tables."""
+    import dataclasses
+    import gc
+
+    from bevelsweep.analysis import outputs
+    from bevelsweep.analysis.point import mesh_tables
+
+    a = mesh_tables(cfg_of())
+    b = mesh_tables(cfg_of("gear.teeth=[12, 18]"))
+    fa, fb = outputs._facts(a), outputs._facts(b)
+    assert outputs._facts(a) is fa and fb is not fa
+    near, kd, kb = fb.grid(64)
+    phase = np.concatenate([[0.0], np.arange(1, 65) / 64 - outputs.LEFT])
+    np.testing.assert_array_equal(kb, outputs.stiffness_at(b, 1, phase))
+    assert not np.array_equal(fa.grid(64)[2], kb)
+    np.testing.assert_array_equal(fb.jumps, outputs.table_jumps(b))
+    c = dataclasses.replace(b)  # tables of their own (mesh_tables keeps b in its cache)
+    assert outputs._facts(c) is not fb
+    key = id(c)
+    del c
+    gc.collect()
+    assert key not in outputs._FACTS

@@ -39,6 +39,7 @@ Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, §3.1 (contact states), Eq.
 """
 
 import math
+import weakref
 
 import numpy as np
 
@@ -92,6 +93,44 @@ def table_jumps(tables):
     return bp[out[0] | out[1]]
 
 
+class _Facts:
+    """What the outputs read of one set of tables, whatever the point: computed once per tables (:func:`_facts`)."""
+
+    def __init__(self, tables):
+        self.jumps = table_jumps(tables)
+        self.bp = tables.breakpoints[:-1]  # 0 and the interior jumps (1 is 0 of the next period)
+        self.jump_k = tuple(np.maximum(stiffness_at(tables, side, self.bp),
+                                       stiffness_at(tables, side, np.where(self.bp > 0.0, self.bp - LEFT, 1.0)))
+                            for side in (0, 1))  # the larger limit of k at each breakpoint, per side
+        self._grids = {}
+        self._tables = weakref.ref(tables)
+
+    def grid(self, spp):
+        """(near, k_drive, k_back) for ``spp`` samples per period: whether a jump of k lies within one sample of
+        sample k = 1..spp, and k of each side at phase 0 and the spp sample phases (read as left limits)."""
+        if spp not in self._grids:
+            tables = self._tables()
+            pos = np.arange(1, spp + 1) / spp
+            bp = np.concatenate([self.jumps - 1.0, self.jumps, self.jumps + 1.0])
+            near = np.array([np.any((bp > p - 1.0 / spp - 1e-12) & (bp < p + 1.0 / spp + 1e-12)) for p in pos])
+            phase = np.concatenate([[0.0], np.arange(1, spp + 1) / spp - LEFT])
+            self._grids[spp] = (near, stiffness_at(tables, 0, phase), stiffness_at(tables, 1, phase))
+        return self._grids[spp]
+
+
+_FACTS = {}  # id(tables) -> _Facts, for the tables alive (a sweep's are the same for every point)
+
+
+def _facts(tables):
+    """The :class:`_Facts` of ``tables``, computed on first use and kept while the tables live."""
+    facts = _FACTS.get(id(tables))
+    if facts is None or facts._tables() is not tables:
+        facts = _Facts(tables)
+        _FACTS[id(tables)] = facts
+        weakref.finalize(tables, _FACTS.pop, id(tables), None)
+    return facts
+
+
 def peak(values, contact, smooth):
     """The largest of uniformly sampled values, refined by the parabola through the largest sample and its neighbours.
 
@@ -121,11 +160,9 @@ def jump_forces(tables, spp, x, xd, contact, D, zeta, factor, side_sign):
     """
     side = 0 if side_sign > 0 else 1
     best = -math.inf
-    bp = tables.breakpoints[:-1]  # 0 and the interior jumps (1 is 0 of the next period)
-    right = stiffness_at(tables, side, bp)
-    left = stiffness_at(tables, side, np.where(bp > 0.0, bp - LEFT, 1.0))
+    facts = _facts(tables)
     n = x.size - 1
-    for phi_b, k_right in zip(bp, np.maximum(right, left)):
+    for phi_b, k_right in zip(facts.bp, facts.jump_k[side]):
         k = max(int(math.ceil(phi_b * spp - 1e-9)), 0)  # the sample at or after the jump, in the period's numbering
         theta = phi_b * spp - (k - 1) if k > 0 else 1.0
         idx = np.arange(k, n + 1, spp) if k > 0 else np.arange(spp, n + 1, spp)  # the sample after the jump
@@ -186,10 +223,7 @@ def engineering_outputs(cfg, tables, start_state, samples_t, samples_y, samples_
     x, xd, F = samples_y[:, IX], samples_y[:, IV], samples_F
     contact = np.asarray(samples_contact)
     # a sample is in a smooth stretch when no jump of k lies within one sample of it (its neighbours' span)
-    jumps = table_jumps(tables)
-    pos = np.arange(1, spp + 1) / spp
-    bp = np.concatenate([jumps - 1.0, jumps, jumps + 1.0])
-    near = np.array([np.any((bp > p - 1.0 / spp - 1e-12) & (bp < p + 1.0 / spp + 1e-12)) for p in pos])
+    near, k_drive, k_back = _facts(tables).grid(spp)
     smooth = ~near[np.arange(n) % spp]
     out = {}
     out["dte_rms"] = float(np.sqrt(np.mean((x - x.mean()) ** 2)))
@@ -199,14 +233,13 @@ def engineering_outputs(cfg, tables, start_state, samples_t, samples_y, samples_
     # the phases of the samples are k/spp, k = 1..spp, each read as a left limit (a sample belongs to the step that
     # ends at it, the last of a period to the period's last segment); the start of the record is phase 0, a right limit
     k = (np.arange(n) % spp) + 1
-    phase = np.concatenate([[0.0], np.arange(1, spp + 1) / spp - LEFT])  # phase 0, then the spp phases of a period
-    row = np.concatenate([[0], k])  # the phase of each sample, the start first
+    row = np.concatenate([[0], k])  # the phase of each sample (phase 0, then the spp phases of a period), the start first
     t = np.concatenate([[samples_t[0] - 2.0 * math.pi / (omega * spp)], samples_t])
     factor = 1.0
     if cfg.model.stiffness == "harmonic":
         factor = 1.0 + cfg.model.stiffness_amplitude * np.cos(omega * t)
-    kd = stiffness_at(tables, 0, phase)[row] * factor
-    kb = stiffness_at(tables, 1, phase)[row] * factor
+    kd = k_drive[row] * factor
+    kb = k_back[row] * factor
     xs = np.concatenate([[start_state[IX]], x])
     vs = np.concatenate([[start_state[IV]], xd])
     out["drive_fraction"], out["free_fraction"], out["back_fraction"] = contact_fractions(xs, vs, kd, kb, par.D,
