@@ -12,7 +12,6 @@ merge the parts of a sweep still running or interrupted (:func:`sources`).
 import errno
 import os
 import re
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -134,15 +133,96 @@ def validated(path, chunk_start):
 
 
 def write_part(path, start, rows, states, kind="rows"):
-    """The part file of finished consecutive points: their rows and final states, written atomically."""
+    """The part file of finished consecutive points: their rows and final states, written atomically.
+
+    ``rows`` are the datasets of :func:`bevelsweep.io.layout.point_rows`; they are stored packed (:func:`pack`).
+    """
     stop = start + len(states)
     part = part_path(path, start, stop, kind)
     part.parent.mkdir(exist_ok=True)
+    packed = pack(rows)
     with uninterrupted(), new_file(part) as g:  # Ctrl-C waits for the piece to be on disk: nothing finished is lost
         g.attrs["start"] = start
-        for key, data in rows.items():
-            g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
+        g.attrs["format"] = PART_FORMAT
+        for key, (data, attrs) in packed.items():
+            d = g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
+            d.attrs.update(attrs)
         g.create_dataset("resume/final_state", data=np.asarray(states, dtype=np.float64).reshape(-1, len(STATE_NAMES)))
+
+
+PART_FORMAT = 2  # a part file's attribute "format": its rows packed (:func:`pack`); without it, a dataset per key
+_SECTION_ROWS = "sections/rows"  # the state and time columns of every section, section after section
+_SECTION_POINT = "sections/point"
+
+
+def pack(rows):
+    """The datasets of a part file for the rows of :func:`bevelsweep.io.layout.point_rows`: {path: (data, attrs)}.
+
+    An HDF5 dataset costs far more to create and open than to fill, so a part file holds few: the
+    ``sweep/<field>`` columns of one dtype side by side in ``sweep/<dtype>`` (attributes ``columns``, the field
+    names, and ``widths``, their columns: 0 for one value per point); every section's state and time in
+    ``sections/rows`` (14 state columns, then t; attributes ``sections`` and ``counts``, the rows of each,
+    in order) with their points in ``sections/point``; ``lyapunov/*`` as they are.  :func:`unpack` inverts it.
+    """
+    out, groups, sections = {}, {}, []
+    for key, data in rows.items():
+        data = np.asarray(data)
+        if key.startswith("sweep/"):
+            groups.setdefault(data.dtype.str if data.dtype != object else "str", []).append((key[6:], data))
+        elif key.startswith("sections/") and key.endswith("/state"):
+            sections.append(key.split("/")[1])
+        elif not key.startswith("sections/"):
+            out[key] = (data, {})
+    for dtype, fields in groups.items():
+        n = fields[0][1].shape[0]
+        columns = np.concatenate([d.reshape(n, -1) for _, d in fields], axis=1)
+        out[f"sweep/{'str' if dtype == 'str' else np.dtype(dtype).name}"] = (
+            columns, {"columns": [name for name, _ in fields], "widths": [d.shape[1] if d.ndim > 1 else 0
+                                                                          for _, d in fields]})
+    if sections:
+        state = [np.column_stack([rows[f"sections/{name}/state"], rows[f"sections/{name}/t"]]) for name in sections]
+        out[_SECTION_ROWS] = (np.concatenate(state).reshape(-1, len(STATE_NAMES) + 1),
+                              {"sections": sections, "counts": [len(x) for x in state]})
+        out[_SECTION_POINT] = (np.concatenate([rows[f"sections/{name}/point"] for name in sections]).astype(np.int64),
+                               {})
+    return out
+
+
+def unpack(g):
+    """{key: rows} of an open part file, the keys of :func:`bevelsweep.io.layout.point_rows` (and ``resume/*``).
+
+    Raises KeyError or ValueError for a file whose packed datasets do not fit together (see :func:`open_part`).
+    """
+    def value(d):
+        return d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]
+
+    rows = {}
+    if "format" not in g.attrs:  # a part file written before PART_FORMAT: a dataset per key
+        g.visititems(lambda key, obj: rows.__setitem__(key, value(obj)) if isinstance(obj, h5py.Dataset) else None)
+        return rows
+    for name, d in g.items():
+        if name == "sweep":
+            for packed in d.values():
+                columns, names, widths = value(packed), packed.attrs["columns"], packed.attrs["widths"]
+                edges = np.cumsum([0] + [max(int(w), 1) for w in widths])
+                if columns.ndim != 2 or columns.shape[1] != edges[-1]:
+                    raise ValueError(f"{packed.name} has {columns.shape[-1]} columns, its fields {edges[-1]}")
+                for field, w, a, b in zip(names, widths, edges[:-1], edges[1:]):
+                    rows[f"sweep/{field}"] = columns[:, a:b] if w else columns[:, a]
+        elif name == "sections":
+            data, point = d["rows"], d["point"][()]
+            state = data[()]
+            counts = [int(c) for c in data.attrs["counts"]]
+            if sum(counts) != state.shape[0] or point.shape[0] != state.shape[0]:
+                raise ValueError("its section rows do not add up")
+            for section, a, b in zip(data.attrs["sections"], np.cumsum([0] + counts)[:-1], np.cumsum(counts)):
+                rows[f"sections/{section}/state"] = state[a:b, :len(STATE_NAMES)]
+                rows[f"sections/{section}/t"] = state[a:b, len(STATE_NAMES)]
+                rows[f"sections/{section}/point"] = point[a:b]
+        else:
+            for key, obj in d.items():
+                rows[f"{name}/{key}"] = value(obj)
+    return rows
 
 
 def damaged(part, detail):
@@ -165,40 +245,42 @@ class PartGone(BevelsweepError):
     """A part file vanished as it was to be read: the run writing the sweep finished and removed it."""
 
 
-@contextmanager
-def open_part(part):
-    """A part file open for reading, its rows checked against its name; a damaged one is a clean error.
+def load_part(part):
+    """(first row, {key: rows}) of a part file, every key of :func:`unpack`, its rows checked against its name.
 
     Raises
     ------
     PartGone
         When the file is not there any more (its sweep was completed meanwhile).
     BevelsweepError
-        For a damaged part file: :func:`damaged`.
+        For a damaged part file (:func:`damaged`): not HDF5, a dataset missing, rows that do not fit its name.
     """
     if not Path(part).exists():
         raise PartGone(f"{part}: no such part file")
     try:
         with h5py.File(part, "r") as g:
             start, stop = (int(x) for x in Path(part).stem.split("_")[1:])
-            missing = [key for key in _PART_DATASETS if key not in g]
-            if missing or "start" not in g.attrs:
-                raise KeyError(", ".join(missing) or "the attribute start")
-            rows = g["sweep/status"].shape[0]
-            if int(g.attrs["start"]) != start or rows != stop - start:
-                raise ValueError(f"it holds {rows} rows from row {int(g.attrs['start'])}, its name says "
-                                 f"{stop - start} from row {start}")
-            yield g
+            if "start" not in g.attrs:
+                raise KeyError("the attribute start")
+            rows = unpack(g)
+            first = int(g.attrs["start"])
     except OSError as exc:
         if exc.errno == errno.ENOENT or not Path(part).exists():
             raise PartGone(f"{part}: no such part file") from None
         detail = os.strerror(exc.errno).lower() if exc.errno else "not a readable HDF5 file"
         raise damaged(part, detail) from None
     except KeyError as exc:
-        what = exc.args[0] if exc.args and isinstance(exc.args[0], str) and "/" in exc.args[0] else "a dataset"
+        what = "the attribute start" if exc.args and exc.args[0] == "the attribute start" else "a dataset"
         raise damaged(part, f"{what} missing") from None
     except ValueError as exc:
         raise damaged(part, str(exc)) from None
+    missing = [key for key in _PART_DATASETS if key not in rows]
+    if missing:
+        raise damaged(part, f"{', '.join(missing)} missing")
+    n = rows["sweep/status"].shape[0]
+    if first != start or n != stop - start:
+        raise damaged(part, f"it holds {n} rows from row {first}, its name says {stop - start} from row {start}")
+    return start, rows
 
 
 def read_part(part, lo=None, hi=None):
@@ -206,12 +288,8 @@ def read_part(part, lo=None, hi=None):
 
     With ``lo``/``hi`` only the rows of points ``lo`` <= row < ``hi`` (and their section and history rows).
     """
-    with open_part(part) as g:
-        start = int(g.attrs["start"])
-        rows = {}
-        g.visititems(lambda key, obj: rows.__setitem__(
-            key, obj.asstr()[()] if h5py.check_string_dtype(obj.dtype) else obj[()])
-            if isinstance(obj, h5py.Dataset) and not key.startswith("resume/") else None)
+    start, rows = load_part(part)
+    rows = {key: data for key, data in rows.items() if not key.startswith("resume/")}
     if lo is None:
         return start, rows
     n = len(rows["sweep/status"])
@@ -248,15 +326,15 @@ def row_records(path, rows, kind, *, strobe=True):
                      label=np.full(rows, "", dtype=object), motion=np.full(rows, -1, dtype=np.int64),
                      n=np.zeros(rows, dtype=np.int64), strobe={})
     for start, stop, part in tiling(parts(path, kind)):
-        with open_part(part) as g:
-            out.status[start:stop] = g["sweep/status"][()]
-            out.final_state[start:stop] = g["resume/final_state"][()]
-            out.label[start:stop] = g["sweep/label"].asstr()[()]
-            out.motion[start:stop] = g["sweep/motion"][()]
-            out.n[start:stop] = g["sweep/n"][()]
-            if not strobe:
-                continue
-            point, state = g["sections/time/point"][()], g["sections/time/state"][()]
+        _, g = load_part(part)
+        out.status[start:stop] = g["sweep/status"]
+        out.final_state[start:stop] = g["resume/final_state"]
+        out.label[start:stop] = g["sweep/label"]
+        out.motion[start:stop] = g["sweep/motion"]
+        out.n[start:stop] = g["sweep/n"]
+        if not strobe:
+            continue
+        point, state = g["sections/time/point"], g["sections/time/state"]
         for row in range(start, stop):
             out.strobe[row] = state[point == row]
     return out

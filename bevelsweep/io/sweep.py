@@ -14,13 +14,15 @@ from ..errors import BevelsweepError
 from . import basins, plane
 from .files import new_file
 from .grid import write_grid
-from .layout import APPENDED, VALUE_AXIS, create_layout, label_axes, point_rows, value_dataset
-from .parts import (KINDS, chunk_chains, chunks_final, open_part, parts, read_part, remove_parts, rows_done, sources,
-                    write_part)
+from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
+from .parts import KINDS, chunk_chains, chunks_final, parts, read_part, remove_parts, rows_done, sources, write_part
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
 KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
                "basins": (basins.create_basins, basins.grid_of, basins.fill_basins)}
+
+
+FLUSH_BYTES = 64 * 2**20  # the section and history rows the rebuild holds before it writes them
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
@@ -138,30 +140,30 @@ def finish_sweep(path):
     cover = sources(path)
     if [c[1] for c in cover] != [0] + [c[2] for c in cover[:-1]] or cover[-1][2] != rows:
         raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
-    # the appended datasets get their final length at once, and each /sweep column is written once
-    totals = {}
-    for part, lo, hi in cover:
-        with open_part(part) as g:
-            for key in APPENDED:
-                if key in g:
-                    point = g[key.rsplit("/", 1)[0] + "/point"][()]
-                    totals[key] = totals.get(key, 0) + int(np.count_nonzero((point >= lo) & (point < hi)))
     with new_file(path) as dst:
         create_layout(dst, **layout)
         if kind in KIND_GROUPS:
             KIND_GROUPS[kind][0](dst, grid)
-        for key, n in totals.items():
-            dst[key].resize(n, axis=0)
-        offset = dict.fromkeys(totals, 0)
-        columns = {}
+        columns, pending, held = {}, {}, 0  # /sweep columns; appended rows not yet written, and their bytes
+
+        def flush():
+            for key, pieces in pending.items():
+                append(dst[key], np.concatenate(pieces))
+            pending.clear()
+
         for part, lo, hi in cover:  # row order: the sources are contiguous, so each column is their rows end to end
             _, data_rows = read_part(part, lo, hi)
             for key, data in data_rows.items():
-                if key in offset:
-                    dst[key][offset[key]:offset[key] + len(data)] = data
-                    offset[key] += len(data)
+                if key in APPENDED:
+                    if key in dst:
+                        pending.setdefault(key, []).append(data)
+                        held += data.nbytes
                 else:
                     columns.setdefault(key, []).append(data)
+            if held > FLUSH_BYTES:
+                flush()
+                held = 0
+        flush()
         for key, pieces in columns.items():
             dst[key][...] = np.concatenate(pieces)
         dst["chunks/done"][...] = True

@@ -1,0 +1,79 @@
+"""The part files of a running sweep: packed rows read back exactly as written, a part of the earlier layout
+(a dataset per key) still read, and a damaged packed part named as such."""
+
+import h5py
+import numpy as np
+import pytest
+
+from bevelsweep.errors import BevelsweepError
+from bevelsweep.io.files import STR
+from bevelsweep.io.layout import FIELDS, point_rows
+from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, write_part
+from bevelsweep.sweeps.run import run_chunk
+from helpers import tiny
+
+
+@pytest.fixture(scope="module")
+def piece():
+    """Four consecutive points of a tiny sweep (a periodic motion with impacts, and its Lyapunov history)."""
+    cfg = tiny("sweep.points=4", "sweep.chunks=1", "sweep.start=1.6", "sweep.stop=1.9")
+    values = np.linspace(1.6, 1.9, 4)
+    results = run_chunk(cfg, values)
+    return point_rows(10, results, values, True), [r.final_state for r in results]
+
+
+def _same(a, b):
+    assert a.dtype == b.dtype and a.shape == b.shape
+    if a.dtype == object:
+        assert list(a) == list(b)
+    else:
+        np.testing.assert_array_equal(a, b)
+
+
+def test_packed_rows_read_back_as_written(tmp_path, piece):
+    rows, states = piece
+    write_part(tmp_path / "s.h5", 10, rows, states)
+    part = part_path(tmp_path / "s.h5", 10, 14)
+    with h5py.File(part, "r") as g:
+        assert g.attrs["format"] == PART_FORMAT
+        datasets = []
+        g.visititems(lambda key, obj: datasets.append(key) if isinstance(obj, h5py.Dataset) else None)
+    assert len(datasets) <= 10 < len(rows)  # few datasets: each costs more to make and open than to fill
+    start, back = load_part(part)
+    assert start == 10 and set(back) == set(rows) | {"resume/final_state"}
+    for key, data in rows.items():
+        _same(np.asarray(data), back[key])
+    np.testing.assert_array_equal(back["resume/final_state"], np.asarray(states))
+    assert back["sweep/multiplier_real"].shape == (4, FIELDS["multiplier_real"].width)
+    assert back["sections/drive/point"].size and back["lyapunov/history"].size  # impacts and a history to pack
+    # a range of points takes its own section and history rows
+    lo, some = read_part(part, 11, 13)
+    assert lo == 11 and list(some["sweep/label"]) == list(rows["sweep/label"][1:3])
+    keep = (rows["sections/time/point"] >= 11) & (rows["sections/time/point"] < 13)
+    np.testing.assert_array_equal(some["sections/time/state"], rows["sections/time/state"][keep])
+
+
+def test_a_part_of_the_earlier_layout_is_read(tmp_path, piece):
+    """A run stopped by an earlier version left a dataset per key: resuming or reading it loses nothing."""
+    rows, states = piece
+    part = part_path(tmp_path / "s.h5", 10, 14)
+    part.parent.mkdir()
+    with h5py.File(part, "w") as g:
+        g.attrs["start"] = 10
+        for key, data in rows.items():
+            g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
+        g.create_dataset("resume/final_state", data=np.asarray(states))
+    _, back = load_part(part)
+    for key, data in rows.items():
+        _same(np.asarray(data), back[key])
+
+
+def test_a_packed_part_whose_columns_do_not_fit_is_damaged(tmp_path, piece):
+    rows, states = piece
+    write_part(tmp_path / "s.h5", 10, rows, states)
+    part = part_path(tmp_path / "s.h5", 10, 14)
+    with h5py.File(part, "r+") as g:
+        g["sweep/float64"].attrs["widths"] = list(g["sweep/float64"].attrs["widths"])[:-1]
+    with pytest.raises(BevelsweepError, match=r"is damaged \(/sweep/float64 has \d+ columns, its fields \d+\): "
+                                              r"delete it.*\(rows 10 to 13\)"):
+        load_part(part)
