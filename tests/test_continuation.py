@@ -83,3 +83,34 @@ def test_after_a_failed_point_the_chain_restarts_from_the_last_good_point(tmp_pa
     assert forced.status[3] == Status.DIVERGED and forced.start[4] == START_RESTART
     assert list(forced.label[4:]) == list(clean.label[4:])
     assert set(clean.label[4:]) == {"1-1-0"}
+
+
+def test_a_chain_of_repairs_in_one_task_is_the_repairs_one_at_a_time():
+    """repair_chain (the ready chunks of a chain in one task) against repairing chunk after chunk, each from the
+    final rows of the one before: the same points, bit for bit; with ``points`` it stops after a chunk."""
+    from bevelsweep.sweeps.plan import plan_sweep
+    from bevelsweep.sweeps.run import run_chunk
+
+    cfg = cfg_of(DOWN, "sweep.points=24", "sweep.chunks=4", "sweep.start=0.5", "sweep.stop=0.9",
+                 "integration.transient_periods=100", "sweep.chunk_transient_periods=100")
+    plan = plan_sweep(cfg.sweep)
+    spec = [run_chunk(cfg, c.values) for c in plan.chunks]
+    sigs = [[continuation.signature(r, cfg) for r in s] for s in spec]
+    final, by_one = list(spec[0]), []
+    for c, s, g in zip(plan.chunks[1:], spec[1:], sigs[1:]):
+        state, code = continuation.after(final, None, START_INITIAL)
+        repaired = continuation.repair(cfg, c.values, state, code, g)
+        by_one.append(repaired)
+        final += repaired + s[len(repaired):]
+    assert any(len(r) > 1 for r in by_one)  # a repair that re-runs more than one point: the chaining is tested
+    state, code = continuation.after(spec[0], None, START_INITIAL)
+    rest = plan.chunks[1:]
+    args = ([cfg] * len(rest), [c.values for c in rest], state, code, sigs[1:],
+            [([r.status for r in s], [r.final_state for r in s]) for s in spec[1:]])
+    chained = continuation.repair_chain(*args)
+    assert [len(r) for r in chained] == [len(r) for r in by_one]
+    for a, b in zip(sum(chained, []), sum(by_one, [])):
+        assert a.label == b.label and a.start == b.start
+        np.testing.assert_array_equal(a.final_state, b.final_state)
+        np.testing.assert_array_equal(a.strobe, b.strobe)
+    assert len(continuation.repair_chain(*args, points=1)) == 1

@@ -61,9 +61,14 @@ def after(results, state, code):
     The final state of the last point that ran without failure; START_RESTART after a failed point,
     START_INITIAL (state None) when none has succeeded yet.
     """
-    for r in results:
-        if r.status == Status.OK:
-            state, code = r.final_state, START_PREDECESSOR
+    return after_rows([r.status for r in results], [r.final_state for r in results], state, code)
+
+
+def after_rows(status, final_states, state, code):
+    """:func:`after` for rows given by their statuses and final states."""
+    for s, final in zip(status, final_states):
+        if s == Status.OK:
+            state, code = final, START_PREDECESSOR
         else:
             code = START_RESTART if state is not None else START_INITIAL
     return state, code
@@ -138,6 +143,32 @@ def repair(cfg, values, state, code, signatures, *, tables=None):
     return results
 
 
+def repair_chain(cfgs, values, state, code, signatures, speculative, *, tables=None, points=None):
+    """Repair consecutive chunks of one chain, each from the final state of the one before (:func:`repair`).
+
+    Chunk i (``cfgs[i]``, ``values[i]``, its speculative twins' ``signatures[i]``) is repaired from
+    (``state``, ``code``); its final rows are then the re-run points and, after them, the speculative
+    ones that stand (``speculative[i]``: the statuses and final states of all its speculative rows), and
+    the next chunk starts from them as :func:`after` says.  The results are those of repairing the chunks
+    one at a time.  With ``points``, no further chunk is started once that many points have been re-run
+    (the memory of a task).
+
+    Returns
+    -------
+    list of lists of PointResult, the re-run points of each chunk repaired (the first chunks, in order)
+    """
+    out, ran = [], 0
+    for cfg, vals, sigs, (status, finals) in zip(cfgs, values, signatures, speculative):
+        if out and points is not None and ran >= points:
+            break
+        results = repair(cfg, vals, state, code, sigs, tables=tables)
+        out.append(results)
+        ran += len(results)
+        state, code = after(results, state, code)
+        state, code = after_rows(status[len(results):], finals[len(results):], state, code)
+    return out
+
+
 def run_starts(cfg, starts, *, tables=None):
     """Independent points at the parameter point of ``cfg``, each from its own initial state (a basin map).
 
@@ -160,6 +191,7 @@ def run_starts(cfg, starts, *, tables=None):
     return results
 
 
-__all__ = ["Signature", "signature", "signature_of", "same_attractor", "rejoins", "after", "run_points", "repair",
+__all__ = ["Signature", "signature", "signature_of", "same_attractor", "rejoins", "after", "after_rows", "run_points",
+           "repair", "repair_chain",
            "run_starts",
            "SAME_ORBIT", "TABLE_PARAMETERS", "START_INITIAL", "START_PREDECESSOR", "START_RESTART"]

@@ -12,7 +12,9 @@ and several chunks in a chain, chunk k that does not open its chain runs specula
 ``[initial]``; when chunk k − 1 is final (validated) and chunk k's speculative run complete, a repair
 task re-runs chunk k from chunk k − 1's final state until it rejoins the speculative run
 (:func:`bevelsweep.sweeps.continuation.repair`), which validates chunk k.  Repairs go first: they are
-on the critical path.  A plane's outer rows are chains of their own (their points carry the outer
+on the critical path; the chunks after it that are ready to be repaired go in the same task, each
+repaired from the final rows of the one before (:func:`~bevelsweep.sweeps.continuation.repair_chain`),
+with the same results as one task per chunk.  A plane's outer rows are chains of their own (their points carry the outer
 parameter's value, :func:`~bevelsweep.sweeps.plan.chunk_config`); a basin map's starts are independent
 points, each from its own state.
 
@@ -34,7 +36,7 @@ from ..analysis.point import active_columns, model_tables, pack_params
 from ..errors import Status, WorkerLost
 from ..gear.physical import resolve
 from ..interrupts import uninterrupted
-from .continuation import TABLE_PARAMETERS, repair, run_points, run_starts, signature, signature_of
+from .continuation import TABLE_PARAMETERS, repair_chain, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import Cursor, Schedule, point_weights
 from .workers import workers
@@ -55,10 +57,13 @@ def _starts_task(cfg, starts, tables):
     return run_starts(cfg, starts, tables=tables), np.full(len(starts), cfg.parameters.omega)
 
 
-def _repair_task(cfg, values, state, code, signatures, tables):
-    """What a worker returns for a repair: the re-run points (up to the one that rejoins), and ω per point."""
-    results = repair(cfg, values, state, code, signatures, tables=tables)
-    return results, swept_omegas(cfg, values[:len(results)])
+def _repair_task(cfgs, values, state, code, signatures, speculative, tables):
+    """What a worker returns for the repair of consecutive chunks of a chain (:func:`repair_chain`): per chunk
+    repaired, its re-run points (up to the one that rejoins) and ω per point."""
+    from .schedule import PIECE_POINTS
+
+    chain = repair_chain(cfgs, values, state, code, signatures, speculative, tables=tables, points=PIECE_POINTS)
+    return [(results, swept_omegas(cfg, vals[:len(results)])) for cfg, vals, results in zip(cfgs, values, chain)]
 
 
 def _last_good(status, states, stop, floor=0):
@@ -291,7 +296,7 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
         bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)
         tables = _tables(cfg, plan)
-        running = {}  # future -> ("piece", cursor, start, stop) or ("repair", chunk)
+        running = {}  # future -> ("piece", cursor, start, stop) or ("repair", [chunk, ...])
         repairing = set()
 
         def chunk_final(c):
@@ -299,18 +304,27 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
 
         reported = {c.index for c in chunks if chunk_final(c)}
 
+        def repairable(c):
+            return not valid[c.index] and c.index not in repairing and c.index in spec_complete
+
         def start_tasks():
-            # repairs first: each is on the chain's critical path
+            # repairs first: each is on the chain's critical path; the chunks after one that are ready to be
+            # repaired go in the same task, each from the one before (one round trip instead of one per chunk)
             for c in chunks:
                 if len(running) >= pool.slots:
                     return
-                if (not valid[c.index] and c.index not in repairing and c.index in spec_complete
-                        and chunk_final(chunks[c.index - 1])):
+                if repairable(c) and chunk_final(chunks[c.index - 1]):
+                    batch = [c]
+                    while (batch[-1].index + 1 < len(chunks) and chunks[batch[-1].index + 1].chain == c.chain
+                           and repairable(chunks[batch[-1].index + 1])):
+                        batch.append(chunks[batch[-1].index + 1])
                     state, code = _last_good(rows.final_status, rows.final_state, c.start, c.chain)
-                    sigs = [rows.signatures[r] for r in range(c.start, c.stop)]
-                    future = pool.submit(_repair_task, chunk_config(cfg, plan, c), c.values, state, code, sigs, tables)
-                    running[future] = ("repair", c)
-                    repairing.add(c.index)
+                    future = pool.submit(
+                        _repair_task, [chunk_config(cfg, plan, b) for b in batch], [b.values for b in batch], state,
+                        code, [[rows.signatures[r] for r in range(b.start, b.stop)] for b in batch],
+                        [(rows.spec_status[b.start:b.stop], rows.spec_state[b.start:b.stop]) for b in batch], tables)
+                    running[future] = ("repair", batch)
+                    repairing.update(b.index for b in batch)
             while len(running) < pool.slots and (piece := schedule.next()) is not None:
                 cursor, start, stop = piece
                 if plan.basins is not None:
@@ -334,21 +348,25 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                             finished.append((task, pool.result(future)))
                         except WorkerLost as exc:
                             lost = exc  # the tasks that did finish are written first
-                    for task, (results, _) in finished:  # the bookkeeping first, so that the workers go on at once
+                    # one entry per piece, and per chunk a repair task repaired: (task, results, ω per point)
+                    written = []
+                    for task, result in finished:  # the bookkeeping first, so that the workers go on at once
                         if task[0] == "piece":
                             _, cursor, start, stop = task
-                            schedule.finished(cursor, stop, results)
-                            rows.speculative(start, results, cfg, valid[cursor.chunk.index])
+                            schedule.finished(cursor, stop, result[0])
+                            rows.speculative(start, result[0], cfg, valid[cursor.chunk.index])
                             if stop == cursor.chunk.stop:
                                 spec_complete.add(cursor.chunk.index)
+                            written.append((task, *result))
                         else:
-                            c = task[1]
-                            rows.repaired(c, results)
-                            valid[c.index] = True
-                            repairing.discard(c.index)
+                            for c, (results, omegas) in zip(task[1], result):
+                                rows.repaired(c, results)
+                                valid[c.index] = True
+                                written.append((("repair", c), results, omegas))
+                            repairing.difference_update(c.index for c in task[1])  # those not reached: again
                     if pool.overlaps and lost is None:
                         start_tasks()  # the workers go on while this process writes
-                    for task, (results, omegas) in finished:
+                    for task, results, omegas in written:
                         if task[0] == "piece":
                             _, cursor, start, _ = task
                             write_points(path, start, results, omegas)
