@@ -61,23 +61,26 @@ def sweep_command(out, jobs, points, transient, record, mode="fixed"):
             "--overwrite", *sweep_sets(points, transient, record, mode)]
 
 
-def run_measured(args):
-    """Wall time of a bevelsweep command and the peak RSS of its process tree (largest process, MB)."""
+def run_measured(args, cpu=False):
+    """Wall time of a bevelsweep command and the peak RSS of its process tree (largest process, MB); with ``cpu``
+    also the CPU time of the whole tree (user + system, the workers included: they are waited for)."""
     code = ("import resource, subprocess, sys, time\n"
             "t0 = time.perf_counter()\n"
             "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)\n"
-            "print(time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0)\n")
+            "r = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
+            "print(time.perf_counter() - t0, r.ru_maxrss / 1024.0, r.ru_utime + r.ru_stime)\n")
     out = subprocess.run([sys.executable, "-c", code, sys.executable, "-m", "bevelsweep", *args],
                          check=True, capture_output=True, text=True)
-    wall, rss = out.stdout.split()
-    return float(wall), float(rss)
+    wall, rss, seconds = (float(x) for x in out.stdout.split())
+    return (wall, rss, seconds) if cpu else (wall, rss)
 
 
 def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
     """(a) the Fig. 13 sweep in one transient mode: the faster of ``repeats`` runs, its work and its memory."""
     out = tmp / f"omega_{mode}.h5"
-    runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode)) for _ in range(repeats)]
+    runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode), cpu=True) for _ in range(repeats)]
     wall, rss_mb = min(r[0] for r in runs), max(r[1] for r in runs)
+    CPU[mode] = {jobs: min(runs)[2]}  # the CPU time of the faster run
     sf = read_sweep(out, sections=False)
     periods = float(np.sum(sf.transient)) + points * record if mode == "fixed" else None
     cpu = float(np.nansum(sf.wall_time))
@@ -101,13 +104,21 @@ def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
 
 def sweep_jobs_1(tmp, points, transient, record, wall_jobs, jobs, mode, repeats=1):
     """(c) on the sweep of (a) itself: the same command with --jobs 1 against the run of (a)."""
-    wall1 = min(run_measured(sweep_command(tmp / f"omega1_{mode}.h5", 1, points, transient, record, mode))[0]
-                for _ in range(repeats))
+    wall1, _, cpu1 = min(run_measured(sweep_command(tmp / f"omega1_{mode}.h5", 1, points, transient, record, mode),
+                                      cpu=True) for _ in range(repeats))
     eff = wall1 / (jobs * wall_jobs)
     short = "; a short sweep: the start of the workers and the file weigh" if wall_jobs < 10 else ""
     print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}, "
           f"parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
+    cpu_jobs = CPU.get(mode, {}).get(jobs)
+    if cpu_jobs:
+        print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
+              f"(each worker imports and loads the kernels; the main process writes the file): even with every core "
+              f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
+
+
+CPU = {}  # mode -> {jobs: CPU seconds of the process tree}, from (a)
 
 
 def part_e(tmp, converged, points, jobs):

@@ -22,7 +22,7 @@ KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
                "basins": (basins.create_basins, basins.grid_of, basins.fill_basins)}
 
 
-FLUSH_BYTES = 64 * 2**20  # the section and history rows the rebuild holds before it writes them
+FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
