@@ -77,3 +77,13 @@ def test_a_packed_part_whose_columns_do_not_fit_is_damaged(tmp_path, piece):
     with pytest.raises(BevelsweepError, match=r"is damaged \(/sweep/float64 has \d+ columns, its fields \d+\): "
                                               r"delete it.*\(rows 10 to 13\)"):
         load_part(part)
+
+
+def test_a_packed_part_with_a_stray_root_dataset_is_damaged(tmp_path, piece):
+    rows, states = piece
+    write_part(tmp_path / "s.h5", 10, rows, states)
+    part = part_path(tmp_path / "s.h5", 10, 14)
+    with h5py.File(part, "r+") as g:
+        g["stray"] = np.zeros(3)
+    with pytest.raises(BevelsweepError, match=r"is damaged \(it holds the dataset stray at its root\)"):
+        load_part(part)

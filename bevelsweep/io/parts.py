@@ -191,9 +191,12 @@ def pack(rows):
 def unpack(g):
     """{key: rows} of an open part file, the keys of :func:`bevelsweep.io.layout.point_rows` (and ``resume/*``).
 
-    Raises KeyError or ValueError for a file whose packed datasets do not fit together (see :func:`open_part`).
+    Raises KeyError or ValueError for a file whose packed datasets are missing or do not fit together
+    (:func:`load_part` turns them into the error of a damaged part).
     """
     def value(d):
+        if not isinstance(d, h5py.Dataset):
+            raise ValueError(f"{d.name} is not a dataset")
         return d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]
 
     rows = {}
@@ -201,6 +204,8 @@ def unpack(g):
         g.visititems(lambda key, obj: rows.__setitem__(key, value(obj)) if isinstance(obj, h5py.Dataset) else None)
         return rows
     for name, d in g.items():
+        if not isinstance(d, h5py.Group):
+            raise ValueError(f"it holds the dataset {name} at its root")
         if name == "sweep":
             for packed in d.values():
                 columns, names, widths = value(packed), packed.attrs["columns"], packed.attrs["widths"]
