@@ -80,7 +80,6 @@ def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
     out = tmp / f"omega_{mode}.h5"
     runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode), cpu=True) for _ in range(repeats)]
     wall, rss_mb = min(r[0] for r in runs), max(r[1] for r in runs)
-    CPU[mode] = {jobs: min(runs)[2]}  # the CPU time of the faster run
     sf = read_sweep(out, sections=False)
     periods = float(np.sum(sf.transient)) + points * record if mode == "fixed" else None
     cpu = float(np.nansum(sf.wall_time))
@@ -99,26 +98,22 @@ def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
         print(f"(a)   transient periods: median {np.median(sf.transient):.0f}, mean {np.mean(sf.transient):.0f}, "
               f"at the maximum {int(np.sum(sf.transient >= sf.config.integration.max_transient_periods))} points")
     print(f"(a)   peak RSS of the run {rss_mb:.0f} MB (largest process)")
-    return wall, 1e3 * wall / points, rss_mb, out
+    return wall, 1e3 * wall / points, rss_mb, out, min(runs)[2]  # the last: the CPU time of the faster run
 
 
-def sweep_jobs_1(tmp, points, transient, record, wall_jobs, jobs, mode, repeats=1):
-    """(c) on the sweep of (a) itself: the same command with --jobs 1 against the run of (a)."""
+def sweep_jobs_1(tmp, points, transient, record, wall_jobs, cpu_jobs, jobs, mode, repeats=1):
+    """(c) on the sweep of (a) itself: the same command with --jobs 1 against the run of (a) (its wall and CPU time)."""
     wall1, _, cpu1 = min(run_measured(sweep_command(tmp / f"omega1_{mode}.h5", 1, points, transient, record, mode),
                                       cpu=True) for _ in range(repeats))
     eff = wall1 / (jobs * wall_jobs)
     short = "; a short sweep: the start of the workers and the file weigh" if wall_jobs < 10 else ""
     print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}, "
           f"parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
-    cpu_jobs = CPU.get(mode, {}).get(jobs)
     if cpu_jobs:
         print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
               f"(each worker imports and loads the kernels; the main process writes the file): even with every core "
               f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
-
-
-CPU = {}  # mode -> {jobs: CPU seconds of the process tree}, from (a)
 
 
 def part_e(tmp, converged, points, jobs):
@@ -294,14 +289,14 @@ def main():
         tmp = Path(d)
         cold, warm = part_d(tmp)
         size = (50, 100, 60) if args.quick else (1000, 500, 300)
-        conv_wall, per_point, rss, conv_file = part_a(tmp, *size, args.jobs, "converged", repeats)
-        fixed_wall, _, _, _ = part_a(tmp, *size, args.jobs, "fixed")
+        conv_wall, per_point, rss, conv_file, conv_cpu = part_a(tmp, *size, args.jobs, "converged", repeats)
+        fixed_wall, _, _, _, fixed_cpu = part_a(tmp, *size, args.jobs, "fixed")
         speed = part_b([1.8], 20) if args.quick else part_b([1.0, 1.8, 2.5], 50)
         small = peak_rss_small(tmp, args.jobs)
         print(f"(a) peak RSS of a 20-point run {small:.0f} MB (results go to disk piece by piece)")
         part_c(tmp, args.quick)
-        eff = sweep_jobs_1(tmp, *size, conv_wall, args.jobs, "converged", repeats)
-        eff_fixed = sweep_jobs_1(tmp, *size, fixed_wall, args.jobs, "fixed")
+        eff = sweep_jobs_1(tmp, *size, conv_wall, conv_cpu, args.jobs, "converged", repeats)
+        eff_fixed = sweep_jobs_1(tmp, *size, fixed_wall, fixed_cpu, args.jobs, "fixed")
         agree = part_e(tmp, conv_file, size[0], args.jobs)
         plane = part_f(tmp, args.quick, args.jobs)
         basins = part_g(tmp, args.quick, args.jobs)

@@ -82,26 +82,33 @@ def stiffness_at(tables, side, phase):
     return x * b1 - b2 + c[:, 0]
 
 
+def _breakpoint_limits(tables):
+    """(bp, right, left): the breakpoints of the tables in [0, 1) (1 is 0 of the next period), and per side the
+    right and left limits of k there (the left limit at 0 is that at 1)."""
+    bp = tables.breakpoints[:-1]
+    before = np.where(bp > 0.0, bp - LEFT, 1.0)
+    return (bp, tuple(stiffness_at(tables, side, bp) for side in (0, 1)),
+            tuple(stiffness_at(tables, side, before) for side in (0, 1)))
+
+
+def _jumps(bp, right, left):
+    """The breakpoints where k jumps on either side, from :func:`_breakpoint_limits`."""
+    jump = [np.abs(r - l) > 1e-9 * (1.0 + np.abs(r)) for r, l in zip(right, left)]
+    return bp[jump[0] | jump[1]]
+
+
 def table_jumps(tables):
     """The breakpoints of the tables (in [0, 1)) where k jumps on either side (the others are kinks at most)."""
-    bp = tables.breakpoints[:-1]
-    out = []
-    for side in (0, 1):
-        right = stiffness_at(tables, side, bp)
-        left = stiffness_at(tables, side, np.where(bp > 0.0, bp - LEFT, 1.0))
-        out.append(np.abs(right - left) > 1e-9 * (1.0 + np.abs(right)))
-    return bp[out[0] | out[1]]
+    return _jumps(*_breakpoint_limits(tables))
 
 
 class _Facts:
     """What the outputs read of one set of tables, whatever the point: computed once per tables (:func:`_facts`)."""
 
     def __init__(self, tables):
-        self.jumps = table_jumps(tables)
-        self.bp = tables.breakpoints[:-1]  # 0 and the interior jumps (1 is 0 of the next period)
-        self.jump_k = tuple(np.maximum(stiffness_at(tables, side, self.bp),
-                                       stiffness_at(tables, side, np.where(self.bp > 0.0, self.bp - LEFT, 1.0)))
-                            for side in (0, 1))  # the larger limit of k at each breakpoint, per side
+        self.bp, right, left = _breakpoint_limits(tables)
+        self.jumps = _jumps(self.bp, right, left)
+        self.jump_k = tuple(np.maximum(r, l) for r, l in zip(right, left))  # the larger limit of k, per side
         self._grids = {}
         self._tables = weakref.ref(tables)
 

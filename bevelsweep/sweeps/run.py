@@ -38,7 +38,7 @@ from ..gear.physical import resolve
 from ..interrupts import uninterrupted
 from .continuation import TABLE_PARAMETERS, repair_chain, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
-from .schedule import Cursor, Schedule, point_weights
+from .schedule import PIECE_POINTS, Cursor, Schedule, point_weights
 from .workers import workers
 
 
@@ -60,8 +60,6 @@ def _starts_task(cfg, starts, tables):
 def _repair_task(cfgs, values, state, code, signatures, speculative, tables):
     """What a worker returns for the repair of consecutive chunks of a chain (:func:`repair_chain`): per chunk
     repaired, its re-run points (up to the one that rejoins) and ω per point."""
-    from .schedule import PIECE_POINTS
-
     chain = repair_chain(cfgs, values, state, code, signatures, speculative, tables=tables, points=PIECE_POINTS)
     return [(results, swept_omegas(cfg, vals[:len(results)])) for cfg, vals, results in zip(cfgs, values, chain)]
 
@@ -223,7 +221,6 @@ def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progre
     """
     from ..io.output import RESUME, claim, config_file
     from ..io.sweep import discard_unstarted
-    from .schedule import PIECE_POINTS
 
     path = Path(path)
     cfg = resolve(cfg)
