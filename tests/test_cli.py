@@ -149,3 +149,46 @@ def test_ctrl_c_and_sigterm_raise_in_the_main_thread_and_wait_for_a_step_to_end(
         with stop_signals(steps.append):
             os.kill(os.getpid(), signal.SIGINT)
     assert stop_line(stopped.value) == "interrupted" and exit_status(stopped.value) == EXIT_INTERRUPTED == 130
+
+
+@pytest.mark.parametrize("finalizer", ["__del__", "weakref callback"])
+def test_a_signal_that_arrives_in_a_finalizer_still_stops_the_command(finalizer):
+    """The exception of a signal handled while a finalizer runs (an object's ``__del__``, a weakref callback of
+    a WeakValueDictionary entry) would be printed as "Exception ignored" and dropped by the interpreter, and
+    the command would run to its end: it is raised again in the code the finalizer interrupted."""
+    import gc
+    import os
+    import signal
+    import time
+    import weakref
+
+    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.errors import Terminated
+
+    ran = []
+
+    def arrive():  # the signal, and enough bytecodes for its handler to run here, inside the finalizer
+        ran.append("the finalizer runs")
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(1000):
+            pass
+
+    class Dying:
+        def __del__(self):
+            if finalizer == "__del__":
+                arrive()
+
+    gone = []
+    with pytest.raises(Terminated):
+        with stop_signals(gone.append):
+            dying = Dying()
+            if finalizer == "weakref callback":
+                keep = weakref.ref(dying, lambda ref: arrive())  # noqa: F841 (the callback needs the ref alive)
+            del dying
+            gc.collect()
+            assert ran, "the finalizer did not run"
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline:  # the command goes on: it must be stopped, at once
+                time.sleep(0.001)
+            gone.append("ran to its end")
+    assert gone == []

@@ -12,12 +12,20 @@ a part file, the lock, starting the workers) is raised when the step ends.  A se
 first is being handled ends the process at once (the same line, the same
 status): nothing is lost, since every file appears complete or not at all, the workers die with their
 parent, and the lock it leaves is taken over by the next run.
+
+A signal handled while a finalizer runs (an object's ``__del__``, a weakref callback: the garbage
+collector runs them between any two bytecodes) raises inside the finalizer, and the interpreter drops
+what a finalizer raises (``sys.unraisablehook``): the command would go on to its end.  The hook that
+:func:`stop_signals` installs sees that exception and signals the main thread again, so that it is
+raised in the code the finalizer interrupted.
 """
 
+import _thread
 import os
 import signal
 import sys
 import threading
+import time
 from contextlib import contextmanager
 
 from ..errors import Terminated
@@ -25,6 +33,7 @@ from ..interrupts import deliver
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
+AGAIN_S = 0.002  # a signal dropped in a finalizer comes again after this (the finalizer has ended by then)
 
 
 def exit_status(exc):
@@ -50,8 +59,22 @@ def stop_signals(echo_err):
         yield
         return
     raised = []
+    hooking = []  # the hook below runs: a raise in it is dropped as well
+    active = [True]
+
+    def again(signum):
+        """The main thread gets ``signum`` once more, from a thread: after the finalizer, in the code it interrupted."""
+        def later():
+            time.sleep(AGAIN_S)
+            if active:
+                _thread.interrupt_main(signum)  # runs the handler in the main thread, as the signal does
+
+        threading.Thread(target=later, name="bevelsweep-signal-again", daemon=True).start()
 
     def handler(signum, frame):
+        if hooking:
+            again(signum)
+            return
         exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
         if raised:  # a second signal while the first one's cleanup runs: stop now
             echo_err(stop_line(raised[0]))
@@ -60,12 +83,28 @@ def stop_signals(echo_err):
         raised.append(exc)
         deliver(exc)  # now, or when the step in progress (a part file, the lock) is complete
 
+    hook = sys.unraisablehook
+
+    def unraisable(info):
+        hooking.append(True)
+        try:
+            if raised and info.exc_value is raised[0]:  # raised in a finalizer, and dropped: raise it again
+                again(signal.SIGTERM if isinstance(raised[0], Terminated) else signal.SIGINT)
+                raised.clear()  # the same signal once more, not a second one
+                return
+        finally:
+            hooking.clear()
+        hook(info)
+
     previous = {}
     for signum in (signal.SIGINT, signal.SIGTERM):
         if signal.getsignal(signum) is not signal.SIG_IGN:
             previous[signum] = signal.signal(signum, handler)
+    sys.unraisablehook = unraisable
     try:
         yield
     finally:
+        active.clear()
+        sys.unraisablehook = hook
         for signum, old in previous.items():
             signal.signal(signum, old)
