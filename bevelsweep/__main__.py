@@ -1,6 +1,6 @@
 """``python -m bevelsweep``: the same as the ``bevelsweep`` command."""
 
-from bevelsweep.cli import main
+from bevelsweep.cli import entry
 
 if __name__ == "__main__":
-    main(prog_name="bevelsweep")
+    entry()

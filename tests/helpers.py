@@ -266,3 +266,11 @@ def assert_netcdf(path):
     tree = xr.open_datatree(path, engine="h5netcdf")
     tree.close()
     return out
+
+
+def modules_after_warm_up(names):
+    """Which of ``names`` a process has imported once its kernels are loaded (run in a sweep's worker)."""
+    from bevelsweep.sweeps.workers import warm_up
+
+    warm_up()
+    return [name for name in names if name in sys.modules]

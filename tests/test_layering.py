@@ -10,6 +10,8 @@ for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions cou
 """
 
 import ast
+import importlib.util
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -116,3 +118,31 @@ def test_importing_the_numerical_layers_loads_no_io_ui_or_parallelism(modules):
             "print(','.join(m for m in ('h5py', 'matplotlib', 'click', 'tqdm', 'joblib', 'dask') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def _imported(stderr):
+    """The modules a ``-X importtime`` run imported, from its stderr."""
+    return {line.rsplit("|", 1)[1].strip() for line in stderr.splitlines() if line.startswith("import time:")}
+
+
+@pytest.mark.skipif(importlib.util.find_spec("scipy") is None, reason="numba probes for a BLAS only with scipy installed")
+def test_the_console_script_and_the_workers_skip_numbas_blas_probe(tmp_path):
+    """numba's first kernel load imports scipy.linalg to probe for a BLAS (0.3 s of CPU) where scipy is
+    installed; the processes that run only bevelsweep skip it, a library caller's process keeps it."""
+    from helpers import _script, modules_after_warm_up
+
+    from bevelsweep.sweeps.workers import workers
+
+    orbit = ["orbit", "--set", "integration.transient_periods=1", "--set", "integration.record_periods=1",
+             "-o", str(tmp_path / "o.h5"), "--overwrite"]
+    env = {**os.environ, "PYTHONPROFILEIMPORTTIME": "1"}
+    called = subprocess.run([sys.executable, "-c", "import sys; from bevelsweep.cli import main; main(sys.argv[1:])",
+                             *orbit], capture_output=True, text=True, env=env, timeout=120)
+    script = subprocess.run([_script(), *orbit], capture_output=True, text=True, env=env, timeout=120)
+    assert called.returncode == script.returncode == 0, called.stderr[-2000:] + script.stderr[-2000:]
+    assert {"numba.np.arraymath", "scipy.linalg"} <= _imported(called.stderr)  # the probe, where another program calls
+    assert "numba.np.arraymath" in _imported(script.stderr) and "scipy.linalg" not in _imported(script.stderr)
+    with workers("loky", 2, tasks=2) as pool:
+        found = [pool.result(f) for f in [pool.submit(modules_after_warm_up, ["numba.np.arraymath", "scipy.linalg"])
+                                          for _ in range(pool.slots)]]
+    assert found == [["numba.np.arraymath"]] * 2

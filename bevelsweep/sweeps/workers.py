@@ -47,12 +47,30 @@ def warm_up():
                                       "integration.transient_periods=0", "integration.record_periods=1"]))
 
 
+BLAS_PROBE = "scipy.linalg.cython_blas"  # what numba imports to learn whether np.dot and np.linalg can compile
+
+
+def skip_blas_probe():
+    """Keep numba from importing scipy.linalg in this process: for a process that runs only bevelsweep.
+
+    The first time numba compiles or loads a kernel it imports :data:`BLAS_PROBE` when scipy is installed
+    (with it, all of scipy.linalg: 0.15 s of wall time and 0.3 s of CPU per process), to know whether
+    ``np.dot`` and ``np.linalg`` can be compiled.  The kernels use neither.  Marking the module as absent
+    makes numba's probe fail at once; it also makes ``import scipy.linalg`` fail in this process, which is
+    why only the loky workers of a sweep and the console script ask for it, never a library import.  A
+    process that has loaded numba's registries already (the probe done) is left as it is.
+    """
+    if "numba.np.arraymath" not in sys.modules:
+        sys.modules.setdefault(BLAS_PROBE, None)
+
+
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): the signal a process gets when its parent dies
 PARENT_CHECK_S = 1.0  # without prctl: how often a worker checks that its parent is alive
 
 
 def worker_setup(parent):
-    """The initializer of every loky worker: ignore Ctrl-C and SIGTERM, and die with the process ``parent``.
+    """The initializer of every loky worker: ignore Ctrl-C and SIGTERM, die with the process ``parent``, and
+    skip numba's BLAS probe (:func:`skip_blas_probe`).
 
     The worker is killed by the kernel (Linux: ``PR_SET_PDEATHSIG``, which acts even while a numba
     kernel holds the interpreter lock) or exits from a watchdog thread (elsewhere) once ``parent``, the
@@ -60,6 +78,7 @@ def worker_setup(parent):
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    skip_blas_probe()
     if not _die_with_parent():
         threading.Thread(target=_watch_parent, args=(parent,), name="bevelsweep-parent-watch", daemon=True).start()
     if os.getppid() != parent:  # the parent died before the request took effect
@@ -325,4 +344,4 @@ def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "skip_blas_probe", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
