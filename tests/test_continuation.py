@@ -77,7 +77,7 @@ def test_after_a_failed_point_the_chain_restarts_from_the_last_good_point(tmp_pa
             point = dataclasses.replace(point, integration=dataclasses.replace(point.integration, divergence=0.5))
         return real(point, *args, **kw)
 
-    monkeypatch.setattr(continuation, "simulate_point", fails_at_1_1923)
+    monkeypatch.setattr(point_module, "simulate_point", fails_at_1_1923)  # where the sweep looks it up, at each point
     run_sweep(cfg, path=tmp_path / "forced.h5", jobs=1, progress=False)
     clean, forced = (read_sweep(tmp_path / name, sections=False) for name in ("clean.h5", "forced.h5"))
     assert forced.status[3] == Status.DIVERGED and forced.start[4] == START_RESTART

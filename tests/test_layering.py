@@ -146,3 +146,20 @@ def test_the_console_script_and_the_workers_skip_numbas_blas_probe(tmp_path):
         found = [pool.result(f) for f in [pool.submit(modules_after_warm_up, ["numba.np.arraymath", "scipy.linalg"])
                                           for _ in range(pool.slots)]]
     assert found == [["numba.np.arraymath"]] * 2
+
+
+@pytest.mark.parametrize("kind", ["sweep", "basins"])
+def test_the_main_process_of_a_pooled_run_never_loads_numba(tmp_path, kind):
+    """With workers, the main process only schedules and writes: it never runs a kernel, so it does not
+    import numba (0.3 s of start-up that would delay the workers' first tasks)."""
+    runner = ("from bevelsweep.sweeps.run import run_sweep as runner" if kind == "sweep" else
+              "from bevelsweep.sweeps.basins import run_basins as runner")
+    sets = (["sweep.points=6", "sweep.chunks=2"] if kind == "sweep" else
+            ["basins.points=[3, 2]", "basins.chunks=2"])
+    code = (f"import sys\n{runner}\nfrom bevelsweep.config import load_config\n"
+            f"cfg = load_config(None, {sets!r} + ['integration.transient_periods=2', 'integration.record_periods=2'])\n"
+            f"runner(cfg, path={str(tmp_path / 'x.h5')!r}, jobs=2, progress=False)\n"
+            "print(','.join(m for m in ('numba', 'llvmlite') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.strip() == ""

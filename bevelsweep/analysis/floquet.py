@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..dynamics.model import IX, N_STATE, TWO_PI
+from ..dynamics.layout import IX, N_STATE, TWO_PI
 from ..dynamics.status import Status
 from .classify import (  # noqa: F401  (re-exported with the orbits they describe)
     KIND_BIFURCATIONS, KIND_COMPLEX, KIND_MINUS, KIND_NAMES, KIND_NONE, KIND_PLUS, multiplier_kind,

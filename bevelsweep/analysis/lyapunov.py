@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from ..dynamics.model import N_STATE, TWO_PI
+from ..dynamics.layout import N_STATE, TWO_PI
 from ..dynamics.status import Status
 
 

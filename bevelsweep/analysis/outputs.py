@@ -43,7 +43,7 @@ import weakref
 
 import numpy as np
 
-from ..dynamics.model import IV, IX
+from ..dynamics.layout import IV, IX
 
 LEFT = 1e-13  # a phase this far before a sample's reads the left limit of a table jump there
 NAMES = ("load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean", "drive_fraction", "free_fraction",

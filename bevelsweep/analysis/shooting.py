@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics.model import IV, IX, N_STATE
+from ..dynamics.layout import IV, IX, N_STATE
 from ..dynamics.status import MESSAGES, Status
 from .floquet import monodromy, sorted_multipliers
 from .trajectory import Trajectory, active_columns, model_tables

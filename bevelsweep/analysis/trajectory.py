@@ -1,75 +1,25 @@
 """A state advancing in whole mesh periods: the config packed into the kernel's arrays, and the kernel's tables.
 
 :class:`Trajectory` is the one place that calls the integrator kernel
-(:func:`bevelsweep.dynamics.integrator.run_periods`); :func:`pack_params` and :func:`pack_options`
-pack a config into its parameter vector and option record, :func:`mesh_tables` and
-:func:`model_tables` build the tables once per gear pair (cached by content).
+(:func:`bevelsweep.dynamics.integrator.run_periods`); :func:`pack_options` packs a config into its
+option record.  The parameter vector (:func:`pack_params`) and the tables (:func:`mesh_tables`,
+:func:`model_tables`, built once per gear pair and cached by content) come from
+:mod:`bevelsweep.analysis.inputs`, which needs no numba, and are re-exported here.
 """
 
-import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from ..dynamics import integrator as ig
 from ..dynamics import model as md
-from ..dynamics.kernel_tables import KernelTables
 from ..dynamics.status import BUFFER_FULL, SETTLED, Status
-from ..gear.coupling import coupling_vector
-from ..gear.physical import resolve, te_coefficients
-from ..gear.tables import model_key, tables_for_key
+from .inputs import (  # noqa: F401  (re-exported: the inputs the trajectory hands to the kernel)
+    N_STATE, TORSIONAL_COLUMNS, active_columns, mesh_tables, model_tables, pack_params, unit_tangent,
+)
 
-N_STATE = md.N_STATE
-TORSIONAL_COLUMNS = (md.IX, md.IV)
 IMPACT_BLOCK = 4096  # initial rows of the impact buffer; grown on demand
 EVENT_SAMPLES = 4    # interpolant samples per step for event detection (OPTIONS.nsub)
-
-
-# --- set-up: config -> kernel arrays -----------------------------------------------------------
-
-def mesh_tables(cfg):
-    """The master mesh tables of the model of ``cfg`` (built once per gear pair and cached by content)."""
-    return tables_for_key(model_key(cfg))
-
-
-@lru_cache(maxsize=8)
-def _kernel_tables_cached(key):
-    return KernelTables.from_mesh(tables_for_key(key))
-
-
-def model_tables(cfg):
-    """The kernel's tables of the model of ``cfg`` (:class:`KernelTables`, cached by content)."""
-    return _kernel_tables_cached(model_key(cfg))
-
-
-def pack_params(cfg):
-    """The kernel's parameter vector (layout in :mod:`bevelsweep.dynamics.model`).
-
-    The config is resolved first (:func:`bevelsweep.gear.physical.resolve`: physical inputs mapped onto
-    [parameters]); a tabulated transmission error adds its harmonics after ``N_PARAMS``.
-    """
-    cfg = resolve(cfg)
-    par = cfg.parameters
-    te = te_coefficients(cfg)
-    p = np.zeros(md.N_PARAMS + te.size)
-    p[md.P_OMEGA] = par.omega
-    p[md.P_F] = par.F
-    p[md.P_EPS] = par.epsilon
-    p[md.P_ZETA] = par.zeta
-    p[md.P_D] = par.D
-    p[md.P_DB] = par.d
-    p[md.P_ZB:md.P_ZB + md.N_BEARINGS] = tuple(par.zeta_p) + tuple(par.zeta_g)
-    p[md.P_KB:md.P_KB + md.N_BEARINGS] = tuple(par.k_p) + tuple(par.k_g)
-    p[md.P_C:md.P_C + md.N_BEARINGS] = coupling_vector(cfg.gear, cfg.model.coupling)
-    if cfg.model.stiffness == "harmonic":
-        p[md.P_KAPPA] = cfg.model.stiffness_amplitude
-    p[md.P_TORSIONAL] = 1.0 if cfg.model.dofs == "torsional" else 0.0
-    p[md.P_RHO_P] = par.rho_p
-    p[md.P_RHO_G] = par.rho_g
-    p[md.P_NH] = te.shape[0]
-    p[md.P_TE:] = te.ravel()
-    return p
 
 
 @dataclass(frozen=True)
@@ -111,21 +61,6 @@ def pack_options(cfg, *, record, spp=0, settle=None):
         o["settle_cycles"] = settle.cycles
         o["max_period"] = min(settle.max_period, ig.MAX_SETTLE_PERIOD)
     return o
-
-
-def active_columns(cfg):
-    """State variables that move in the model of ``cfg``."""
-    if cfg.model.dofs == "torsional":
-        return TORSIONAL_COLUMNS
-    return tuple(range(N_STATE))
-
-
-def unit_tangent(cfg):
-    """The initial tangent vector: equal weights on the active state variables, unit length."""
-    v = np.zeros(N_STATE)
-    cols = list(active_columns(cfg))
-    v[cols] = 1.0 / math.sqrt(len(cols))
-    return v
 
 
 def add_work(total, more):

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.polynomial import chebyshev
 
 from ..gear.tables import chebyshev_fit, chebyshev_points
-from .model import NQ_KERNEL
+from .layout import NQ_KERNEL
 
 KERNEL_PIECES = 64  # pieces per table segment in the kernel's copy of the tables
 KERNEL_DEGREE = 5   # Chebyshev degree on each piece (max deviation from the master tables ~2e-13)

@@ -86,7 +86,7 @@ def grid_of(f):
 
 
 def _columns(cfg):
-    from ..analysis.trajectory import active_columns  # the kernels are loaded only when attractors are identified
+    from ..analysis.inputs import active_columns
 
     return active_columns(cfg)
 

@@ -32,7 +32,7 @@ A plane (``[plane]``) is a chain per outer row; a basin map's starts are indepen
 
 from ..analysis.attractors import BOX_OVERLAP, SAME_ORBIT, Signature, same_attractor, signature_of  # noqa: F401
 from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
-from ..analysis.point import active_columns, model_tables, simulate_point
+from ..analysis.inputs import active_columns, model_tables
 from ..config import dimensionless_axis
 from ..gear.physical import resolve
 from ..errors import Status
@@ -85,6 +85,8 @@ def _transient(cfg, state):
 
 
 def _point(cfg, value, state, code, tables):
+    from ..analysis.point import simulate_point  # in the process that runs the point: the main one never loads numba
+
     point = resolve(cfg.replace_parameter(cfg.sweep.parameter, float(value)))
     r = simulate_point(point, state, tables=tables if tables is not None else model_tables(point),
                        transient=_transient(cfg, state), t0_period=0)
@@ -182,6 +184,8 @@ def run_starts(cfg, starts, *, tables=None):
     -------
     list of PointResult, one per start, ``start`` = START_GRID
     """
+    from ..analysis.point import simulate_point  # as in _point
+
     tables = tables if tables is not None else model_tables(cfg)
     results = []
     for state in starts:

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
-from ..analysis.point import active_columns, model_tables, pack_params
+from ..analysis.inputs import active_columns, model_tables, pack_params
 from ..errors import Status, WorkerLost
 from ..gear.physical import resolve
 from ..interrupts import uninterrupted
