@@ -1,6 +1,8 @@
 """Sweep and orbit files: layout, round trip, order independence, safety of partial files, clear errors."""
 
+import contextlib
 import dataclasses
+import shutil
 
 import h5py
 import numpy as np
@@ -14,7 +16,9 @@ from bevelsweep.io import layout
 from bevelsweep.io.orbit import write_orbit
 from bevelsweep.io.read import read_sweep
 from bevelsweep.io.resume import config_difference, prepare_sweep
-from bevelsweep.io.sweep import write_chunk
+from bevelsweep.io import sweep as sweep_io
+from bevelsweep.io.files import partial
+from bevelsweep.io.sweep import Rebuild, write_chunk, write_points
 from bevelsweep.analysis.point import mesh_tables, simulate_point
 from bevelsweep.sweeps.plan import plan_sweep
 from bevelsweep.sweeps.run import run_chunk, run_sweep
@@ -129,6 +133,60 @@ def test_the_file_does_not_depend_on_the_order_chunks_finish(tmp_path):
     assert_same_file(tmp_path / "forward.h5", tmp_path / "shuffled.h5")
     assert not list(tmp_path.glob("*.partial"))
     assert not list(tmp_path.glob("*.parts"))  # the part files are gone once the file is complete
+
+
+def _streamed(cfg, path, order, rebuild):
+    """As :func:`_write_by_hand`, each chunk handed to the run's ``rebuild``; the rows final after each chunk."""
+    plan = plan_sweep(cfg.sweep)
+    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))
+    final = []
+    for i in order:
+        c = plan.chunks[i]
+        write_points(path, c.start, run_chunk(cfg, c.values), c.values, rebuild=rebuild)
+        final.append(rebuild.row)
+    return plan, final
+
+
+def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # the section rows written a part at a time, while the rest runs
+    cfg = tiny("sweep.chunks=4")
+    _write_by_hand(cfg, tmp_path / "at_end.h5", [2, 0, 3, 1])
+    path = tmp_path / "streamed.h5"
+    with Rebuild(path) as rebuild:
+        plan, final = _streamed(cfg, path, [2, 0, 3], rebuild)
+        assert final == [0, plan.chunks[1].start, plan.chunks[1].start]  # only what comes before chunk 1, still to run
+        assert partial(path).is_file() and not read_sweep(path).complete
+        c = plan.chunks[1]
+        write_points(path, c.start, run_chunk(cfg, c.values), c.values, rebuild=rebuild)
+        assert rebuild.row == plan.rows and not partial(path).exists()
+    assert_same_file(tmp_path / "at_end.h5", path)
+    assert not list(tmp_path.glob("*.parts"))
+
+
+@pytest.mark.parametrize("how", ["left", "stopped"])
+def test_a_rebuild_that_does_not_finish_leaves_the_file_being_computed(tmp_path, monkeypatch, how):
+    monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # rows in the new file already
+    cfg = tiny("sweep.chunks=4")
+    path = tmp_path / "cut.h5"
+
+    class Cut(Exception):
+        pass
+
+    with pytest.raises(Cut) if how == "stopped" else contextlib.nullcontext():
+        with Rebuild(path) as rebuild:
+            plan, final = _streamed(cfg, path, [0, 1], rebuild)
+            assert final[-1] == plan.chunks[2].start and partial(path).is_file()
+            shutil.copy(path, tmp_path / "before.h5")  # what the run has written: the rebuild must not replace it
+            if how == "stopped":
+                raise Cut  # Ctrl-C, an error
+    assert not partial(path).exists()
+    assert_same_file(tmp_path / "before.h5", path)
+    f = read_sweep(path)
+    assert not f.complete and list(f.chunk_done) == [True, True, False, False]
+    for i in (2, 3):  # and the run that resumes it completes it as if never cut
+        write_chunk(path, i, run_chunk(cfg, plan.chunks[i].values), plan.chunks[i].values)
+    _write_by_hand(cfg, tmp_path / "whole.h5", [0, 1, 2, 3])
+    assert_same_file(tmp_path / "whole.h5", path)
 
 
 def test_a_partial_file_reads_in_point_order(tmp_path):

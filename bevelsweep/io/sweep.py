@@ -5,6 +5,7 @@ Each point is written once and read once, whatever the number of points or chunk
 made with the file and filled when it is rebuilt complete (:data:`KIND_GROUPS`).
 """
 
+import sys
 from pathlib import Path
 
 import h5py
@@ -64,7 +65,7 @@ def _progress(path, rows, chunk_start, chunk_chain, validate):
     return done, chunk_ok, bool(np.all(done) and np.all(chunk_ok))
 
 
-def write_points(path, start, points, omegas, *, repair=False):
+def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
     """Write consecutive points, rows ``start``.., to their part file; complete the file if all are done.
 
     Parameters
@@ -75,6 +76,8 @@ def write_points(path, start, points, omegas, *, repair=False):
     omegas : sequence of float, ω of each point (for the stroboscopic times)
     repair : bool, the points recompute the first rows of a chunk from its predecessor's state and
         validate it (a ``repair`` part file, which replaces the speculative rows it covers)
+    rebuild : Rebuild, optional, the run's rebuild of the file: it is handed the rows that are final now,
+        and completes the file (without it :func:`finish_sweep` does, at once)
 
     Returns
     -------
@@ -94,9 +97,14 @@ def write_points(path, start, points, omegas, *, repair=False):
     kind = "repair" if repair else "rows"
     if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
         write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points], kind)
-    complete = _progress(path, rows, chunk_start, chunk_chain, validate)[2]
-    if complete:
-        finish_sweep(path)
+    _, chunk_ok, complete = _progress(path, rows, chunk_start, chunk_chain, validate)
+    if rebuild is None:
+        if complete:
+            finish_sweep(path)
+    elif complete:
+        rebuild.finish()
+    else:
+        rebuild.advance(final_rows(chunk_ok, chunk_start, rows))
     return complete
 
 
@@ -114,57 +122,134 @@ def finish_sweep(path):
 
     The sources of the rows (:func:`bevelsweep.io.parts.sources`: a repair before the speculative rows
     it replaces) are read one at a time, in row order, so the result does not depend on the order they
-    finished in; the part files are removed once the file is complete.
+    finished in; the part files are removed once the file is complete.  (:class:`Rebuild` does the same
+    while the points are being computed.)
     """
-    path = Path(path)
-    with h5py.File(path, "r") as src:
-        if src["chunks"].attrs["complete"]:
-            remove_parts(path, strict=False)
+    with Rebuild(path) as rebuild:
+        rebuild.finish()
+
+
+class _Unfinished(Exception):
+    """A rebuild left before the file was complete: the new file is removed."""
+
+
+class Rebuild:
+    """The rebuild of a sweep file done as its rows become final, so that little is left when the last one does.
+
+    A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk
+    not yet final); it reads their sources, in row order, into the new file, ``<path>.partial``, which
+    it keeps open.  :meth:`finish` reads the rest and puts the file in place of the one the run works
+    on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way (Ctrl-C, an
+    error) removes the unfinished file; the part files stay, and the next run rebuilds from them.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.row = 0            # the rows before it are in the new file
+        self._stack = None      # the new file's context (new_file), once entered
+        self._dst = None
+        self._columns, self._pending, self._held = {}, {}, 0  # /sweep columns; appended rows not yet written
+        self._appended = None   # the appended datasets the new file has
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self._drop(exc)
+        return False
+
+    def _drop(self, exc):
+        """Remove the new file (``exc``: what ended the rebuild; none: it was left unfinished)."""
+        if self._stack is None:
             return
-        sw = src["sweep"]
-        kind = str(src.attrs["kind"])
-        units, description = VALUE_AXIS.get(kind, (None, None))
-        layout = dict(kind=kind, config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
-                      values=value_dataset(src)[()], direction=sw["direction"][()] if "direction" in sw else None,
-                      chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
-                      chunk_chain=chunk_chains(src), store_history="lyapunov" in src,
-                      version=src.attrs["bevelsweep_version"],
-                      validate=bool(src["chunks"].attrs.get("validate", False)),
-                      value_units=units, value_description=description)
-        grid = KIND_GROUPS[kind][1](src) if kind in KIND_GROUPS else None
-    rows = layout["values"].size
-    done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"], layout["validate"])
-    if not complete:
-        raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
-                              f"{path}: not every chunk is validated")
-    cover = sources(path)
-    if [c[1] for c in cover] != [0] + [c[2] for c in cover[:-1]] or cover[-1][2] != rows:
-        raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
-    with new_file(path) as dst:
-        create_layout(dst, **layout)
-        if kind in KIND_GROUPS:
-            KIND_GROUPS[kind][0](dst, grid)
-        columns, pending, held = {}, {}, 0  # /sweep columns; appended rows not yet written, and their bytes
+        stack, self._stack, self._dst = self._stack, None, None
+        if exc[0] is None:
+            exc = (_Unfinished, _Unfinished(), None)
+        stack.__exit__(*exc)  # new_file removes the file and re-raises exc, which its __exit__ swallows
 
-        def flush():
-            for key, pieces in pending.items():
-                append(dst[key], np.concatenate(pieces))
-            pending.clear()
+    def _commit(self):
+        """Put the new file in place of the one being computed."""
+        stack, self._stack, self._dst = self._stack, None, None
+        stack.__exit__(None, None, None)
 
-        for part, lo, hi in cover:  # row order: the sources are contiguous, so each column is their rows end to end
+    def _open(self):
+        """Read the layout of the file being computed and make the new file with it."""
+        with h5py.File(self.path, "r") as src:
+            if src["chunks"].attrs["complete"]:
+                return False
+            sw = src["sweep"]
+            kind = str(src.attrs["kind"])
+            units, description = VALUE_AXIS.get(kind, (None, None))
+            self._layout = dict(
+                kind=kind, config_toml=src.attrs["config_toml"], parameter=src.attrs["parameter"],
+                values=value_dataset(src)[()], direction=sw["direction"][()] if "direction" in sw else None,
+                chunk_start=src["chunks/start"][()], chunk_stop=src["chunks/stop"][()],
+                chunk_chain=chunk_chains(src), store_history="lyapunov" in src,
+                version=src.attrs["bevelsweep_version"], validate=bool(src["chunks"].attrs.get("validate", False)),
+                value_units=units, value_description=description)
+            grid = KIND_GROUPS[kind][1](src) if kind in KIND_GROUPS else None
+        self._stack = new_file(self.path)
+        self._dst = self._stack.__enter__()
+        try:
+            create_layout(self._dst, **self._layout)
+            if kind in KIND_GROUPS:
+                KIND_GROUPS[kind][0](self._dst, grid)
+        except BaseException:
+            self._drop(sys.exc_info())
+            raise
+        self._appended = {key for key in APPENDED if key in self._dst}
+        return True
+
+    def advance(self, final):
+        """Read into the new file the rows before row ``final``, every one of them final (in part files, never
+        to be replaced)."""
+        if final <= self.row:
+            return
+        if self._dst is None and not self._open():
+            return
+        for part, lo, hi in sources(self.path):  # in row order, contiguous
+            lo, hi = max(lo, self.row), min(hi, final)
+            if lo >= hi:
+                continue
             _, data_rows = read_part(part, lo, hi)
             for key, data in data_rows.items():
                 if key in APPENDED:
-                    if key in dst:
-                        pending.setdefault(key, []).append(data)
-                        held += data.nbytes
+                    if key in self._appended:
+                        self._pending.setdefault(key, []).append(data)
+                        self._held += data.nbytes
                 else:
-                    columns.setdefault(key, []).append(data)
-            if held > FLUSH_BYTES:
-                flush()
-                held = 0
-        flush()
-        for key, pieces in columns.items():
+                    self._columns.setdefault(key, []).append(data)
+            if self._held > FLUSH_BYTES:
+                self._flush()
+        self.row = final
+
+    def _flush(self):
+        for key, pieces in self._pending.items():
+            append(self._dst[key], np.concatenate(pieces))
+        self._pending.clear()
+        self._held = 0
+
+    def finish(self):
+        """Read the remaining rows, and put the complete file in place (removing the part files)."""
+        path = self.path
+        if self._dst is None:
+            if not self._open():  # complete already: only the part files are left to remove
+                remove_parts(path, strict=False)
+                return
+        layout = self._layout
+        rows = layout["values"].size
+        done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"],
+                                             layout["validate"])
+        if not complete:
+            raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
+                                  f"{path}: not every chunk is validated")
+        cover = sources(path)
+        if [c[1] for c in cover] != [0] + [c[2] for c in cover[:-1]] or cover[-1][2] != rows:
+            raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
+        self.advance(rows)
+        self._flush()
+        dst, kind = self._dst, layout["kind"]
+        for key, pieces in self._columns.items():
             dst[key][...] = np.concatenate(pieces)
         dst["chunks/done"][...] = True
         dst["chunks"].attrs["complete"] = True
@@ -173,4 +258,11 @@ def finish_sweep(path):
         elif kind == "sweep":
             write_grid(dst)
         label_axes(dst)
-    remove_parts(path, strict=False)
+        self._commit()  # the file appears at path, complete
+        remove_parts(path, strict=False)
+
+
+def final_rows(chunk_ok, chunk_start, rows):
+    """The rows before the first chunk that is not final (``chunk_ok``: every row done, validated when it must be)."""
+    first = int(np.argmin(np.append(chunk_ok, False)))
+    return int(chunk_start[first]) if first < len(chunk_start) else rows

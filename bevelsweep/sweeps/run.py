@@ -259,7 +259,7 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
 
     from ..io.parts import rows_done, validated
     from ..io.resume import prepare_sweep
-    from ..io.sweep import finish_sweep, write_points
+    from ..io.sweep import Rebuild, finish_sweep, write_points
 
     chunks = plan.chunks
 
@@ -331,7 +331,7 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                                          cursor.state, cursor.code, tables)
                 running[future] = ("piece", cursor, start, stop)
 
-        with bar:
+        with bar, Rebuild(path) as rebuild:  # the file is rebuilt as its rows become final
             while schedule or not all(valid):
                 start_tasks()
                 if not running:
@@ -366,12 +366,12 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                     for task, results, omegas in written:
                         if task[0] == "piece":
                             _, cursor, start, _ = task
-                            write_points(path, start, results, omegas)
+                            write_points(path, start, results, omegas, rebuild=rebuild)
                             bar.update(len(results))
                             c = cursor.chunk
                         else:
                             c = task[1]
-                            write_points(path, c.start, results, omegas, repair=True)
+                            write_points(path, c.start, results, omegas, repair=True, rebuild=rebuild)
                         if on_chunk is not None:
                             for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
                                 if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
