@@ -15,6 +15,7 @@ from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START
 from bevelsweep.errors import Status
 from bevelsweep.io.read import read_sweep
 from bevelsweep.sweeps import continuation
+from bevelsweep.sweeps import run as run_module
 from bevelsweep.sweeps.run import run_sweep
 
 from helpers import cfg_of
@@ -114,3 +115,30 @@ def test_a_chain_of_repairs_in_one_task_is_the_repairs_one_at_a_time():
         np.testing.assert_array_equal(a.final_state, b.final_state)
         np.testing.assert_array_equal(a.strobe, b.strobe)
     assert len(continuation.repair_chain(*args, points=1)) == 1
+
+
+def test_a_repair_started_from_a_guess_is_kept_only_if_the_guess_was_right(tmp_path, monkeypatch, down_sweeps):
+    """A chunk's repair starts as soon as the chunk before it has run, from that chunk's speculative rows,
+    before that chunk is itself repaired; where its repair re-ran every point (the speculative start was on
+    the other branch of the resonance) the guess was wrong, and the repair after it is run again from the
+    validated rows.  The labels are those of the one-chunk sweep, and every kept repair started from the
+    final state of the rows before it."""
+    starts = {}
+    real = run_module._repair_task
+
+    def recording(cfgs, values, state, code, *rest):
+        starts.setdefault(float(values[0][0]), []).append(None if state is None else state.copy())
+        return real(cfgs, values, state, code, *rest)
+
+    monkeypatch.setattr(run_module, "_repair_task", recording)
+    path = tmp_path / "c16.h5"
+    run_sweep(cfg_of(DOWN, "sweep.chunks=16"), path=path, jobs=1, progress=False)
+    f = read_sweep(path)
+    assert np.array_equal(f.label, down_sweeps[1].label)
+    again = [v for v, s in starts.items() if len(s) > 1]
+    assert again, "no repair was run again: the sweep does not exercise a wrong guess"
+    rows = {float(v): i for i, v in enumerate(f.value)}
+    for value, tried in starts.items():  # the run kept started from the last state of the row before it
+        before, _ = f.sections["time"].of(rows[value] - 1)
+        assert np.array_equal(tried[-1], before[-1]), value
+        assert all(not np.array_equal(t, before[-1]) for t in tried[:-1]), value  # run again only after a wrong guess

@@ -147,8 +147,11 @@ def _streamed(cfg, path, order, rebuild):
     return plan, final
 
 
-def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch):
+@pytest.mark.parametrize("read_ahead", [True, False])
+def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch, read_ahead):
     monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # the section rows written a part at a time, while the rest runs
+    if not read_ahead:  # every part read when its rows are final, not when it is written
+        monkeypatch.setattr(sweep_io, "PREFETCH_BYTES", 0)
     cfg = tiny("sweep.chunks=4")
     _write_by_hand(cfg, tmp_path / "at_end.h5", [2, 0, 3, 1])
     path = tmp_path / "streamed.h5"

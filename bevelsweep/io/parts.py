@@ -297,6 +297,11 @@ def read_part(part, lo=None, hi=None):
     rows = {key: data for key, data in rows.items() if not key.startswith("resume/")}
     if lo is None:
         return start, rows
+    return rows_between(start, rows, lo, hi)
+
+
+def rows_between(start, rows, lo, hi):
+    """The rows ``lo`` <= row < ``hi`` of what :func:`read_part` read (first row ``start``): (first row, rows)."""
     n = len(rows["sweep/status"])
     lo, hi = max(lo, start), min(hi, start + n)
     if (lo, hi) == (start, start + n):

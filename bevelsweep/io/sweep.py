@@ -16,7 +16,10 @@ from . import basins, plane
 from .files import new_file
 from .grid import write_grid
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
-from .parts import KINDS, chunk_chains, chunks_final, parts, read_part, remove_parts, rows_done, sources, write_part
+from .parts import (
+    KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_between, rows_done, sources,
+    write_part,
+)
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
 KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
@@ -24,6 +27,7 @@ KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
 
 
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
+PREFETCH_BYTES = 64 * 2**20  # the most of the part files the rebuild holds read ahead of the rows it has written
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
@@ -97,6 +101,8 @@ def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
     kind = "repair" if repair else "rows"
     if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
         write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points], kind)
+        if rebuild is not None:
+            rebuild.prefetch(part_path(path, start, start + len(points), kind))
     _, chunk_ok, complete = _progress(path, rows, chunk_start, chunk_chain, validate)
     if rebuild is None:
         if complete:
@@ -138,7 +144,9 @@ class Rebuild:
 
     A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk
     not yet final); it reads their sources, in row order, into the new file, ``<path>.partial``, which
-    it keeps open.  :meth:`finish` reads the rest and puts the file in place of the one the run works
+    it keeps open.  It also reads each part file as soon as it is written (:meth:`prefetch`, up to
+    :data:`PREFETCH_BYTES` held), so that rows which become final only at the end (the chunks after one
+    that finishes last) need not be read then.  :meth:`finish` reads the rest and puts the file in place of the one the run works
     on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way (Ctrl-C, an
     error) removes the unfinished file; the part files stay, and the next run rebuilds from them.
     """
@@ -150,6 +158,8 @@ class Rebuild:
         self._dst = None
         self._columns, self._pending, self._held = {}, {}, 0  # /sweep columns; appended rows not yet written
         self._appended = None   # the appended datasets the new file has
+        self._read = {}         # part file -> (first row, rows) read ahead
+        self._read_bytes = 0
 
     def __enter__(self):
         return self
@@ -211,7 +221,7 @@ class Rebuild:
             lo, hi = max(lo, self.row), min(hi, final)
             if lo >= hi:
                 continue
-            _, data_rows = read_part(part, lo, hi)
+            _, data_rows = rows_between(*self._read[part], lo, hi) if part in self._read else read_part(part, lo, hi)
             for key, data in data_rows.items():
                 if key in APPENDED:
                     if key in self._appended:
@@ -222,6 +232,16 @@ class Rebuild:
             if self._held > FLUSH_BYTES:
                 self._flush()
         self.row = final
+        for part, (start, data) in list(self._read.items()):  # what is written now is no longer needed
+            if start + len(data["sweep/status"]) <= final:
+                del self._read[part]
+                self._read_bytes -= _nbytes(data)
+
+    def prefetch(self, part):
+        """Read the part file ``part`` (just written) now, while the points after it are being computed."""
+        if self._read_bytes < PREFETCH_BYTES:
+            self._read[part] = read_part(part)
+            self._read_bytes += _nbytes(self._read[part][1])
 
     def _flush(self):
         for key, pieces in self._pending.items():
@@ -260,6 +280,10 @@ class Rebuild:
         label_axes(dst)
         self._commit()  # the file appears at path, complete
         remove_parts(path, strict=False)
+
+
+def _nbytes(rows):
+    return sum(data.nbytes for data in rows.values())
 
 
 def final_rows(chunk_ok, chunk_start, rows):

@@ -293,8 +293,9 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
         bar = tqdm(total=plan.rows, initial=int(spec_done.sum()), unit="pt", desc=path.name, file=sys.stderr,
                    disable=not progress, dynamic_ncols=True, smoothing=0.1)
         tables = _tables(cfg, plan)
-        running = {}  # future -> ("piece", cursor, start, stop) or ("repair", [chunk, ...])
+        running = {}  # future -> ("piece", cursor, start, stop) or ("repair", [chunk, ...], (state, code) used)
         repairing = set()
+        held = {}  # first chunk of a repair that landed -> ((state, code) it started from, [(chunk, results), ...])
 
         def chunk_final(c):
             return valid[c.index] and c.index in spec_complete
@@ -304,23 +305,63 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
         def repairable(c):
             return not valid[c.index] and c.index not in repairing and c.index in spec_complete
 
+        def start_of(c):
+            """(state, code) chunk c starts from: after the final rows before it, or, where a chunk before it is
+            not validated yet, after that chunk's speculative rows (a guess, checked when the repair lands)."""
+            status, states = rows.final_status, rows.final_state
+            k = c.index - 1
+            if not valid[k]:
+                status, states = status.copy(), states.copy()
+                while k >= 0 and chunks[k].chain == c.chain and not valid[k]:
+                    b = chunks[k]
+                    status[b.start:b.stop], states[b.start:b.stop] = rows.spec_status[b.start:b.stop], \
+                        rows.spec_state[b.start:b.stop]
+                    k -= 1
+            return _last_good(status, states, c.start, c.chain)
+
+        def accept_repairs():
+            """The held repairs whose chunk's predecessor is final now: kept if they started from its final
+            state (bit for bit), else dropped, to be run again from it.  Returns what is to be written."""
+            out, again = [], True
+            while again:
+                again = False
+                for first in sorted(held):
+                    c = chunks[first]
+                    if not chunk_final(chunks[first - 1]):
+                        continue
+                    (state, code), repaired = held.pop(first)
+                    true_state, true_code = _last_good(rows.final_status, rows.final_state, c.start, c.chain)
+                    repairing.difference_update(b.index for b, _ in repaired)
+                    if code != true_code or (state is None) != (true_state is None) or (
+                            state is not None and not np.array_equal(state, true_state)):
+                        continue  # a guess that the predecessor's repair proved wrong: repaired again
+                    for b, (results, omegas) in repaired:
+                        rows.repaired(b, results)
+                        valid[b.index] = True
+                        out.append((("repair", b), results, omegas))
+                    again = True
+            return out
+
         def start_tasks():
             # repairs first: each is on the chain's critical path; the chunks after one that are ready to be
-            # repaired go in the same task, each from the one before (one round trip instead of one per chunk)
+            # repaired go in the same task, each from the one before (one round trip instead of one per chunk).
+            # A repair need not wait for the chunk before it to be validated: it starts from that chunk's
+            # speculative rows, and is kept only if the validated rows end in the same state
             for c in chunks:
                 if len(running) >= pool.slots:
                     return
-                if repairable(c) and chunk_final(chunks[c.index - 1]):
+                previous = chunks[c.index - 1] if c.index else None
+                if repairable(c) and previous is not None and previous.index in spec_complete:
                     batch = [c]
                     while (batch[-1].index + 1 < len(chunks) and chunks[batch[-1].index + 1].chain == c.chain
                            and repairable(chunks[batch[-1].index + 1])):
                         batch.append(chunks[batch[-1].index + 1])
-                    state, code = _last_good(rows.final_status, rows.final_state, c.start, c.chain)
+                    state, code = start_of(c)
                     future = pool.submit(
                         _repair_task, [chunk_config(cfg, plan, b) for b in batch], [b.values for b in batch], state,
                         code, [[rows.signatures[r] for r in range(b.start, b.stop)] for b in batch],
                         [(rows.spec_status[b.start:b.stop], rows.spec_state[b.start:b.stop]) for b in batch], tables)
-                    running[future] = ("repair", batch)
+                    running[future] = ("repair", batch, (state, code))
                     repairing.update(b.index for b in batch)
             while len(running) < pool.slots and (piece := schedule.next()) is not None:
                 cursor, start, stop = piece
@@ -356,11 +397,10 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                                 spec_complete.add(cursor.chunk.index)
                             written.append((task, *result))
                         else:
-                            for c, (results, omegas) in zip(task[1], result):
-                                rows.repaired(c, results)
-                                valid[c.index] = True
-                                written.append((("repair", c), results, omegas))
-                            repairing.difference_update(c.index for c in task[1])  # those not reached: again
+                            _, batch, used = task
+                            held[batch[0].index] = (used, list(zip(batch, result)))
+                            repairing.difference_update(c.index for c in batch[len(result):])  # not reached: again
+                    written += accept_repairs()
                     if pool.overlaps and lost is None:
                         start_tasks()  # the workers go on while this process writes
                     for task, results, omegas in written:
