@@ -19,13 +19,20 @@ from .options import config_options, load, echo_err, echo_json, progress_default
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
     """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary, and stop the workers after it.
 
+    ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`, imported once loky's resource tracker is
+    starting (:func:`bevelsweep.sweeps.workers.prepare_workers`).
+
     The summary is one line for people, or with ``as_json`` the report as one JSON object on stdout. An
     interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.
     """
-    from ..sweeps.workers import release
+    from ..sweeps.workers import prepare_workers, release
 
     path = Path(output) if output is not None else cfg.output_path()
     try:
+        if kw.get("backend", "loky") == "loky":
+            prepare_workers(kw.get("jobs", -1))  # on another core, while this process imports the runner
+        if runner is None:
+            from ..sweeps.run import run_sweep as runner
         report = runner(cfg, path=path, note=lambda text: echo_err(f"note: {text}"), **kw)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the line the command line prints says what is kept
         exc.add_note(f"the points finished so far are in {path}; run the same command again to resume"
@@ -62,9 +69,6 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
     -------
     SweepReport (BasinsReport for run_basins)
     """
-    if runner is None:
-        from ..sweeps.run import run_sweep as runner
-
     return launch(runner, cfg, output=output, echo=echo, as_json=as_json, jobs=jobs, backend=backend,
                   scheduler=scheduler, progress=progress, overwrite=overwrite)
 

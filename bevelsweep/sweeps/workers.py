@@ -119,6 +119,17 @@ def _start_resource_tracker():
     ensure_running()
 
 
+def prepare_workers(jobs):
+    """Start loky's resource tracker now if ``jobs`` asks for more than one worker (a command, before its imports).
+
+    The tracker is a process of its own that imports joblib (0.3 s of CPU); started while the command's
+    process imports its modules, on one core, it runs on another instead of competing with the workers'
+    start.  It ends with this process.
+    """
+    if _loky_workers(jobs, None) > 1:
+        _start_resource_tracker()
+
+
 class _InProcess:
     """jobs = 1: each task runs at once, in this process."""
 
@@ -344,4 +355,4 @@ def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "skip_blas_probe", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "prepare_workers", "skip_blas_probe", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
