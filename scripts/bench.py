@@ -10,7 +10,7 @@ It asserts nothing about time: the figures are ratios and rates measured in the 
 read, not gated on.  (a) is the Fig. 13 sweep in the default, converged transient mode and in the
 fixed one (500 + 300 periods); (e) the label agreement of the converged sweep with a 2000 + 600-period
 reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jobs 1`` against
-``--jobs N``, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
+``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
 prints it also for a short sweep (256 points), where the fixed costs of a run weigh more.  On a
 machine shared with other work every wall time varies by 10 % or more from run to run.  ``--quick``
 runs a smaller version in a few minutes.  (f) runs the 100 x 100 (ω, F) plane of
@@ -78,7 +78,7 @@ def run_measured(args, cpu=False):
 def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
     """(a) the Fig. 13 sweep in one transient mode: the faster of ``repeats`` runs, its work and its memory."""
     out = tmp / f"omega_{mode}.h5"
-    runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode), cpu=True) for _ in range(repeats)]
+    runs = [run_measured(sweep_command(out, jobs, points, transient, record, mode)) for _ in range(repeats)]
     wall, rss_mb = min(r[0] for r in runs), max(r[1] for r in runs)
     sf = read_sweep(out, sections=False)
     periods = float(np.sum(sf.transient)) + points * record if mode == "fixed" else None
@@ -98,21 +98,26 @@ def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
         print(f"(a)   transient periods: median {np.median(sf.transient):.0f}, mean {np.mean(sf.transient):.0f}, "
               f"at the maximum {int(np.sum(sf.transient >= sf.config.integration.max_transient_periods))} points")
     print(f"(a)   peak RSS of the run {rss_mb:.0f} MB (largest process)")
-    return wall, 1e3 * wall / points, rss_mb, out, min(runs)[2]  # the last: the CPU time of the faster run
+    return wall, 1e3 * wall / points, rss_mb, out
 
 
-def sweep_jobs_1(tmp, points, transient, record, wall_jobs, cpu_jobs, jobs, mode, repeats=1):
-    """(c) on the sweep of (a) itself: the same command with --jobs 1 against the run of (a) (its wall and CPU time)."""
-    wall1, _, cpu1 = min(run_measured(sweep_command(tmp / f"omega1_{mode}.h5", 1, points, transient, record, mode),
-                                      cpu=True) for _ in range(repeats))
+def sweep_jobs_1(tmp, points, transient, record, jobs, mode, repeats=1):
+    """(c) on the sweep of (a) itself: --jobs 1 against --jobs N, the two run alternately ``repeats`` times each
+    (the machine's speed drifts over minutes: runs far apart in time would bias the ratio), the faster of each."""
+    runs = {1: [], jobs: []}
+    for _ in range(repeats):
+        for n in (1, jobs):
+            runs[n].append(run_measured(sweep_command(tmp / f"omega{n}_{mode}.h5", n, points, transient, record, mode),
+                                        cpu=True))
+    (wall1, _, cpu1), (wall_jobs, _, cpu_jobs) = min(runs[1]), min(runs[jobs])
     eff = wall1 / (jobs * wall_jobs)
     short = "; a short sweep: the start of the workers and the file weigh" if wall_jobs < 10 else ""
-    print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}, "
-          f"parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
-    if cpu_jobs:
-        print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
-              f"(each worker imports and loads the kernels; the main process writes the file): even with every core "
-              f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
+    best = f", the faster of {repeats} each, run alternately" if repeats > 1 else ", one after the other"
+    print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}"
+          f"{best}: parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
+    print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
+          f"(each worker imports and loads the kernels; the main process writes the file): even with every core "
+          f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
 
 
@@ -289,14 +294,14 @@ def main():
         tmp = Path(d)
         cold, warm = part_d(tmp)
         size = (50, 100, 60) if args.quick else (1000, 500, 300)
-        conv_wall, per_point, rss, conv_file, conv_cpu = part_a(tmp, *size, args.jobs, "converged", repeats)
-        fixed_wall, _, _, _, fixed_cpu = part_a(tmp, *size, args.jobs, "fixed")
+        conv_wall, per_point, rss, conv_file = part_a(tmp, *size, args.jobs, "converged", repeats)
+        fixed_wall, _, _, _ = part_a(tmp, *size, args.jobs, "fixed")
         speed = part_b([1.8], 20) if args.quick else part_b([1.0, 1.8, 2.5], 50)
         small = peak_rss_small(tmp, args.jobs)
         print(f"(a) peak RSS of a 20-point run {small:.0f} MB (results go to disk piece by piece)")
         part_c(tmp, args.quick)
-        eff = sweep_jobs_1(tmp, *size, conv_wall, conv_cpu, args.jobs, "converged", repeats)
-        eff_fixed = sweep_jobs_1(tmp, *size, fixed_wall, fixed_cpu, args.jobs, "fixed")
+        eff = sweep_jobs_1(tmp, *size, args.jobs, "converged", repeats)
+        eff_fixed = sweep_jobs_1(tmp, *size, args.jobs, "fixed")
         agree = part_e(tmp, conv_file, size[0], args.jobs)
         plane = part_f(tmp, args.quick, args.jobs)
         basins = part_g(tmp, args.quick, args.jobs)
