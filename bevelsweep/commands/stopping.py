@@ -63,7 +63,8 @@ def stop_signals(echo_err):
     active = [True]
 
     def again(signum):
-        """The main thread gets ``signum`` once more, from a thread: after the finalizer, in the code it interrupted."""
+        """The main thread gets ``signum`` once more, from a thread: after the finalizer, in the code it
+        interrupted."""
         def later():
             time.sleep(AGAIN_S)
             if active:

@@ -146,9 +146,10 @@ class Rebuild:
     not yet final); it reads their sources, in row order, into the new file, ``<path>.partial``, which
     it keeps open.  It also reads each part file as soon as it is written (:meth:`prefetch`, up to
     :data:`PREFETCH_BYTES` held), so that rows which become final only at the end (the chunks after one
-    that finishes last) need not be read then.  :meth:`finish` reads the rest and puts the file in place of the one the run works
-    on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way (Ctrl-C, an
-    error) removes the unfinished file; the part files stay, and the next run rebuilds from them.
+    that finishes last) need not be read then.  :meth:`finish` reads the rest and puts the file in place
+    of the one the run works on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any
+    other way (Ctrl-C, an error, or before the file is complete) removes the unfinished file; the part
+    files stay, and the next run rebuilds from them.
     """
 
     def __init__(self, path):

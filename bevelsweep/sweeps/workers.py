@@ -355,4 +355,5 @@ def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
         pool.close()
 
 
-__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "prepare_workers", "skip_blas_probe", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
+__all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "prepare_workers", "skip_blas_probe",
+           "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
