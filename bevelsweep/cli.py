@@ -26,6 +26,7 @@ from bevelsweep.commands import basins, continuation, export, info, mesh, orbit,
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
 from bevelsweep.errors import BevelsweepError, WorkerLost
+from bevelsweep.interrupts import checkpoint
 
 DEBUG = "bevelsweep.debug"  # the key of ctx.meta that --debug sets, wherever it is given
 
@@ -53,7 +54,9 @@ class _Group(click.Group):
     def invoke(self, ctx):
         try:
             with stop_signals(echo_err):
-                return super().invoke(ctx)
+                result = super().invoke(ctx)
+                checkpoint()  # a stop that some code swallowed: the command ran on, but it was asked to stop
+                return result
         except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Terminated)
             if ctx.meta.get(DEBUG):
                 traceback.print_exc()

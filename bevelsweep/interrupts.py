@@ -6,7 +6,8 @@ part file being written (a finished piece lost), of the lock file being taken, o
 its semaphores (a semaphore no tracker knows of, left in /dev/shm).  Such a step runs inside
 :func:`uninterrupted`; a signal that arrives meanwhile is handed to :func:`deliver`, which keeps it,
 and the step raises it when it ends.  Only the main thread, where Python runs signal handlers, defers;
-elsewhere both are no-ops.  Each step is short (one part file, one lock, starting the workers), so a
+elsewhere both are no-ops.  An exception that some code swallows is raised again at the next
+:func:`checkpoint`.  Each step is short (one part file, one lock, starting the workers), so a
 stop is delayed by milliseconds.
 """
 
@@ -15,6 +16,7 @@ from contextlib import contextmanager
 
 _depth = 0     # steps of the main thread in progress (they nest)
 _pending = []  # the exception of a signal that arrived during a step
+_received = []  # the exception of the signal that stops the command (until the command ends)
 
 
 def _main_thread():
@@ -41,10 +43,28 @@ def uninterrupted():
 
 def deliver(exc):
     """Raise ``exc`` (a signal's exception) now, or at the end of the step in progress."""
+    _received[:] = [exc]
     if _depth and _main_thread():
         _pending.append(exc)
         return
     raise exc
 
 
-__all__ = ["uninterrupted", "deliver"]
+def checkpoint():
+    """Raise again the exception of the signal that stops the command, if it was raised and then lost.
+
+    An exception raised between any two bytecodes can land in code that swallows everything (a
+    library's ``except BaseException: pass`` around a couple of lines), and the command would run on.
+    Call this only where that exception cannot be while it propagates: the top of a loop it would have
+    left, the end of the command.  Reaching it after a stop means the stop was lost.
+    """
+    if _received and not _depth and _main_thread():
+        raise _received[0]
+
+
+def forget():
+    """Forget the signal of the command (it ended; or its exception is delivered anew, :func:`deliver`)."""
+    _received.clear()
+
+
+__all__ = ["uninterrupted", "deliver", "checkpoint", "forget"]

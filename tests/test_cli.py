@@ -192,3 +192,64 @@ def test_a_signal_that_arrives_in_a_finalizer_still_stops_the_command(finalizer)
                 time.sleep(0.001)
             gone.append("ran to its end")
     assert gone == []
+
+
+def test_a_stop_that_code_swallows_is_raised_again_where_it_could_not_be_pending():
+    """A signal's exception caught by code that swallows everything (``except BaseException: pass``, in a
+    library, for a couple of bytecodes) would let the command run on: the next checkpoint, a place the
+    exception could not be while it propagates (the top of a run's loop, the end of the command), raises it."""
+    import os
+    import signal
+
+    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.errors import Terminated
+    from bevelsweep.interrupts import checkpoint
+
+    with pytest.raises(Terminated):
+        with stop_signals(lambda line: None):
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                for _ in range(1000):
+                    pass
+            except BaseException:  # noqa: B036 (the library code that swallows it)
+                pass
+            checkpoint()
+    checkpoint()  # the stop was raised: nothing is left to raise, in this command or the next
+
+
+def test_a_run_whose_stop_is_swallowed_stops_before_its_next_piece(tmp_path, monkeypatch):
+    """The same inside a sweep (the signal swallowed while the run waits for its workers): the run stops before
+    its next piece, and the file resumes to the whole one."""
+    import os
+    import signal
+
+    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.errors import Terminated
+    from bevelsweep.sweeps import workers as workers_module
+    from bevelsweep.sweeps.run import run_sweep
+    from helpers import assert_same_file, tiny
+
+    waits = []
+    real = workers_module._InProcess.wait
+
+    def swallowing(self, futures):
+        waits.append(len(futures))
+        if len(waits) == 2:
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                for _ in range(1000):
+                    pass
+            except BaseException:  # noqa: B036
+                pass
+        return real(self, futures)
+
+    monkeypatch.setattr(workers_module._InProcess, "wait", swallowing)
+    cfg = tiny("sweep.chunks=3")
+    with pytest.raises(Terminated):
+        with stop_signals(lambda line: None):
+            run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
+    assert len(waits) == 2  # no piece after the one it was waiting for
+    monkeypatch.undo()
+    run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
+    run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
+    assert_same_file(tmp_path / "whole.h5", tmp_path / "cut.h5")

@@ -17,7 +17,9 @@ A signal handled while a finalizer runs (an object's ``__del__``, a weakref call
 collector runs them between any two bytecodes) raises inside the finalizer, and the interpreter drops
 what a finalizer raises (``sys.unraisablehook``): the command would go on to its end.  The hook that
 :func:`stop_signals` installs sees that exception and signals the main thread again, so that it is
-raised in the code the finalizer interrupted.
+raised in the code the finalizer interrupted.  One that other code swallows (a library's ``except
+BaseException``) is raised again at the next checkpoint (:func:`bevelsweep.interrupts.checkpoint`: the
+top of a run's loop, the end of the command).
 """
 
 import _thread
@@ -29,7 +31,7 @@ import time
 from contextlib import contextmanager
 
 from ..errors import Terminated
-from ..interrupts import deliver
+from ..interrupts import deliver, forget
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
@@ -92,6 +94,7 @@ def stop_signals(echo_err):
             if raised and info.exc_value is raised[0]:  # raised in a finalizer, and dropped: raise it again
                 again(signal.SIGTERM if isinstance(raised[0], Terminated) else signal.SIGINT)
                 raised.clear()  # the same signal once more, not a second one
+                forget()  # delivered anew: no checkpoint is to raise this one meanwhile
                 return
         finally:
             hooking.clear()
@@ -106,6 +109,7 @@ def stop_signals(echo_err):
         yield
     finally:
         active.clear()
+        forget()
         sys.unraisablehook = hook
         for signum, old in previous.items():
             signal.signal(signum, old)

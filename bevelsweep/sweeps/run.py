@@ -35,7 +35,7 @@ from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, 
 from ..analysis.inputs import active_columns, model_tables, pack_params
 from ..errors import Status, WorkerLost
 from ..gear.physical import resolve
-from ..interrupts import uninterrupted
+from ..interrupts import checkpoint, uninterrupted
 from .continuation import TABLE_PARAMETERS, repair_chain, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import PIECE_POINTS, Cursor, Schedule, point_weights
@@ -374,6 +374,7 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
 
         with bar, Rebuild(path) as rebuild:  # the file is rebuilt as its rows become final
             while schedule or not all(valid):
+                checkpoint()  # a Ctrl-C or SIGTERM that some code swallowed: it would have left this loop
                 start_tasks()
                 if not running:
                     raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
