@@ -62,9 +62,14 @@ def checkpoint():
         raise _received[0]
 
 
+def received():
+    """The exception of the signal that stops the command (None: no signal yet)."""
+    return _received[0] if _received else None
+
+
 def forget():
     """Forget the signal of the command (it ended; or its exception is delivered anew, :func:`deliver`)."""
     _received.clear()
 
 
-__all__ = ["uninterrupted", "deliver", "checkpoint", "forget"]
+__all__ = ["uninterrupted", "deliver", "checkpoint", "received", "forget"]

@@ -31,7 +31,7 @@ import time
 from contextlib import contextmanager
 
 from ..errors import Terminated
-from ..interrupts import deliver, forget
+from ..interrupts import deliver, forget, received
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
@@ -60,7 +60,6 @@ def stop_signals(echo_err):
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    raised = []
     hooking = []  # the hook below runs: a raise in it is dropped as well
     active = [True]
 
@@ -78,28 +77,29 @@ def stop_signals(echo_err):
         if hooking:
             again(signum)
             return
-        exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
-        if raised:  # a second signal while the first one's cleanup runs: stop now
-            echo_err(stop_line(raised[0]))
+        first = received()
+        if first is not None:  # a second signal while the first one's cleanup runs: stop now
+            echo_err(stop_line(first))
             sys.stderr.flush()
-            os._exit(exit_status(raised[0]))
-        raised.append(exc)
-        deliver(exc)  # now, or when the step in progress (a part file, the lock) is complete
+            os._exit(exit_status(first))
+        # now, or when the step in progress (a part file, the lock) is complete
+        deliver(Terminated() if signum == signal.SIGTERM else KeyboardInterrupt())
 
     hook = sys.unraisablehook
 
     def unraisable(info):
         hooking.append(True)
         try:
-            if raised and info.exc_value is raised[0]:  # raised in a finalizer, and dropped: raise it again
-                again(signal.SIGTERM if isinstance(raised[0], Terminated) else signal.SIGINT)
-                raised.clear()  # the same signal once more, not a second one
-                forget()  # delivered anew: no checkpoint is to raise this one meanwhile
+            first = received()
+            if first is not None and info.exc_value is first:  # raised in a finalizer, and dropped: again
+                again(signal.SIGTERM if isinstance(first, Terminated) else signal.SIGINT)
+                forget()  # the same signal once more, not a second one; meanwhile no checkpoint raises this one
                 return
         finally:
             hooking.clear()
         hook(info)
 
+    forget()  # this command's signal is the first one from now
     previous = {}
     for signum in (signal.SIGINT, signal.SIGTERM):
         if signal.getsignal(signum) is not signal.SIG_IGN:
