@@ -8,7 +8,7 @@ import pytest
 from bevelsweep.errors import BevelsweepError
 from bevelsweep.io.files import STR
 from bevelsweep.io.layout import FIELDS, point_rows
-from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, write_part
+from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, rows_as_read, write_part
 from bevelsweep.sweeps.run import run_chunk
 from helpers import tiny
 
@@ -44,6 +44,10 @@ def test_packed_rows_read_back_as_written(tmp_path, piece):
     for key, data in rows.items():
         _same(np.asarray(data), back[key])
     np.testing.assert_array_equal(back["resume/final_state"], np.asarray(states))
+    held = rows_as_read(rows)  # what the rebuild holds instead of reading the part file back
+    assert held.keys() == read_part(part)[1].keys()
+    for key, data in read_part(part)[1].items():
+        _same(held[key], data)
     assert back["sweep/multiplier_real"].shape == (4, FIELDS["multiplier_real"].width)
     assert back["sections/drive/point"].size and back["lyapunov/history"].size  # impacts and a history to pack
     # a range of points takes its own section and history rows

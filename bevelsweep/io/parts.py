@@ -288,6 +288,12 @@ def load_part(part):
     return start, rows
 
 
+def rows_as_read(rows):
+    """What :func:`read_part` returns for the part file :func:`write_part` makes of ``rows``, without reading it:
+    the same keys, dtypes, shapes and values (packing is lossless: tests/test_parts.py)."""
+    return {key: np.asarray(data) for key, data in rows.items()}
+
+
 def read_part(part, lo=None, hi=None):
     """(first row, {dataset path: rows}) of a part file (the rows that go into the sweep file).
 

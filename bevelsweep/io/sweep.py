@@ -17,8 +17,8 @@ from .files import new_file
 from .grid import write_grid
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
 from .parts import (
-    KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_between, rows_done, sources,
-    write_part,
+    KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_as_read, rows_between, rows_done,
+    sources, write_part,
 )
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
@@ -27,7 +27,7 @@ KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
 
 
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
-PREFETCH_BYTES = 64 * 2**20  # the most of the part files the rebuild holds read ahead of the rows it has written
+PREFETCH_BYTES = 64 * 2**20  # the most of the rows this run wrote that the rebuild holds ahead of the rows in the new file
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
@@ -100,9 +100,10 @@ def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
         raise ValueError(f"rows {start}..{start + len(points) - 1} are not rows of {path}")
     kind = "repair" if repair else "rows"
     if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
-        write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points], kind)
+        data = point_rows(start, points, omegas, history)
+        write_part(path, start, data, [r.final_state for r in points], kind)
         if rebuild is not None:
-            rebuild.prefetch(part_path(path, start, start + len(points), kind))
+            rebuild.prefetch(part_path(path, start, start + len(points), kind), start, data)
     _, chunk_ok, complete = _progress(path, rows, chunk_start, chunk_chain, validate)
     if rebuild is None:
         if complete:
@@ -144,9 +145,9 @@ class Rebuild:
 
     A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk
     not yet final); it reads their sources, in row order, into the new file, ``<path>.partial``, which
-    it keeps open.  It also reads each part file as soon as it is written (:meth:`prefetch`, up to
-    :data:`PREFETCH_BYTES` held), so that rows which become final only at the end (the chunks after one
-    that finishes last) need not be read then.  :meth:`finish` reads the rest and puts the file in place
+    it keeps open.  It also holds the rows of each part file as it is written (:meth:`prefetch`, up to
+    :data:`PREFETCH_BYTES`), so that rows which become final only at the end (the chunks after one that
+    finishes last) need not be read then, nor any row read back that this run wrote.  :meth:`finish` reads the rest and puts the file in place
     of the one the run works on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any
     other way (Ctrl-C, an error, or before the file is complete) removes the unfinished file; the part
     files stay, and the next run rebuilds from them.
@@ -159,7 +160,7 @@ class Rebuild:
         self._dst = None
         self._columns, self._pending, self._held = {}, {}, 0  # /sweep columns; appended rows not yet written
         self._appended = None   # the appended datasets the new file has
-        self._read = {}         # part file -> (first row, rows) read ahead
+        self._read = {}         # part file -> (first row, rows) held, as read
         self._read_bytes = 0
 
     def __enter__(self):
@@ -238,10 +239,10 @@ class Rebuild:
                 del self._read[part]
                 self._read_bytes -= _nbytes(data)
 
-    def prefetch(self, part):
-        """Read the part file ``part`` (just written) now, while the points after it are being computed."""
+    def prefetch(self, part, start, rows):
+        """Hold the rows of the part file ``part`` just written from ``rows`` (its first row ``start``), as read."""
         if self._read_bytes < PREFETCH_BYTES:
-            self._read[part] = read_part(part)
+            self._read[part] = (start, rows_as_read(rows))
             self._read_bytes += _nbytes(self._read[part][1])
 
     def _flush(self):
