@@ -1,6 +1,56 @@
-"""``python -m bevelsweep``: the same as the ``bevelsweep`` command."""
+"""The ``bevelsweep`` console script, and ``python -m bevelsweep``: :func:`entry`."""
 
-from bevelsweep.cli import entry
+import sys
+
+POOLED = ("run", "basins")  # the commands that run points on workers
+
+
+def entry():
+    """:func:`bevelsweep.cli.main` in a process that runs only bevelsweep.
+
+    There numba's BLAS probe is skipped, 0.3 s of CPU off every command that runs a kernel, and the workers
+    are forked from one process that has loaded the kernels (:func:`bevelsweep.sweeps.workers.own_process`).
+    That process starts first thing when the command line may use workers (:func:`may_use_workers`), so that
+    it loads the kernels on another core while this one imports the command line (0.1 s); it is stopped at
+    the end, whether used or not.  Ctrl-C and SIGTERM are held until the command can handle them.  ``main`` itself, which tests and scripts invoke in their own process,
+    leaves the process as it is.
+    """
+    from bevelsweep.interrupts import hold_stops, release_stops
+
+    hold_stops()  # until the command handles them (bevelsweep.commands.stopping)
+    from bevelsweep.sweeps.workers import own_process, prepare_workers, release
+
+    own_process(preload="bevelsweep.preload")
+    try:
+        if may_use_workers(sys.argv[1:]):
+            prepare_workers(-1)
+        from bevelsweep.cli import main
+
+        main(prog_name="bevelsweep")
+    finally:
+        release()
+        release_stops()  # --help, --version, a usage error: no command ran
+
+
+def may_use_workers(args):
+    """Whether the command line ``args`` may start workers: a command of :data:`POOLED`, and neither ``--help``
+    (``-h``), ``-j 1`` nor another backend than loky.  A guess, which costs a process that loads the kernels when wrong:
+    the command starts (or stops) it itself when it knows."""
+    command = next((a for a in args if not a.startswith("-")), None)
+    if command not in POOLED or "--help" in args or "-h" in args:
+        return False
+    for i, arg in enumerate(args):
+        for name in ("-j", "--jobs", "--backend"):
+            if arg == name and i + 1 < len(args):
+                value = args[i + 1]
+            elif arg.startswith(name + "=") or (name == "-j" and arg.startswith("-j") and arg != "-j"):
+                value = arg.split("=", 1)[1] if "=" in arg else arg[2:]
+            else:
+                continue
+            if (name == "--backend" and value != "loky") or (name != "--backend" and value == "1"):
+                return False
+    return True
+
 
 if __name__ == "__main__":
     entry()

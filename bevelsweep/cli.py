@@ -95,19 +95,6 @@ def main():
     """
 
 
-def entry():
-    """The console script (and ``python -m bevelsweep``): :func:`main` in a process that runs only bevelsweep.
-
-    There numba's BLAS probe is skipped (:func:`bevelsweep.sweeps.workers.skip_blas_probe`): 0.3 s of CPU
-    off every command that runs a kernel.  ``main`` itself, which tests and scripts invoke in their own
-    process, leaves the process as it is.
-    """
-    from bevelsweep.sweeps.workers import skip_blas_probe
-
-    skip_blas_probe()
-    main(prog_name="bevelsweep")
-
-
 for _module in (mesh, orbit, run, basins, continuation, plot, info, export, units):
     _module.command.params.append(_debug_option())  # --debug after the command's name too
     main.add_command(_module.command)

@@ -9,8 +9,13 @@ and the step raises it when it ends.  Only the main thread, where Python runs si
 elsewhere both are no-ops.  An exception that some code swallows is raised again at the next
 :func:`checkpoint`.  Each step is short (one part file, one lock, starting the workers), so a
 stop is delayed by milliseconds.
+
+Before the command line can handle either signal (the console script imports it, and meanwhile starts
+the workers' forkserver), both are held blocked (:func:`hold_stops`): one that arrives then is handled
+when the handlers are in place (:func:`release_stops`), instead of killing the process unannounced.
 """
 
+import signal
 import threading
 from contextlib import contextmanager
 
@@ -72,4 +77,37 @@ def forget():
     _received.clear()
 
 
-__all__ = ["uninterrupted", "deliver", "checkpoint", "received", "forget"]
+STOPS = (signal.SIGINT, signal.SIGTERM)
+_held = []  # hold_stops() blocked STOPS in the main thread
+
+
+def hold_stops():
+    """Block Ctrl-C and SIGTERM in the main thread until :func:`release_stops` (the console script, first thing)."""
+    if hasattr(signal, "pthread_sigmask") and _main_thread() and not _held:
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOPS)
+        _held.append(True)
+
+
+@contextmanager
+def same_mask():
+    """Restore the main thread's blocked signals after the block (multiprocessing's resource tracker, started,
+    unblocks Ctrl-C and SIGTERM, which it blocks while it starts its process)."""
+    if not hasattr(signal, "pthread_sigmask") or not _main_thread():
+        yield
+        return
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
+def release_stops():
+    """Unblock what :func:`hold_stops` blocked: a signal that came meanwhile is handled now."""
+    if _held:
+        _held.clear()
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPS)
+
+
+__all__ = ["uninterrupted", "deliver", "checkpoint", "received", "forget", "hold_stops", "release_stops",
+           "same_mask", "STOPS"]

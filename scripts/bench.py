@@ -116,7 +116,7 @@ def sweep_jobs_1(tmp, points, transient, record, jobs, mode, repeats=1):
     print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}"
           f"{best}: parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
     print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
-          f"(each worker imports and loads the kernels; the main process writes the file): even with every core "
+          f"(the workers' forkserver loads the kernels once; the main process writes the file): even with every core "
           f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
 

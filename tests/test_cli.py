@@ -253,3 +253,15 @@ def test_a_run_whose_stop_is_swallowed_stops_before_its_next_piece(tmp_path, mon
     run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
     assert_same_file(tmp_path / "whole.h5", tmp_path / "cut.h5")
+
+
+@pytest.mark.parametrize("args, pooled", [
+    (["run"], True), (["--debug", "run", "cfg.toml", "--set", "sweep.points=8"], True), (["basins", "-j", "2"], True),
+    (["run", "-j", "1"], False), (["run", "-j1"], False), (["run", "--jobs=1"], False), (["run", "--jobs", "1"], False),
+    (["run", "--backend", "dask"], False), (["run", "--backend=dask"], False), (["run", "--help"], False), (["run", "-h"], False),
+    (["orbit"], False), (["info", "run.h5"], False), ([], False), (["--version"], False),
+])
+def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_command_that_may_use_it(args, pooled):
+    from bevelsweep.__main__ import may_use_workers
+
+    assert may_use_workers(args) is pooled

@@ -20,7 +20,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
 
-RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "gear": 1, "dynamics": 2,
+RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "preload": 8, "gear": 1, "dynamics": 2,
          "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
 LIBRARIES = {  # third-party module -> the only places that may import it
     "numba": ("dynamics",),
@@ -146,6 +146,27 @@ def test_the_console_script_and_the_workers_skip_numbas_blas_probe(tmp_path):
         found = [pool.result(f) for f in [pool.submit(modules_after_warm_up, ["numba.np.arraymath", "scipy.linalg"])
                                           for _ in range(pool.slots)]]
     assert found == [["numba.np.arraymath"]] * 2
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the console script forks its workers on Linux")
+def test_the_console_scripts_workers_are_forked_from_one_process_that_loaded_the_kernels(tmp_path):
+    """With two workers the console script imports numba once, in the forkserver that loads the kernels and forks
+    the workers, instead of once per worker (an interpreter, numpy, numba and the kernels: 0.35 s of CPU each);
+    the file equals the one of a single process."""
+    from helpers import _script, assert_same_file
+
+    sets = [arg for s in ("sweep.points=8", "sweep.chunks=2", "integration.transient_periods=4",
+                          "integration.record_periods=4") for arg in ("--set", s)]
+    env = {**os.environ, "PYTHONPROFILEIMPORTTIME": "1"}
+    two = subprocess.run([_script(), "run", *sets, "-o", str(tmp_path / "two.h5"), "-j", "2", "--no-progress"],
+                         capture_output=True, text=True, env=env, timeout=300)
+    one = subprocess.run([_script(), "run", *sets, "-o", str(tmp_path / "one.h5"), "-j", "1", "--no-progress"],
+                         capture_output=True, text=True, timeout=300)
+    assert two.returncode == one.returncode == 0, two.stderr[-3000:] + one.stderr[-3000:]
+    loads = [line for line in two.stderr.splitlines()
+             if line.startswith("import time:") and line.rsplit("|", 1)[1].strip() == "numba"]
+    assert len(loads) == 1, f"numba imported by {len(loads)} processes"
+    assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
 
 
 @pytest.mark.parametrize("kind", ["sweep", "basins"])

@@ -20,6 +20,10 @@ what a finalizer raises (``sys.unraisablehook``): the command would go on to its
 raised in the code the finalizer interrupted.  One that other code swallows (a library's ``except
 BaseException``) is raised again at the next checkpoint (:func:`bevelsweep.interrupts.checkpoint`: the
 top of a run's loop, the end of the command).
+
+The console script holds both signals blocked from its first line until the handlers are in place
+(:func:`bevelsweep.interrupts.hold_stops`; it starts the workers' forkserver meanwhile): one that came
+then is raised as the handlers are installed, and the line says the command stopped before it began.
 """
 
 import _thread
@@ -31,7 +35,7 @@ import time
 from contextlib import contextmanager
 
 from ..errors import Terminated
-from ..interrupts import deliver, forget, received
+from ..interrupts import checkpoint, deliver, forget, received, release_stops
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
@@ -106,10 +110,24 @@ def stop_signals(echo_err):
             previous[signum] = signal.signal(signum, handler)
     sys.unraisablehook = unraisable
     try:
+        release_stops()  # a signal that came while the console script started is handled now: raised here
+        checkpoint()
+    except KeyboardInterrupt as exc:
+        exc.add_note(BEFORE)
+        _restore(previous, hook, active)
+        raise
+    try:
         yield
     finally:
-        active.clear()
-        forget()
-        sys.unraisablehook = hook
-        for signum, old in previous.items():
-            signal.signal(signum, old)
+        _restore(previous, hook, active)
+
+
+BEFORE = "it stopped before it began: nothing was written"  # the note of a stop that came as the command started
+
+
+def _restore(previous, hook, active):
+    active.clear()
+    forget()
+    sys.unraisablehook = hook
+    for signum, old in previous.items():
+        signal.signal(signum, old)

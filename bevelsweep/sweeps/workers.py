@@ -17,6 +17,17 @@ the worker ends: loky starts workers from the thread that submits, or from its m
 which last as long as the pool; a library caller that runs sweeps from a short-lived thread gets fresh
 workers for each run.)
 
+The console script's workers (:func:`own_process`, Linux) are forked from one process that has loaded the
+kernels once, multiprocessing's *forkserver* (:mod:`bevelsweep.preload`), started as the command starts
+(:func:`prepare_workers`), while this process imports the rest: a worker then costs a fork instead of an
+interpreter, numpy, numba and the kernels each (0.35 s of CPU), and loky's resource tracker, which imports
+joblib (0.25 s), gives way to multiprocessing's, which does not.  The forkserver is started with SIGINT and
+SIGTERM blocked, which its workers inherit, so a Ctrl-C or a SIGTERM sent to the whole process group
+reaches the main process only, at whatever moment.  It dies with this process (``PR_SET_PDEATHSIG``), its
+workers with it (each asks the same of the forkserver, its parent), and :func:`release` stops it.  A
+library caller's process keeps loky's own start (the forkserver would import the caller's ``__main__``,
+which loky never does).
+
 ``jobs`` is counted as joblib does (:func:`count_jobs`), with at most :data:`PER_CORE` loky workers per
 core and never more workers than tasks that can run together (``tasks``: a sweep's chunks).
 """
@@ -31,7 +42,7 @@ from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
 from contextlib import contextmanager
 
 from ..errors import BevelsweepError, WorkerLost
-from ..interrupts import uninterrupted
+from ..interrupts import STOPS, same_mask, uninterrupted
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
@@ -85,6 +96,20 @@ def worker_setup(parent):
         os._exit(1)
 
 
+def forkserver_setup():
+    """The set-up of the console script's forkserver (:mod:`bevelsweep.preload`), before it loads anything.
+
+    It is killed with the command's process (``PR_SET_PDEATHSIG``), and its workers with it, each asking
+    the same of its parent, the forkserver.  Were the command gone before the request takes effect, the
+    forkserver ends anyway as soon as it has loaded the kernels: it has no worker yet, and the pipe it
+    watches closed with the command.  The numerical libraries get one thread per worker (set before numpy
+    loads), and numba skips its BLAS probe.  SIGINT and SIGTERM are blocked since its start (:func:`_forkserver`).
+    """
+    _die_with_parent()
+    os.environ.update(_ONE_THREAD)
+    skip_blas_probe()
+
+
 def _die_with_parent():
     """Ask the kernel to SIGKILL this process when its parent dies; False where that cannot be asked."""
     if not sys.platform.startswith("linux"):
@@ -116,18 +141,76 @@ def _start_resource_tracker():
         from joblib.externals.loky.backend.resource_tracker import ensure_running
     except ImportError:  # another joblib layout: loky starts it itself
         return
-    ensure_running()
+    with same_mask():  # it unblocks Ctrl-C and SIGTERM, which the console script may hold (hold_stops)
+        ensure_running()
 
 
 def prepare_workers(jobs):
-    """Start loky's resource tracker now if ``jobs`` asks for more than one worker (a command, before its imports).
+    """Start what the workers need now if ``jobs`` may ask for more than one (a command, before its imports).
 
-    The tracker is a process of its own that imports joblib (0.3 s of CPU); started while the command's
-    process imports its modules, on one core, it runs on another instead of competing with the workers'
-    start.  It ends with this process.
+    For the console script (:func:`own_process`) that is the forkserver, which loads the kernels on another
+    core while this process imports the rest; elsewhere loky's resource tracker, a process of its own that
+    imports joblib (0.3 s of CPU).  Either ends with this process, or at :func:`release`.
     """
-    if _loky_workers(jobs, None) > 1:
+    if _FORKSERVER["preload"]:
+        if jobs != 1 and _cores() > 1:  # joblib's count (cgroup quotas) is not needed for a maybe: it costs 0.3 s
+            _forkserver()
+    elif _loky_workers(jobs, None) > 1:
         _start_resource_tracker()
+
+
+_FORKSERVER = {"preload": None, "pid": None}  # own_process() asks for it; the forkserver this process started
+
+
+def own_process(preload):
+    """This process runs only bevelsweep (the console script): skip numba's BLAS probe (:func:`skip_blas_probe`),
+    and on Linux fork the workers from a forkserver that has imported the module ``preload`` (which loads the
+    kernels: :mod:`bevelsweep.preload`)."""
+    skip_blas_probe()
+    _FORKSERVER["preload"] = preload if sys.platform.startswith("linux") else None
+
+
+def _cores():
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def _forkserver():
+    """multiprocessing's forkserver context, its server started (once) with the preload module and with SIGINT and
+    SIGTERM blocked (a process inherits the blocked set through fork and exec; this process gets, when it
+    unblocks them, a signal that came meanwhile)."""
+    import multiprocessing
+    from multiprocessing import forkserver, resource_tracker
+
+    context = multiprocessing.get_context("forkserver")
+    server = forkserver._forkserver
+    if _FORKSERVER["pid"] is None or server._forkserver_pid != _FORKSERVER["pid"]:
+        context.set_forkserver_preload([_FORKSERVER["preload"]])
+    with same_mask():
+        # the forkserver starts the resource tracker first, in the same way, but then unblocks both signals:
+        # started here, it is running already
+        resource_tracker.ensure_running()
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOPS)
+        forkserver.ensure_running()
+    _FORKSERVER["pid"] = server._forkserver_pid
+    return context
+
+
+def _stop_forkserver():
+    """Kill the forkserver this process started (its workers die with it), and wait for it."""
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver
+    pid, _FORKSERVER["pid"] = _FORKSERVER["pid"], None
+    if pid is None or server._forkserver_pid != pid:
+        return
+    try:
+        os.kill(pid, signal.SIGKILL)  # it may be loading the kernels still: closing its pipe would wait for that
+    except ProcessLookupError:
+        pass
+    server._stop()  # closes the pipe, reaps it, and forgets it: a next run starts another
 
 
 class _InProcess:
@@ -164,12 +247,19 @@ class _Loky(_InProcess):
 
         self.slots = n
         self.overlaps = True
-        _start_resource_tracker()
+        if _FORKSERVER["preload"]:
+            context = _forkserver()  # the environment of _ONE_THREAD is set there (bevelsweep.preload)
+            options = dict(context=context, initargs=(_FORKSERVER["pid"],))
+        else:
+            _start_resource_tracker()
+            options = dict(env=_ONE_THREAD, initargs=(os.getpid(),))
         with uninterrupted():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
-            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, env=_ONE_THREAD,
-                                                   initializer=worker_setup, initargs=(os.getpid(),))
-            # start the workers now, each loading the kernels, while this process prepares the run
-            self._warm = [self._executor.submit(warm_up) for _ in range(n)]
+            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, initializer=worker_setup,
+                                                   **options)
+            # start the workers now, each loading the kernels, while this process prepares the run; forked ones
+            # are ready when the forkserver is, and the first task forks them (a fork waits for it)
+            if not _FORKSERVER["preload"]:
+                self._warm = [self._executor.submit(warm_up) for _ in range(n)]
 
     def submit(self, fn, *args):
         with uninterrupted():
@@ -237,19 +327,20 @@ class _Dask:
 
 
 def release():
-    """Stop the reusable loky workers now (a command ends here; a library caller keeps them for its next run).
+    """Stop the reusable loky workers now, and the forkserver (a command ends here; a library caller keeps the
+    workers for its next run).
 
     Without it the interpreter's exit joins the executor's threads and stops the workers itself, which
     takes about half a second.
     """
-    import sys
+    if "joblib.externals.loky" in sys.modules:
+        from joblib.externals.loky.reusable_executor import _executor
 
-    if "joblib.externals.loky" not in sys.modules:
-        return
-    from joblib.externals.loky.reusable_executor import _executor
-
-    if _executor is not None:
-        _stop(_executor, wait=True)
+        if _executor is not None:
+            _stop(_executor, wait=True)
+    if _FORKSERVER["pid"] is not None:
+        with uninterrupted():
+            _stop_forkserver()
 
 
 def _stop(executor, wait):
@@ -356,4 +447,4 @@ def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
 
 
 __all__ = ["workers", "release", "warm_up", "worker_setup", "count_jobs", "prepare_workers", "skip_blas_probe",
-           "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
+           "own_process", "forkserver_setup", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]
