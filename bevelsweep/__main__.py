@@ -12,10 +12,12 @@ def entry():
     are forked from one process that has loaded the kernels (:func:`bevelsweep.sweeps.workers.own_process`).
     That process starts first thing when the command line may use workers (:func:`may_use_workers`), so that
     it loads the kernels on another core while this one imports the command line (0.1 s); it is stopped at
-    the end, whether used or not.  Ctrl-C and SIGTERM are held until the command can handle them.  ``main`` itself, which tests and scripts invoke in their own process,
-    leaves the process as it is.
+    the end, whether used or not.  Ctrl-C and SIGTERM are held blocked until the command can handle them
+    (:func:`bevelsweep.interrupts.hold_stops`), and stay blocked where none runs (``--help``, ``--version``,
+    a usage error: the process ends at once).  ``main`` itself, which tests and scripts invoke in their own
+    process, leaves the process as it is.
     """
-    from bevelsweep.interrupts import hold_stops, release_stops
+    from bevelsweep.interrupts import hold_stops
 
     hold_stops()  # until the command handles them (bevelsweep.commands.stopping)
     from bevelsweep.sweeps.workers import own_process, prepare_workers, release
@@ -29,13 +31,12 @@ def entry():
         main(prog_name="bevelsweep")
     finally:
         release()
-        release_stops()  # --help, --version, a usage error: no command ran
 
 
 def may_use_workers(args):
     """Whether the command line ``args`` may start workers: a command of :data:`POOLED`, and neither ``--help``
-    (``-h``), ``-j 1`` nor another backend than loky.  A guess, which costs a process that loads the kernels when wrong:
-    the command starts (or stops) it itself when it knows."""
+    (``-h``), ``-j 1`` nor another backend than loky.  A guess, which costs a process that loads the kernels
+    when wrong: the command starts (or stops) it itself when it knows."""
     command = next((a for a in args if not a.startswith("-")), None)
     if command not in POOLED or "--help" in args or "-h" in args:
         return False

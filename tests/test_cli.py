@@ -258,7 +258,8 @@ def test_a_run_whose_stop_is_swallowed_stops_before_its_next_piece(tmp_path, mon
 @pytest.mark.parametrize("args, pooled", [
     (["run"], True), (["--debug", "run", "cfg.toml", "--set", "sweep.points=8"], True), (["basins", "-j", "2"], True),
     (["run", "-j", "1"], False), (["run", "-j1"], False), (["run", "--jobs=1"], False), (["run", "--jobs", "1"], False),
-    (["run", "--backend", "dask"], False), (["run", "--backend=dask"], False), (["run", "--help"], False), (["run", "-h"], False),
+    (["run", "--backend", "dask"], False), (["run", "--backend=dask"], False), (["run", "--help"], False),
+    (["run", "-h"], False),
     (["orbit"], False), (["info", "run.h5"], False), ([], False), (["--version"], False),
 ])
 def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_command_that_may_use_it(args, pooled):

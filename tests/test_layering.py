@@ -4,6 +4,8 @@ The layers, bottom to top (docs: README "The model in brief"):
 
     config, errors, interrupts (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
 
+(cli, the console script in __main__ and preload, the module its workers' forkserver imports, are the top layer.)
+
 A module may import bevelsweep modules of its own layer or below.  numba is for dynamics/ only;
 h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only; joblib and dask
 for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions count.
@@ -20,7 +22,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
 
-RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "preload": 8, "gear": 1, "dynamics": 2,
+RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "preload": 8,
+         "gear": 1, "dynamics": 2,
          "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
 LIBRARIES = {  # third-party module -> the only places that may import it
     "numba": ("dynamics",),
@@ -163,9 +166,12 @@ def test_the_console_scripts_workers_are_forked_from_one_process_that_loaded_the
     one = subprocess.run([_script(), "run", *sets, "-o", str(tmp_path / "one.h5"), "-j", "1", "--no-progress"],
                          capture_output=True, text=True, timeout=300)
     assert two.returncode == one.returncode == 0, two.stderr[-3000:] + one.stderr[-3000:]
-    loads = [line for line in two.stderr.splitlines()
-             if line.startswith("import time:") and line.rsplit("|", 1)[1].strip() == "numba"]
-    assert len(loads) == 1, f"numba imported by {len(loads)} processes"
+    def importers(module):
+        return sum(line.startswith("import time:") and line.rsplit("|", 1)[1].strip() == module
+                   for line in two.stderr.splitlines())
+
+    assert importers("numba") == 1, f"numba imported by {importers('numba')} processes"
+    assert importers("bevelsweep.cli") == 1  # the command's process: a worker runs the console script, which is light
     assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
 
 

@@ -27,7 +27,7 @@ KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
 
 
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
-PREFETCH_BYTES = 64 * 2**20  # the most of the rows this run wrote that the rebuild holds ahead of the rows in the new file
+PREFETCH_BYTES = 64 * 2**20  # the most of this run's rows the rebuild holds before they go into the new file
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
@@ -143,14 +143,14 @@ class _Unfinished(Exception):
 class Rebuild:
     """The rebuild of a sweep file done as its rows become final, so that little is left when the last one does.
 
-    A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk
-    not yet final); it reads their sources, in row order, into the new file, ``<path>.partial``, which
-    it keeps open.  It also holds the rows of each part file as it is written (:meth:`prefetch`, up to
-    :data:`PREFETCH_BYTES`), so that rows which become final only at the end (the chunks after one that
-    finishes last) need not be read then, nor any row read back that this run wrote.  :meth:`finish` reads the rest and puts the file in place
-    of the one the run works on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any
-    other way (Ctrl-C, an error, or before the file is complete) removes the unfinished file; the part
-    files stay, and the next run rebuilds from them.
+    A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk not yet
+    final); it reads their sources, in row order, into the new file, ``<path>.partial``, which it keeps open.
+    It also holds the rows of each part file as it is written (:meth:`prefetch`, up to :data:`PREFETCH_BYTES`),
+    so that rows which become final only at the end (the chunks after one that finishes last) need not be read
+    then, and no row this run wrote is read back.  :meth:`finish` reads the rest and puts the file in place of
+    the one the run works on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way
+    (Ctrl-C, an error, or before the file is complete) removes the unfinished file; the part files stay, and the
+    next run rebuilds from them.
     """
 
     def __init__(self, path):
