@@ -167,7 +167,18 @@ def own_process(preload):
     and on Linux fork the workers from a forkserver that has imported the module ``preload`` (which loads the
     kernels: :mod:`bevelsweep.preload`)."""
     skip_blas_probe()
-    _FORKSERVER["preload"] = preload if sys.platform.startswith("linux") else None
+    _FORKSERVER["preload"] = preload if sys.platform.startswith("linux") and _forkserver_usable() else None
+
+
+def _forkserver_usable():
+    """multiprocessing's forkserver has the private parts used here (its pid, ``_stop``; Python 3.8 to 3.13 at
+    least): without them the workers start as loky starts them."""
+    try:
+        from multiprocessing import forkserver
+    except ImportError:
+        return False
+    server = getattr(forkserver, "_forkserver", None)
+    return all(hasattr(server, name) for name in ("_forkserver_pid", "_stop", "ensure_running"))
 
 
 def _cores():
