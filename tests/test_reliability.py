@@ -90,10 +90,25 @@ def test_a_run_that_ends_in_bad_input_leaves_no_process(tmp_path):
     child.wait(timeout=120)
     _, err = output_of(tmp_path / "run")
     assert child.returncode == 2 and err.startswith("Error: ") and len(err.splitlines()) == 1, err
-    left = wait_until(lambda: not group_processes(child.pid), 0.3) or group_processes(child.pid)
+    server = wait_until(lambda: not _forkservers(child.pid), 0.3) or _forkservers(child.pid)  # stopped, not left
+    left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)  # the tracker
     if left is not True:
         os.killpg(child.pid, signal.SIGKILL)
+    assert server is True, f"the forkserver outlived the command: {server}"
     assert left is True, f"processes left behind: {left}"
+
+
+def _forkservers(pid):
+    """The processes of the group ``pid`` that run multiprocessing's forkserver."""
+    found = []
+    for p in group_processes(pid):
+        try:
+            with open(f"/proc/{p}/cmdline", "rb") as f:
+                if b"multiprocessing.forkserver" in f.read():
+                    found.append(p)
+        except OSError:  # ended meanwhile
+            pass
+    return found
 
 
 @pytest.mark.slow
