@@ -268,6 +268,16 @@ def assert_netcdf(path):
     return out
 
 
+def frozen_after_warm_up():
+    """How many objects a process has frozen out of the garbage collector's reach once its kernels are loaded."""
+    import gc
+
+    from bevelsweep.sweeps.workers import warm_up
+
+    warm_up()
+    return gc.get_freeze_count()
+
+
 def modules_after_warm_up(names):
     """Which of ``names`` a process has imported once its kernels are loaded (run in a sweep's worker)."""
     from bevelsweep.sweeps.workers import warm_up

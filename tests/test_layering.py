@@ -175,6 +175,18 @@ def test_the_console_scripts_workers_are_forked_from_one_process_that_loaded_the
     assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
 
 
+def test_a_workers_garbage_collector_leaves_the_loaded_kernels_alone():
+    """numba's registries and the kernels (some 100 000 objects) are frozen once loaded: loky runs a full collection
+    after a worker's first task, and one every second without psutil (31 ms each, unfrozen)."""
+    from helpers import frozen_after_warm_up
+
+    from bevelsweep.sweeps.workers import workers
+
+    with workers("loky", 2, tasks=2) as pool:
+        frozen = [pool.result(f) for f in [pool.submit(frozen_after_warm_up) for _ in range(pool.slots)]]
+    assert min(frozen) > 50_000, frozen
+
+
 @pytest.mark.parametrize("kind", ["sweep", "basins"])
 def test_the_main_process_of_a_pooled_run_never_loads_numba(tmp_path, kind):
     """With workers, the main process only schedules and writes: it never runs a kernel, so it does not

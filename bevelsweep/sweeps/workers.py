@@ -50,12 +50,21 @@ CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
 
 
 def warm_up():
-    """Import the kernels and load their compiled code (a one-period run of the lumped model): a worker's first task."""
+    """Import the kernels and load their compiled code (a one-period run of the lumped model): a worker's first task,
+    or the forkserver's, before it forks the workers.
+
+    What is loaded then (numba's registries, the kernels: some 100 000 objects) is frozen out of the garbage
+    collector's reach (``gc.freeze``): a full collection of a worker took 31 ms, and loky runs one after a
+    worker's first task, and one every second when psutil is not installed; frozen, it takes microseconds.
+    """
+    import gc
+
     from ..analysis.point import simulate_point
     from ..config import load_config
 
     simulate_point(load_config(None, ["model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled=false",
                                       "integration.transient_periods=0", "integration.record_periods=1"]))
+    gc.freeze()
 
 
 BLAS_PROBE = "scipy.linalg.cython_blas"  # what numba imports to learn whether np.dot and np.linalg can compile
