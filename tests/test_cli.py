@@ -266,3 +266,21 @@ def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_com
     from bevelsweep.__main__ import may_use_workers
 
     assert may_use_workers(args) is pooled
+
+
+@pytest.mark.parametrize("command", ["run", "basins"])
+def test_a_run_stopped_while_it_reads_its_configuration_says_nothing_was_written(tmp_path, monkeypatch, command):
+    """A SIGTERM that lands before the run begins (here: while the configuration is read) ends with the same one
+    line as one before the first piece: what the run left, which is nothing."""
+    from bevelsweep.commands import basins as basins_command
+    from bevelsweep.commands import run as run_command
+    from bevelsweep.errors import Terminated
+
+    def stopped(config, overrides):
+        raise Terminated()
+
+    monkeypatch.setattr(run_command if command == "run" else basins_command, "load", stopped)
+    result = CliRunner().invoke(main, [command, "-o", str(tmp_path / "x.h5")])
+    assert result.exit_code == 143
+    assert result.output.strip().splitlines() == [
+        "terminated (SIGTERM): no point was finished, and no file was written"]

@@ -8,12 +8,28 @@ Example::
     bevelsweep run configs/load.toml --backend dask --scheduler tcp://scheduler-host:8786
 """
 
+from contextlib import contextmanager
 from pathlib import Path
 
 import click
 
 from ..errors import WorkerLost
 from .options import config_options, load, echo_err, echo_json, progress_default, run_options
+
+
+NOTHING_YET = "no point was finished, and no file was written"  # what a run stopped before its first piece left
+
+
+@contextmanager
+def stopped_before_the_run():
+    """A command that runs points (run, basins): a Ctrl-C or SIGTERM before :func:`launch` (while the configuration is
+    read, say) says that nothing was written; from there on launch says what is on disk."""
+    try:
+        yield
+    except KeyboardInterrupt as exc:
+        if not getattr(exc, "__notes__", None):
+            exc.add_note(NOTHING_YET)
+        raise
 
 
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
@@ -36,11 +52,11 @@ def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
         report = runner(cfg, path=path, note=lambda text: echo_err(f"note: {text}"), **kw)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the line the command line prints says what is kept
         exc.add_note(f"the points finished so far are in {path}; run the same command again to resume"
-                     if path.exists() else "no point was finished, and no file was written")
+                     if path.exists() else NOTHING_YET)
         raise
     except WorkerLost as exc:
         kept = (f"the points finished so far are in {path}: run the same command again to resume" if path.exists()
-                else "no point was finished, and no file was written")
+                else NOTHING_YET)
         raise WorkerLost(f"{exc}; {kept}") from exc
     finally:
         release()
@@ -90,5 +106,6 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep run --set sweep.points=200 --set sweep.direction=both -o fig13.h5
       bevelsweep run configs/plane_omega_F.toml
     """
-    run(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
-        progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)
+    with stopped_before_the_run():
+        run(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+            progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)
