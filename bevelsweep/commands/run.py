@@ -35,8 +35,8 @@ def stopped_before_the_run():
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
     """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary, and stop the workers after it.
 
-    ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`, imported once loky's resource tracker is
-    starting (:func:`bevelsweep.sweeps.workers.prepare_workers`).
+    ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`, imported once what the workers need is starting
+    (:func:`bevelsweep.sweeps.workers.prepare_workers`: the forkserver, or loky's resource tracker).
 
     The summary is one line for people, or with ``as_json`` the report as one JSON object on stdout. An
     interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.

@@ -267,7 +267,8 @@ class _Loky(_InProcess):
 
         self.slots = n
         self.overlaps = True
-        if _FORKSERVER["preload"]:
+        forked = bool(_FORKSERVER["preload"])
+        if forked:
             context = _forkserver()  # the environment of _ONE_THREAD is set there (bevelsweep.preload)
             options = dict(context=context, initargs=(_FORKSERVER["pid"],))
         else:
@@ -278,7 +279,7 @@ class _Loky(_InProcess):
                                                    **options)
             # start the workers now, each loading the kernels, while this process prepares the run; forked ones
             # are ready when the forkserver is, and the first task forks them (a fork waits for it)
-            if not _FORKSERVER["preload"]:
+            if not forked:
                 self._warm = [self._executor.submit(warm_up) for _ in range(n)]
 
     def submit(self, fn, *args):
