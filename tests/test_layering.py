@@ -175,6 +175,46 @@ def test_the_console_scripts_workers_are_forked_from_one_process_that_loaded_the
     assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
 
 
+WARMED = """
+import sys
+from numba.core.registry import CPUDispatcher
+from bevelsweep.sweeps.workers import warm_up
+
+def overloads():
+    return {f"{m.__name__}.{k}": len(v.overloads) for m in list(sys.modules.values())
+            if getattr(m, "__name__", "").startswith("bevelsweep") for k, v in vars(m).items()
+            if isinstance(v, CPUDispatcher)}
+
+warm = warm_up()
+before = overloads()
+from bevelsweep.config import load_config
+from bevelsweep.gear.physical import resolve
+from bevelsweep.sweeps.continuation import run_points
+from bevelsweep.sweeps.plan import plan_of
+from bevelsweep.sweeps.run import _tables
+for mode, omega in (("converged", 1.8), ("converged", 1.0), ("fixed", 1.8)):  # settles; chaotic; the fixed mode
+    cfg = resolve(load_config("configs/omega.toml", [f"integration.transient_mode={mode}", "integration.rtol=1e-8",
+                                                      "integration.transient_periods=60",
+                                                      "integration.record_periods=40"]))
+    run_points(cfg, [omega], None, 0, tables=_tables(cfg, plan_of(cfg)))
+after = overloads()
+print(warm.transient, warm.final_period, sum(before.values()), {k: (before.get(k, 0), n) for k, n in after.items()
+                                                                 if before.get(k, 0) != n})
+"""
+
+
+def test_the_warm_up_loads_every_kernel_of_a_sweeps_points_in_one_period():
+    """The warm-up (the forkserver's, before it forks the workers, or a spawned worker's first task) loads every
+    kernel that a sweep's points run, converged or fixed, settled or chaotic, and integrates one period for it: in
+    the converged mode its point would not settle, and ran 1100 periods (50 ms) before the first worker forked."""
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", WARMED], capture_output=True, text=True, timeout=300, cwd=root)
+    assert out.returncode == 0, out.stderr[-3000:]
+    transient, periods, loaded, new = out.stdout.split(maxsplit=3)
+    assert (int(transient), int(periods)) == (0, 1)
+    assert int(loaded) > 0 and new.strip() == "{}", f"kernels loaded after the warm-up: {new}"
+
+
 def test_a_workers_garbage_collector_leaves_the_loaded_kernels_alone():
     """numba's registries and the kernels (some 100 000 objects) are frozen once loaded: loky runs a full collection
     after a worker's first task, and one every second without psutil (31 ms each, unfrozen)."""

@@ -49,22 +49,29 @@ CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
 CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
 
 
-def warm_up():
-    """Import the kernels and load their compiled code (a one-period run of the lumped model): a worker's first task,
-    or the forkserver's, before it forks the workers.
+WARM_UP = ("model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled=false",
+           "integration.transient_mode=fixed", "integration.transient_periods=0", "integration.record_periods=1")
 
-    What is loaded then (numba's registries, the kernels: some 100 000 objects) is frozen out of the garbage
-    collector's reach (``gc.freeze``): a full collection of a worker took 31 ms, and loky runs one after a
-    worker's first task, and one every second when psutil is not installed; frozen, it takes microseconds.
+
+def warm_up():
+    """Import the kernels and load their compiled code (a one-period run of the lumped model, :data:`WARM_UP`): a
+    worker's first task, or the forkserver's, before it forks the workers.  Returns that run's result.
+
+    The one period loads every kernel a sweep's point runs (the settling test and the monodromy matrix of a
+    converged transient, the tangent map of the TLE), and costs 1 ms: in the converged mode it would not settle,
+    and run the 1100 periods of an unsettled point first (50 ms more before the first fork).  What is loaded
+    (numba's registries, the kernels: some 100 000 objects) is frozen out of the garbage collector's reach
+    (``gc.freeze``): a full collection of a worker took 31 ms, and loky runs one after a worker's first task, and
+    one every second when psutil is not installed; frozen, it takes microseconds.
     """
     import gc
 
     from ..analysis.point import simulate_point
     from ..config import load_config
 
-    simulate_point(load_config(None, ["model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled=false",
-                                      "integration.transient_periods=0", "integration.record_periods=1"]))
+    result = simulate_point(load_config(None, list(WARM_UP)))
     gc.freeze()
+    return result
 
 
 BLAS_PROBE = "scipy.linalg.cython_blas"  # what numba imports to learn whether np.dot and np.linalg can compile
