@@ -269,6 +269,25 @@ def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_com
 
 
 @pytest.mark.parametrize("command", ["run", "basins"])
+def test_a_run_stopped_while_its_options_are_parsed_says_nothing_was_written(tmp_path, monkeypatch, command):
+    """A SIGTERM that lands while the command line's options are parsed, before the command itself runs (the group
+    has installed the handlers, click makes the command's context), says the same: nothing was written."""
+    from bevelsweep.commands import basins as basins_command
+    from bevelsweep.commands import run as run_command
+    from bevelsweep.errors import Terminated
+
+    def stopped(*args, **kwargs):
+        raise Terminated()
+
+    monkeypatch.setattr((run_command if command == "run" else basins_command).command, "make_context", stopped)
+    result = CliRunner().invoke(main, [command, "-o", str(tmp_path / "x.h5")])
+    assert result.exit_code == 143
+    assert result.output.strip().splitlines() == [
+        "terminated (SIGTERM): no point was finished, and no file was written"]
+    assert not (tmp_path / "x.h5").exists()
+
+
+@pytest.mark.parametrize("command", ["run", "basins"])
 def test_a_run_stopped_while_it_reads_its_configuration_says_nothing_was_written(tmp_path, monkeypatch, command):
     """A SIGTERM that lands before the run begins (here: while the configuration is read) ends with the same one
     line as one before the first piece: what the run left, which is nothing."""

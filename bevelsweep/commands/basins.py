@@ -9,7 +9,7 @@ Example::
 import click
 
 from .options import config_options, load, progress_default, run_options
-from .run import run, stopped_before_the_run
+from .run import run
 
 
 def basins(cfg, **kw):
@@ -39,6 +39,5 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep basins configs/basins_backside.toml -j 2
       bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
     """
-    with stopped_before_the_run():
-        basins(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
-               progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)
+    basins(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+           progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)

@@ -8,7 +8,6 @@ Example::
     bevelsweep run configs/load.toml --backend dask --scheduler tcp://scheduler-host:8786
 """
 
-from contextlib import contextmanager
 from pathlib import Path
 
 import click
@@ -18,18 +17,6 @@ from .options import config_options, load, echo_err, echo_json, progress_default
 
 
 NOTHING_YET = "no point was finished, and no file was written"  # what a run stopped before its first piece left
-
-
-@contextmanager
-def stopped_before_the_run():
-    """A command that runs points (run, basins): a Ctrl-C or SIGTERM before :func:`launch` (while the configuration is
-    read, say) says that nothing was written; from there on launch says what is on disk."""
-    try:
-        yield
-    except KeyboardInterrupt as exc:
-        if not getattr(exc, "__notes__", None):
-            exc.add_note(NOTHING_YET)
-        raise
 
 
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
@@ -106,6 +93,5 @@ def command(config, overrides, output, jobs, backend, scheduler, progress, overw
       bevelsweep run --set sweep.points=200 --set sweep.direction=both -o fig13.h5
       bevelsweep run configs/plane_omega_F.toml
     """
-    with stopped_before_the_run():
-        run(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
-            progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)
+    run(load(config, overrides), output=output, jobs=jobs, backend=backend, scheduler=scheduler,
+        progress=progress_default(progress), overwrite=overwrite, echo=click.echo, as_json=as_json)
