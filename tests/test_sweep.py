@@ -1,5 +1,6 @@
 """Sweeps: the grid and its chunks, continuation, determinism over jobs and backends, failures, resume."""
 
+import copy
 import os
 import signal
 import sys
@@ -430,6 +431,24 @@ def test_a_dead_worker_is_a_clean_error():
             pool.result(pool.submit(os._exit, 3))  # the worker process exits while running the task
     with workers("loky", jobs=2) as pool:  # the next run starts new workers
         assert pool.result(pool.submit(abs, -2)) == 2
+
+
+def test_a_pools_results_and_errors_come_back_as_in_this_process():
+    """A loky worker sends its result pickled by the standard pickler (faster than loky's own for a piece's many small
+    arrays): the values arrive bit for bit, an error with its type and message, and a finished task is seen as done
+    without waiting."""
+    with workers("loky", jobs=2) as pool:
+        values = np.array([np.pi, -0.0, np.nextafter(1.0, 2.0), np.inf, 1e-308])
+        future = pool.submit(np.sqrt, values)
+        got = pool.result(future)
+        assert got.dtype == values.dtype and got.tobytes() == np.sqrt(values).tobytes()
+        assert pool.done([future]) == [future]
+        nested = [{"strobe": np.arange(28.0).reshape(2, 14) / 3, "label": "1-1-0", "multipliers": np.exp(1j * values[:3])}]
+        back = pool.result(pool.submit(copy.deepcopy, nested))
+        assert back[0]["label"] == "1-1-0" and all(back[0][k].tobytes() == nested[0][k].tobytes()
+                                                   for k in ("strobe", "multipliers"))
+        with pytest.raises(ValueError, match="invalid literal for int"):
+            pool.result(pool.submit(int, "x"))
 
 
 def test_point_weights_follow_the_periods_integrated():

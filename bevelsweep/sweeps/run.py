@@ -35,7 +35,7 @@ from ..analysis.classify import MOTION_NAMES, START_INITIAL, START_PREDECESSOR, 
 from ..analysis.inputs import active_columns, model_tables, pack_params
 from ..errors import Status, WorkerLost
 from ..gear.physical import resolve
-from ..interrupts import checkpoint, uninterrupted
+from ..interrupts import checkpoint, received, uninterrupted
 from .continuation import TABLE_PARAMETERS, repair_chain, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import PIECE_POINTS, Cursor, Schedule, point_weights
@@ -343,13 +343,15 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
             return out
 
         def start_tasks():
+            """Start pieces and repairs while workers are free; returns how many started."""
+            started = len(running)
             # repairs first: each is on the chain's critical path; the chunks after one that are ready to be
             # repaired go in the same task, each from the one before (one round trip instead of one per chunk).
             # A repair need not wait for the chunk before it to be validated: it starts from that chunk's
             # speculative rows, and is kept only if the validated rows end in the same state
             for c in chunks:
                 if len(running) >= pool.slots:
-                    return
+                    return len(running) - started
                 previous = chunks[c.index - 1] if c.index else None
                 if repairable(c) and previous is not None and previous.index in spec_complete:
                     batch = [c]
@@ -371,6 +373,37 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                     future = pool.submit(_task, chunk_config(cfg, plan, cursor.chunk), plan.values[start:stop],
                                          cursor.state, cursor.code, tables)
                 running[future] = ("piece", cursor, start, stop)
+            return len(running) - started
+
+        def collect(done):
+            """The bookkeeping of the finished futures ``done``, first, so that the workers go on at once: one entry
+            per piece, and per chunk a repair task repaired, to be written, (task, results, ω per point); and a
+            WorkerLost for a worker that died (the tasks that did finish are written first), or None."""
+            finished, lost, written = [], None, []
+            for future in done:
+                task = running.pop(future)
+                try:
+                    finished.append((task, pool.result(future)))
+                except WorkerLost as exc:
+                    lost = exc
+            for task, result in finished:
+                if task[0] == "piece":
+                    _, cursor, start, stop = task
+                    schedule.finished(cursor, stop, result[0])
+                    rows.speculative(start, result[0], cfg, valid[cursor.chunk.index])
+                    if stop == cursor.chunk.stop:
+                        spec_complete.add(cursor.chunk.index)
+                    written.append((task, *result))
+                else:
+                    _, batch, used = task
+                    held[batch[0].index] = (used, list(zip(batch, result)))
+                    repairing.difference_update(c.index for c in batch[len(result):])  # not reached: again
+            return written + accept_repairs(), lost
+
+        def go_on():
+            """Start what can start now, while this process writes, and let the pool hand it to the workers."""
+            if start_tasks():
+                pool.hand_on()
 
         with bar, Rebuild(path) as rebuild:  # the file is rebuilt as its rows become final
             while schedule or not all(valid):
@@ -378,33 +411,16 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                 start_tasks()
                 if not running:
                     raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
-                finished, lost = [], None
                 done = pool.wait(list(running))
                 with uninterrupted():  # Ctrl-C or SIGTERM waits until what finished is on disk
-                    for future in done:
-                        task = running.pop(future)
-                        try:
-                            finished.append((task, pool.result(future)))
-                        except WorkerLost as exc:
-                            lost = exc  # the tasks that did finish are written first
-                    # one entry per piece, and per chunk a repair task repaired: (task, results, ω per point)
-                    written = []
-                    for task, result in finished:  # the bookkeeping first, so that the workers go on at once
-                        if task[0] == "piece":
-                            _, cursor, start, stop = task
-                            schedule.finished(cursor, stop, result[0])
-                            rows.speculative(start, result[0], cfg, valid[cursor.chunk.index])
-                            if stop == cursor.chunk.stop:
-                                spec_complete.add(cursor.chunk.index)
-                            written.append((task, *result))
-                        else:
-                            _, batch, used = task
-                            held[batch[0].index] = (used, list(zip(batch, result)))
-                            repairing.difference_update(c.index for c in batch[len(result):])  # not reached: again
-                    written += accept_repairs()
-                    if pool.overlaps and lost is None:
-                        start_tasks()  # the workers go on while this process writes
-                    for task, results, omegas in written:
+                    written, lost = collect(done)
+                    overlap = pool.overlaps and lost is None
+                    if overlap:
+                        go_on()  # the workers go on while this process writes
+                    k = 0
+                    while k < len(written):
+                        task, results, omegas = written[k]
+                        k += 1
                         if task[0] == "piece":
                             _, cursor, start, _ = task
                             write_points(path, start, results, omegas, rebuild=rebuild)
@@ -414,10 +430,18 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                             c = task[1]
                             write_points(path, c.start, results, omegas, repair=True, rebuild=rebuild)
                         if on_chunk is not None:
-                            for k in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
-                                if k < len(chunks) and chunk_final(chunks[k]) and k not in reported:
-                                    reported.add(k)
-                                    on_chunk(k)
+                            for j in (c.index, c.index + 1):  # a repair or a last piece can make a chunk final
+                                if j < len(chunks) and chunk_final(chunks[j]) and j not in reported:
+                                    reported.add(j)
+                                    on_chunk(j)
+                        # a worker that finished meanwhile goes on before the next write, not after all of them
+                        # (unless the command is stopping: then what is collected is written, and the block ends)
+                        if overlap and received() is None and (more := pool.done(list(running))):
+                            more_written, lost = collect(more)
+                            written += more_written
+                            overlap = lost is None
+                            if overlap:
+                                go_on()
                 if lost is not None:
                     raise lost
     return _report(path, plan, len(chunks) - skipped, skipped)

@@ -34,10 +34,12 @@ core and never more workers than tasks that can run together (``tasks``: a sweep
 
 import logging
 import os
+import pickle
 import queue
 import signal
 import sys
 import threading
+import time
 from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Future, wait
 from contextlib import contextmanager
 
@@ -140,8 +142,6 @@ def _die_with_parent():
 
 
 def _watch_parent(parent):
-    import time
-
     while os.getppid() == parent:
         time.sleep(PARENT_CHECK_S)
     os._exit(1)
@@ -256,6 +256,14 @@ class _InProcess:
         return wait(futures, return_when=FIRST_COMPLETED).done
 
     @staticmethod
+    def done(futures):
+        """The ones of ``futures`` that are done now (without waiting)."""
+        return [f for f in futures if f.done()]
+
+    def hand_on(self):
+        """Let the pool hand the tasks just submitted to its workers before this process goes on (:data:`HAND_ON_S`)."""
+
+    @staticmethod
     def result(future):
         return future.result()
 
@@ -264,6 +272,13 @@ class _InProcess:
 
     def close(self):
         pass
+
+
+def _packed(fn, *args):
+    """``fn(*args)`` pickled by the standard pickler, in a loky worker: what loky's own pickler (cloudpickle's, which
+    calls back into Python for every object) would send.  A piece's results (150 kB, some 1000 small arrays and
+    objects) then reach this process in 4 ms from the worker's return instead of 9-12 ms."""
+    return pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL)
 
 
 class _Loky(_InProcess):
@@ -291,12 +306,15 @@ class _Loky(_InProcess):
 
     def submit(self, fn, *args):
         with uninterrupted():
-            return self._executor.submit(fn, *args)
+            return self._executor.submit(_packed, fn, *args)
+
+    def hand_on(self):
+        time.sleep(HAND_ON_S)
 
     @staticmethod
     def result(future):
         try:
-            return future.result()
+            return pickle.loads(future.result())
         except BrokenExecutor as exc:  # a worker was killed or crashed
             codes = [line.strip().rstrip(".") for line in str(exc).splitlines() if "exit code" in line]
             detail = codes[-1] if codes else type(exc).__name__
@@ -337,6 +355,9 @@ class _Dask:
         from dask.distributed import wait as dask_wait
 
         return set(dask_wait(futures, return_when="FIRST_COMPLETED").done)
+
+    done = staticmethod(_InProcess.done)
+    hand_on = _Loky.hand_on
 
     @staticmethod
     def result(future):
@@ -385,6 +406,10 @@ def _stop(executor, wait):
         executor.shutdown(wait=wait, kill_workers=True)
 
 
+# The pool's threads (loky's manager and queue feeder, dask's event loop) need the interpreter lock to hand a task to
+# a worker, and this process's writes that follow a submit hold it for up to ~10 ms at a time (h5py): a worker
+# waited a median 6-7 ms from the submit to the start of its next piece, 1-3 ms with this pause after submitting
+HAND_ON_S = 0.002
 _ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
 PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
