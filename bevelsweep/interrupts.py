@@ -91,15 +91,29 @@ def hold_stops():
 @contextmanager
 def same_mask():
     """Restore the main thread's blocked signals after the block (multiprocessing's resource tracker, started,
-    unblocks Ctrl-C and SIGTERM, which it blocks while it starts its process)."""
+    unblocks Ctrl-C and SIGTERM, which it blocks while it starts its process).
+
+    Where the block starts with them held (:func:`hold_stops`), one that comes meanwhile is delivered as the
+    tracker unblocks them, when no handler of the command is in place yet: it would end the process by its default
+    action.  Inside the block each is recorded instead, and sent again to the main thread once they are blocked
+    anew: it is held, and handled with the others (:func:`release_stops`).
+    """
     if not hasattr(signal, "pthread_sigmask") or not _main_thread():
         yield
         return
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    came, previous = [], {}
+    for signum in STOPS:
+        if signum in mask:
+            previous[signum] = signal.signal(signum, lambda number, frame: came.append(number))
     try:
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)  # None: not set from Python
+        for signum in came:
+            signal.pthread_kill(threading.main_thread().ident, signum)  # blocked: pending until released
 
 
 def release_stops():

@@ -268,6 +268,28 @@ def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_com
     assert may_use_workers(args) is pooled
 
 
+HELD = """
+import os, signal, sys
+from bevelsweep.interrupts import STOPS, hold_stops, release_stops, same_mask
+hold_stops()
+with same_mask():  # as multiprocessing starts its resource tracker: it blocks both, spawns, and unblocks both
+    os.kill(os.getpid(), getattr(signal, sys.argv[1]))  # the signal comes while it spawns
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPS)
+print("alive", flush=True)
+signal.signal(getattr(signal, sys.argv[1]), lambda signum, frame: print("handled", signal.Signals(signum).name))
+release_stops()
+"""
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGINT"])
+def test_a_stop_that_comes_while_the_resource_tracker_starts_is_held_until_the_command_handles_it(name):
+    """The console script holds Ctrl-C and SIGTERM from its first line; multiprocessing unblocks both once its
+    resource tracker has started, and one that came meanwhile ended the process by its default action (exit −15,
+    the battery's 'SIGTERM to the main, starting' once in 4).  It waits, held, for the command's handlers."""
+    out = subprocess.run([sys.executable, "-c", HELD, name], capture_output=True, text=True, timeout=60)
+    assert (out.returncode, out.stdout.split()) == (0, ["alive", "handled", name]), out.stderr
+
+
 @pytest.mark.parametrize("command", ["run", "basins"])
 def test_a_run_stopped_while_its_options_are_parsed_says_nothing_was_written(tmp_path, monkeypatch, command):
     """A SIGTERM that lands while the command line's options are parsed, before the command itself runs (the group
