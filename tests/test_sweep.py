@@ -451,6 +451,26 @@ def test_a_pools_results_and_errors_come_back_as_in_this_process():
             pool.result(pool.submit(int, "x"))
 
 
+def test_a_runs_summary_codes_are_those_of_the_whole_table(tmp_path):
+    """The codes a run's summary counts (on disk, motion, status per row) read alone from a complete file, and with
+    the part files merged from a stopped one, are those of the whole table."""
+    from helpers import Stop, stop
+
+    from bevelsweep.io.read import read_sweep, row_codes
+
+    cfg = tiny("sweep.chunks=3")
+    run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
+    with pytest.raises(Stop):
+        run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=stop)
+    for name, complete in (("whole.h5", True), ("cut.h5", False)):
+        table = read_sweep(tmp_path / name, sections=False)
+        done, motion, status = row_codes(tmp_path / name)
+        assert table.complete is complete and (0 < done.sum() < done.size) is not complete
+        np.testing.assert_array_equal(done, table.done)
+        np.testing.assert_array_equal(motion[done], table.motion[done])
+        np.testing.assert_array_equal(status[done], table.status[done])
+
+
 def test_point_weights_follow_the_periods_integrated():
     cfg = tiny("sweep.values=[1.0, 2.0, 4.0, 0.5]", "sweep.chunks=2", "integration.transient_periods=30",
                "integration.record_periods=10", "sweep.chunk_transient_periods=90")

@@ -4,7 +4,8 @@
 the same fields on the axes a reader selects by, so that
 ``xarray.open_dataset(path, group="grid", engine="h5netcdf").sel(omega=1.3, method="nearest")`` is a
 point of each direction.  The values of the parameter are sorted (``.sel`` needs a monotonic index); a
-value given twice in ``[sweep] values`` keeps its later row.  Written when the file is rebuilt complete.
+value given twice in ``[sweep] values`` keeps its later row.  Made in the rebuilt file as the run starts
+rebuilding it, and filled when it is complete.
 """
 
 import numpy as np
@@ -21,6 +22,14 @@ GRID_FIELDS = ("label", "n", "p", "q", "motion", "status", "tle", "tle_error", "
 
 def write_grid(f):
     """Write ``/grid`` of the open, complete sweep file ``f`` from its ``/sweep`` rows."""
+    create_grid(f)
+    fill_grid(f)
+
+
+def create_grid(f):
+    """Make ``/grid`` of the open sweep file ``f``, its axes, row map and fields, the fields not filled yet
+    (:func:`fill_grid`): what a rebuild makes while the sweep runs, so that the file is complete sooner after
+    its last point (30 datasets and their attributes, 45 ms)."""
     sw = f["sweep"]
     v = value_dataset(f)
     values = v[()]
@@ -43,9 +52,19 @@ def write_grid(f):
     p.make_scale(name)
     scales = (d, p)
     dataset(g, "row", row, units="1", scales=scales, description="the row of /sweep at the grid point (-1: none)")
+    for key in GRID_FIELDS:
+        if key in sw:
+            field_dataset(g, key, empty_field(key, row.size).reshape(row.shape), scales=scales)
+
+
+def fill_grid(f):
+    """Fill the fields of ``/grid`` (:func:`create_grid`) of the open, complete sweep file ``f`` from its ``/sweep``
+    rows."""
+    sw, g = f["sweep"], f[GROUP]
+    row = g["row"][()]
     has = row >= 0
     for key in GRID_FIELDS:
         if key in sw:
             data = empty_field(key, row.size).reshape(row.shape)
             data[has] = read_field(sw, key)[row[has]]
-            field_dataset(g, key, data, scales=scales)
+            g[key][...] = data

@@ -125,6 +125,18 @@ class TableFile:
         return self.table.complete
 
 
+def row_codes(path, *, what=None):
+    """(on disk, motion, status) per row of a sweep file, or of the point table of a plane or basin map: the codes
+    of a run's summary, read alone from a complete file (2 ms; :func:`read_sweep` reads every field and the
+    configuration) and with the part files of an incomplete one merged."""
+    with h5py.File(Path(path), "r") as f:
+        if f["chunks"].attrs["complete"]:
+            sw = f["sweep"]
+            return np.ones(sw["status"].shape[0], dtype=bool), sw["motion"][()], sw["status"][()]
+    table = read_sweep(path, sections=False, what=what)
+    return table.done, table.motion, table.status
+
+
 def read_sweep(path, *, sections=True, what=None, rows=None):
     """Read a sweep or orbit file, or the point table of a plane or basin map.
 

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import BevelsweepError
 from . import basins, plane
 from .files import new_file
-from .grid import write_grid
+from .grid import create_grid, fill_grid
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
 from .parts import (
     KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_as_read, rows_between, rows_done,
@@ -206,6 +206,8 @@ class Rebuild:
             create_layout(self._dst, **self._layout)
             if kind in KIND_GROUPS:
                 KIND_GROUPS[kind][0](self._dst, grid)
+            elif kind == "sweep":
+                create_grid(self._dst)  # filled at finish
         except BaseException:
             self._drop(sys.exc_info())
             raise
@@ -278,7 +280,7 @@ class Rebuild:
         if kind in KIND_GROUPS:
             KIND_GROUPS[kind][2](dst)
         elif kind == "sweep":
-            write_grid(dst)
+            fill_grid(dst)
         label_axes(dst)
         self._commit()  # the file appears at path, complete
         remove_parts(path, strict=False)

@@ -154,12 +154,11 @@ class SweepReport:
 
 
 def _report(path, plan, ran, skipped):
-    from ..io.read import read_sweep
+    from ..io.read import row_codes
 
-    f = read_sweep(path, sections=False, what=plan.kind)
-    on_disk = f.done
-    motion = Counter(int(m) for m in f.motion[on_disk])
-    status = Counter(int(s) for s in f.status[on_disk] if s != Status.OK)
+    on_disk, motion, status = row_codes(path, what=plan.kind)
+    motion = Counter(int(m) for m in motion[on_disk])
+    status = Counter(int(s) for s in status[on_disk] if s != Status.OK)
     known = {int(s): s.name.lower() for s in Status}
     motions = {MOTION_NAMES[m]: motion.get(int(m), 0) for m in Motion}
     motions["invalid"] = sum(n for m, n in motion.items() if m not in set(map(int, Motion)))  # a damaged file
