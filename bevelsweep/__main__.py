@@ -14,8 +14,9 @@ def entry():
     it loads the kernels on another core while this one imports the command line (0.1 s); it is stopped at
     the end, whether used or not.  Ctrl-C and SIGTERM are held blocked until the command can handle them
     (:func:`bevelsweep.interrupts.hold_stops`), and stay blocked where none runs (``--help``, ``--version``,
-    a usage error: the process ends at once).  ``main`` itself, which tests and scripts invoke in their own
-    process, leaves the process as it is.
+    a usage error: the process ends at once).  The process ends without the interpreter's teardown
+    (:func:`leave`).  ``main`` itself, which tests and scripts invoke in their own process, leaves the process
+    as it is.
     """
     from bevelsweep.interrupts import hold_stops
 
@@ -29,8 +30,39 @@ def entry():
         from bevelsweep.cli import main
 
         main(prog_name="bevelsweep")
+    except SystemExit as exc:  # the end of every command (click's standalone mode)
+        code = exc.code
+    else:
+        code = 0
     finally:
         release()
+    leave(code)
+
+
+def leave(code):
+    """End the console script's process with the exit status ``code`` once its command is done: the exit handlers
+    run and the output is flushed, as at any exit, but the interpreter's teardown is skipped (``os._exit``), which
+    frees its modules and objects one by one (numba's registries, h5py, the kernels: 50 ms of every command).
+    Where that teardown may still matter (an HDF5 file open, a thread that is not a daemon, a status that is not a
+    number) the process exits the usual way."""
+    import os
+    import threading
+
+    h5py = sys.modules.get("h5py")
+    if (not isinstance(code, (int, type(None))) or threading.active_count() > 1 and any(
+            not t.daemon for t in threading.enumerate() if t is not threading.current_thread())
+            or h5py is not None and h5py.h5f.get_obj_count(h5py.h5f.OBJ_ALL, h5py.h5f.OBJ_FILE)
+            or not hasattr(__import__("atexit"), "_run_exitfuncs")):
+        sys.exit(code)
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a reader that closed the pipe (the command has made stdout quiet), or closed
+            pass
+    os._exit(code or 0)
 
 
 def may_use_workers(args):

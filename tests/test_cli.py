@@ -290,6 +290,35 @@ def test_a_stop_that_comes_while_the_resource_tracker_starts_is_held_until_the_c
     assert (out.returncode, out.stdout.split()) == (0, ["alive", "handled", name]), out.stderr
 
 
+LEAVING = """
+import atexit, sys
+atexit.register(lambda: print("exit handler ran"))
+class Late:
+    def __del__(self):
+        print("teardown ran")
+late = Late()
+if sys.argv[1] == "open":
+    import h5py
+    kept = h5py.File(sys.argv[2], "w")
+sys.argv = ["bevelsweep", *sys.argv[3:]]
+from bevelsweep.__main__ import entry
+entry()
+"""
+
+
+@pytest.mark.parametrize("args, status", [(["--version"], 0), (["run", "--set", "sweep.nope=1"], 2)])
+def test_the_console_script_ends_without_the_interpreters_teardown_unless_a_file_is_open(tmp_path, args, status):
+    """The console script's process ends once the command is done (its exit handlers run, its output flushed, its
+    status kept) without the teardown of every module and object (50 ms); with an HDF5 file still open, as usual."""
+    for how, teardown in (("closed", False), ("open", True)):
+        out = subprocess.run([sys.executable, "-c", LEAVING, how, str(tmp_path / "kept.h5"), *args],
+                             capture_output=True, text=True, timeout=120)
+        assert out.returncode == status, out.stderr
+        assert ("teardown ran" in out.stdout) is teardown, out.stdout
+        assert "exit handler ran" in out.stdout and "Traceback" not in out.stderr
+        assert ("version" in out.stdout) is (status == 0) and ("unknown key" in out.stderr) is (status == 2)
+
+
 @pytest.mark.parametrize("command", ["run", "basins"])
 def test_a_run_stopped_while_its_options_are_parsed_says_nothing_was_written(tmp_path, monkeypatch, command):
     """A SIGTERM that lands while the command line's options are parsed, before the command itself runs (the group
