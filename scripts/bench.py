@@ -284,12 +284,24 @@ def part_g(tmp, quick, jobs):
     return wall
 
 
+def compile_bytecode():
+    """Compile the package's modules to bytecode first, as installing it does: where none is written at import
+    (an editable install run with PYTHONDONTWRITEBYTECODE, as on the machine of the README's table), every
+    process of every run would compile each module it imports (0.05 s in the workers' forkserver alone)."""
+    import compileall
+
+    import bevelsweep
+
+    compileall.compile_dir(Path(bevelsweep.__file__).parent, quiet=1)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a smaller version, about a minute")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     repeats = 1 if args.quick else 2
+    compile_bytecode()
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         cold, warm = part_d(tmp)
