@@ -3,15 +3,17 @@
 Prints one line per figure and a final summary line
 
     bench: converged_sweep_s=… sweep_s=… label_agreement=… per_point_ms=… speedup_vs_scipy=…
-           parallel_efficiency=… parallel_efficiency_fixed=… cold_start_s=… warm_start_s=… peak_rss_mb=…
-           plane_s=… basins_s=…
+           parallel_efficiency=… parallel_efficiency_fixed=… parallel_ceiling=… cold_start_s=… warm_start_s=…
+           peak_rss_mb=… plane_s=… basins_s=…
 
 It asserts nothing about time: the figures are ratios and rates measured in the same run, to be
 read, not gated on.  (a) is the Fig. 13 sweep in the default, converged transient mode and in the
 fixed one (500 + 300 periods); (e) the label agreement of the converged sweep with a 2000 + 600-period
 reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jobs 1`` against
 ``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
-prints it also for a short sweep (256 points), where the fixed costs of a run weigh more.  On a
+prints it also for a short sweep (256 points), where the fixed costs of a run weigh more, and
+``parallel_ceiling``, what two processes of the kernel give on this machine against one (the higher of a
+measurement before and one after the efficiencies): no program's efficiency exceeds it.  On a
 machine shared with other work every wall time varies by 10 % or more from run to run.  ``--quick``
 runs a smaller version in a few minutes.  (f) runs the 100 x 100 (ω, F) plane of
 configs/plane_omega_F.toml (full model) and (g) a 100 x 100 basin map of the §4.3 case
@@ -119,6 +121,28 @@ def sweep_jobs_1(tmp, points, transient, record, jobs, mode, repeats=1):
           f"(the workers' forkserver loads the kernels once; the main process writes the file): even with every core "
           f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
+
+
+def machine_ceiling(tmp, quick, repeats=2):
+    """(c) what two cores of this machine give for the kernel: a one-process sweep run alone, and two copies of it
+    run at once, alternately ``repeats`` times (the faster of each).  On a machine whose two cores share one
+    physical core, or its caches and clock, with each other or with other work, the two copies take longer than one
+    alone, and no program reaches a parallel efficiency above the ratio."""
+    args = sweep_command(tmp / "ceiling0.h5", 1, 12 if quick else 48, 100, 100)
+    alone, both = [], []
+    for _ in range(repeats):
+        alone.append(run_cli(args))
+        t0 = time.perf_counter()
+        procs = [subprocess.Popen([sys.executable, "-m", "bevelsweep",
+                                   *sweep_command(tmp / f"ceiling{k}.h5", 1, 12 if quick else 48, 100, 100)],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in (1, 2)]
+        for p in procs:
+            p.wait()
+        both.append(time.perf_counter() - t0)
+    ceiling = min(alone) / min(both)
+    print(f"(c) this machine's ceiling: one run of the kernel alone {min(alone):.2f} s, two at once {min(both):.2f} s "
+          f"(the faster of {repeats} each): two processes reach at most {100 * ceiling:.0f} % of twice one's speed")
+    return ceiling
 
 
 def part_e(tmp, converged, points, jobs):
@@ -312,14 +336,16 @@ def main():
         small = peak_rss_small(tmp, args.jobs)
         print(f"(a) peak RSS of a 20-point run {small:.0f} MB (results go to disk piece by piece)")
         part_c(tmp, args.quick)
+        ceiling = machine_ceiling(tmp, args.quick)
         eff = sweep_jobs_1(tmp, *size, args.jobs, "converged", repeats)
         eff_fixed = sweep_jobs_1(tmp, *size, args.jobs, "fixed")
+        ceiling = max(ceiling, machine_ceiling(tmp, args.quick))  # before and after (the machine drifts): the higher
         agree = part_e(tmp, conv_file, size[0], args.jobs)
         plane = part_f(tmp, args.quick, args.jobs)
         basins = part_g(tmp, args.quick, args.jobs)
     print(f"bench: converged_sweep_s={conv_wall:.1f} sweep_s={fixed_wall:.1f} label_agreement={agree:.3f} "
           f"per_point_ms={per_point:.1f} speedup_vs_scipy={speed:.0f} parallel_efficiency={eff:.2f} "
-          f"parallel_efficiency_fixed={eff_fixed:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} "
+          f"parallel_efficiency_fixed={eff_fixed:.2f} parallel_ceiling={ceiling:.2f} cold_start_s={cold:.1f} warm_start_s={warm:.2f} "
           f"peak_rss_mb={rss:.0f} plane_s={plane:.1f} basins_s={basins:.1f}")
 
 
