@@ -241,10 +241,13 @@ def part_c(tmp, quick):
     print(f"(c) kernel time vs recorded periods ({', '.join(map(str, rec))} after 100 transient; {n0} points): "
           + ", ".join(f"{k:.2f} s" for k in tr) + "; " + line_fit(rec, tr, "period"))
     n_eff = 4 * n0 if quick else 8 * n0
-    t1 = min(sweep_time(n_eff, 300, 1, "j1")[0] for _ in range(2))  # the faster of two runs each
-    t2 = min(sweep_time(n_eff, 300, 2, "j2")[0] for _ in range(2))
+    runs = {1: [], 2: []}
+    for _ in range(2):  # alternately, the faster of two runs each: the machine's speed drifts over minutes
+        for jobs in (1, 2):
+            runs[jobs].append(sweep_time(n_eff, 300, jobs, f"j{jobs}")[0])
+    t1, t2 = min(runs[1]), min(runs[2])
     eff = t1 / (2 * t2)
-    print(f"(c) {n_eff} points x 400 periods (best of 2): jobs 1 {t1:.2f} s, jobs 2 {t2:.2f} s, "
+    print(f"(c) {n_eff} points x 400 periods (the faster of 2 each, run alternately): jobs 1 {t1:.2f} s, jobs 2 {t2:.2f} s, "
           f"parallel efficiency {100 * eff:.0f} %")
     return eff
 
