@@ -453,7 +453,7 @@ def test_a_pools_results_and_errors_come_back_as_in_this_process():
 
 def test_a_runs_summary_codes_are_those_of_the_whole_table(tmp_path):
     """The codes a run's summary counts (on disk, motion, status per row) read alone from a complete file, and with
-    the part files merged from a stopped one, are those of the whole table."""
+    the part files merged from a stopped one, are those of the whole table; a plane's, those of its point table."""
     from helpers import Stop, stop
 
     from bevelsweep.io.read import read_sweep, row_codes
@@ -462,9 +462,11 @@ def test_a_runs_summary_codes_are_those_of_the_whole_table(tmp_path):
     run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
     with pytest.raises(Stop):
         run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=stop)
-    for name, complete in (("whole.h5", True), ("cut.h5", False)):
-        table = read_sweep(tmp_path / name, sections=False)
-        done, motion, status = row_codes(tmp_path / name)
+    plane = tiny("sweep.chunks=3", "plane.parameter=F", "plane.values=[0.1, 0.2]")
+    run_sweep(plane, path=tmp_path / "plane.h5", jobs=1, progress=False)
+    for name, complete, what in (("whole.h5", True, None), ("cut.h5", False, None), ("plane.h5", True, "plane")):
+        table = read_sweep(tmp_path / name, sections=False, what=what)
+        done, motion, status = row_codes(tmp_path / name, what=what)
         assert table.complete is complete and (0 < done.sum() < done.size) is not complete
         np.testing.assert_array_equal(done, table.done)
         np.testing.assert_array_equal(motion[done], table.motion[done])
