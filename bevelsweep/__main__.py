@@ -45,17 +45,11 @@ def leave(code):
     frees its modules and objects one by one (numba's registries, h5py, the kernels: 50 ms of every command).
     Where that teardown may still matter (an HDF5 file open, a thread that is not a daemon, a status that is not a
     number) the process exits the usual way."""
-    import os
-    import threading
-
-    h5py = sys.modules.get("h5py")
-    if (not isinstance(code, (int, type(None))) or threading.active_count() > 1 and any(
-            not t.daemon for t in threading.enumerate() if t is not threading.current_thread())
-            or h5py is not None and h5py.h5f.get_obj_count(h5py.h5f.OBJ_ALL, h5py.h5f.OBJ_FILE)
-            or not hasattr(__import__("atexit"), "_run_exitfuncs")):
-        sys.exit(code)
     import atexit
+    import os
 
+    if _teardown_matters(code):
+        sys.exit(code)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -63,6 +57,20 @@ def leave(code):
         except (OSError, ValueError):  # a reader that closed the pipe (the command has made stdout quiet), or closed
             pass
     os._exit(code or 0)
+
+
+def _teardown_matters(code):
+    """Whether the process must exit the usual way (:func:`leave`): a status that is not a number, a thread that is
+    not a daemon still running, an HDF5 file still open, or an interpreter without ``atexit._run_exitfuncs``."""
+    import atexit
+    import threading
+
+    if not isinstance(code, (int, type(None))) or not hasattr(atexit, "_run_exitfuncs"):
+        return True
+    if any(not t.daemon for t in threading.enumerate() if t is not threading.current_thread()):
+        return True
+    h5py = sys.modules.get("h5py")
+    return h5py is not None and h5py.h5f.get_obj_count(h5py.h5f.OBJ_ALL, h5py.h5f.OBJ_FILE) > 0
 
 
 def may_use_workers(args):
