@@ -128,13 +128,13 @@ def machine_ceiling(tmp, quick, repeats=2):
     run at once, alternately ``repeats`` times (the faster of each).  On a machine whose two cores share one
     physical core, or its caches and clock, with each other or with other work, the two copies take longer than one
     alone, and no program reaches a parallel efficiency above the ratio."""
-    args = sweep_command(tmp / "ceiling0.h5", 1, 12 if quick else 48, 100, 100)
+    points = 12 if quick else 48
     alone, both = [], []
     for _ in range(repeats):
-        alone.append(run_cli(args))
+        alone.append(run_cli(sweep_command(tmp / "ceiling0.h5", 1, points, 100, 100)))
         t0 = time.perf_counter()
         procs = [subprocess.Popen([sys.executable, "-m", "bevelsweep",
-                                   *sweep_command(tmp / f"ceiling{k}.h5", 1, 12 if quick else 48, 100, 100)],
+                                   *sweep_command(tmp / f"ceiling{k}.h5", 1, points, 100, 100)],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in (1, 2)]
         for p in procs:
             p.wait()
