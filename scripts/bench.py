@@ -10,7 +10,8 @@ It asserts nothing about time: the figures are ratios and rates measured in the 
 read, not gated on.  (a) is the Fig. 13 sweep in the default, converged transient mode and in the
 fixed one (500 + 300 periods); (e) the label agreement of the converged sweep with a 2000 + 600-period
 reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jobs 1`` against
-``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one; (c)
+``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one
+(measured alike: a single pair, minutes apart, measured the machine's drift as much as the program); (c)
 prints it also for a short sweep (256 points), where the fixed costs of a run weigh more, and
 ``parallel_ceiling``, what two processes of the kernel give on this machine against one (the higher of a
 measurement before and one after the efficiencies): no program's efficiency exceeds it.  On a
@@ -341,7 +342,7 @@ def main():
         part_c(tmp, args.quick)
         ceiling = machine_ceiling(tmp, args.quick)
         eff = sweep_jobs_1(tmp, *size, args.jobs, "converged", repeats)
-        eff_fixed = sweep_jobs_1(tmp, *size, args.jobs, "fixed")
+        eff_fixed = sweep_jobs_1(tmp, *size, args.jobs, "fixed", repeats)
         ceiling = max(ceiling, machine_ceiling(tmp, args.quick))  # before and after (the machine drifts): the higher
         agree = part_e(tmp, conv_file, size[0], args.jobs)
         plane = part_f(tmp, args.quick, args.jobs)
