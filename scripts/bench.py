@@ -10,8 +10,8 @@ It asserts nothing about time: the figures are ratios and rates measured in the 
 read, not gated on.  (a) is the Fig. 13 sweep in the default, converged transient mode and in the
 fixed one (500 + 300 periods); (e) the label agreement of the converged sweep with a 2000 + 600-period
 reference; ``parallel_efficiency`` is that of the converged sweep of (a) (``--jobs 1`` against
-``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one
-(measured alike: a single pair, minutes apart, measured the machine's drift as much as the program); (c)
+``--jobs N``, run alternately, the faster of two runs each), ``parallel_efficiency_fixed`` that of the fixed one,
+measured alike (a single pair of runs minutes apart measured the machine's drift as much as the program); (c)
 prints it also for a short sweep (256 points), where the fixed costs of a run weigh more, and
 ``parallel_ceiling``, what two processes of the kernel give on this machine against one (the higher of a
 measurement before and one after the efficiencies): no program's efficiency exceeds it.  On a
@@ -104,15 +104,23 @@ def part_a(tmp, points, transient, record, jobs, mode, repeats=1):
     return wall, 1e3 * wall / points, rss_mb, out
 
 
+def faster_alternately(measure, kinds, repeats):
+    """``measure(kind)`` for each of ``kinds`` in turn, ``repeats`` times over, and the smallest result of each kind, in
+    the order of ``kinds``: the machine's speed drifts over minutes, and runs of one kind far apart in time from those
+    of another would bias their ratio."""
+    runs = {kind: [] for kind in kinds}
+    for _ in range(repeats):
+        for kind in kinds:
+            runs[kind].append(measure(kind))
+    return [min(runs[kind]) for kind in kinds]
+
+
 def sweep_jobs_1(tmp, points, transient, record, jobs, mode, repeats=1):
     """(c) on the sweep of (a) itself: --jobs 1 against --jobs N, the two run alternately ``repeats`` times each
     (the machine's speed drifts over minutes: runs far apart in time would bias the ratio), the faster of each."""
-    runs = {1: [], jobs: []}
-    for _ in range(repeats):
-        for n in (1, jobs):
-            runs[n].append(run_measured(sweep_command(tmp / f"omega{n}_{mode}.h5", n, points, transient, record, mode),
-                                        cpu=True))
-    (wall1, _, cpu1), (wall_jobs, _, cpu_jobs) = min(runs[1]), min(runs[jobs])
+    (wall1, _, cpu1), (wall_jobs, _, cpu_jobs) = faster_alternately(
+        lambda n: run_measured(sweep_command(tmp / f"omega{n}_{mode}.h5", n, points, transient, record, mode), cpu=True),
+        (1, jobs), repeats)
     eff = wall1 / (jobs * wall_jobs)
     short = "; a short sweep: the start of the workers and the file weigh" if wall_jobs < 10 else ""
     best = f", the faster of {repeats} each, run alternately" if repeats > 1 else ", one after the other"
@@ -130,18 +138,20 @@ def machine_ceiling(tmp, quick, repeats=2):
     physical core, or its caches and clock, with each other or with other work, the two copies take longer than one
     alone, and no program reaches a parallel efficiency above the ratio."""
     points = 12 if quick else 48
-    alone, both = [], []
-    for _ in range(repeats):
-        alone.append(run_cli(sweep_command(tmp / "ceiling0.h5", 1, points, 100, 100)))
+
+    def measure(copies):
         t0 = time.perf_counter()
         procs = [subprocess.Popen([sys.executable, "-m", "bevelsweep",
                                    *sweep_command(tmp / f"ceiling{k}.h5", 1, points, 100, 100)],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in (1, 2)]
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in range(copies)]
         for p in procs:
-            p.wait()
-        both.append(time.perf_counter() - t0)
-    ceiling = min(alone) / min(both)
-    print(f"(c) this machine's ceiling: one run of the kernel alone {min(alone):.2f} s, two at once {min(both):.2f} s "
+            if p.wait():
+                raise subprocess.CalledProcessError(p.returncode, p.args)
+        return time.perf_counter() - t0
+
+    alone, both = faster_alternately(measure, (1, 2), repeats)
+    ceiling = alone / both
+    print(f"(c) this machine's ceiling: one run of the kernel alone {alone:.2f} s, two at once {both:.2f} s "
           f"(the faster of {repeats} each): two processes reach at most {100 * ceiling:.0f} % of twice one's speed")
     return ceiling
 
@@ -242,11 +252,7 @@ def part_c(tmp, quick):
     print(f"(c) kernel time vs recorded periods ({', '.join(map(str, rec))} after 100 transient; {n0} points): "
           + ", ".join(f"{k:.2f} s" for k in tr) + "; " + line_fit(rec, tr, "period"))
     n_eff = 4 * n0 if quick else 8 * n0
-    runs = {1: [], 2: []}
-    for _ in range(2):  # alternately, the faster of two runs each: the machine's speed drifts over minutes
-        for jobs in (1, 2):
-            runs[jobs].append(sweep_time(n_eff, 300, jobs, f"j{jobs}")[0])
-    t1, t2 = min(runs[1]), min(runs[2])
+    t1, t2 = faster_alternately(lambda jobs: sweep_time(n_eff, 300, jobs, f"j{jobs}")[0], (1, 2), 2)
     eff = t1 / (2 * t2)
     print(f"(c) {n_eff} points x 400 periods (the faster of 2 each, run alternately): jobs 1 {t1:.2f} s, jobs 2 {t2:.2f} s, "
           f"parallel efficiency {100 * eff:.0f} %")
