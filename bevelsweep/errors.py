@@ -2,11 +2,11 @@
 
 Library code raises :class:`BevelsweepError` subclasses for bad input; the CLI turns them into
 one line and exit status 2.  Failures *inside* a run (divergence, step-size underflow, ...) are
-never exceptions: kernels return a :class:`Status` code (defined with them, in
-:mod:`bevelsweep.dynamics.status`, and re-exported here) and the caller records it.
+never exceptions: kernels return a :class:`Status` code (defined in the bottom layer,
+:mod:`bevelsweep.status`, and re-exported here) and the caller records it.
 """
 
-from .dynamics.status import MESSAGES, Status  # noqa: F401  (re-exported: the codes are defined with the kernels)
+from .status import MESSAGES, Status  # noqa: F401  (re-exported: the codes of bevelsweep.status)
 
 
 class BevelsweepError(Exception):
