@@ -1,6 +1,7 @@
 """Physical inputs (paper §3.1, Eqs. 22, 37; docs/model.md §13): the mapping by hand, its round trip, the config
 rules, the units command, and a sweep over the pinion speed that is the dimensionless sweep bit for bit."""
 
+import dataclasses
 import json
 import math
 import re
@@ -11,7 +12,7 @@ import pytest
 
 from bevelsweep.config import load_config, loads_config
 from bevelsweep.errors import ConfigError
-from bevelsweep.gear.physical import dimensionless_values, physical_values, resolve, scales
+from bevelsweep.gear.physical import dimensionless_values, given_inputs, physical_values, resolve, scales
 
 from helpers import bevelsweep, cfg_of, h5_content, _equal
 
@@ -71,7 +72,7 @@ def test_the_mapping_by_hand():
 def test_round_trip_physical_dimensionless_physical():
     cfg = cfg_of(HAND)
     sc = scales(cfg)
-    back = physical_values(resolve(cfg).parameters, sc)
+    back = physical_values(dataclasses.asdict(resolve(cfg).parameters), sc)
     for key in cfg.physical.given():
         if key in ("length_scale_um", "mesh_stiffness_N_per_m"):
             continue
@@ -79,11 +80,11 @@ def test_round_trip_physical_dimensionless_physical():
     # and the other way: every dimensionless input of the paper's set, to physical units and back
     paper = cfg_of("model.stiffness=constant", "gear.inertia_kg_m2=[2e-4, 8e-4]", "parameters.rho_p=0.3",
                    "parameters.rho_g=0.2")
-    phys = physical_values(paper.parameters, sc)
+    phys = physical_values(dataclasses.asdict(paper.parameters), sc)
     again = cfg_of("model.stiffness=constant", "gear.inertia_kg_m2=[2e-4, 8e-4]", "physical.length_scale_um=30",
                    "physical.mesh_stiffness_N_per_m=2e8",
                    *(f"physical.{k}={list(v) if isinstance(v, tuple) else v!r}" for k, v in phys.items()))
-    values = dimensionless_values(again.physical, scales(again))
+    values = dimensionless_values(given_inputs(again.physical), scales(again))
     for name, value in values.items():
         np.testing.assert_allclose(value, getattr(paper.parameters, name), rtol=1e-12, atol=0, err_msg=name)
 

@@ -6,7 +6,8 @@ numpy only; nothing here imports h5py, matplotlib, click, tqdm or joblib.
 from .geometry import BACK, DRIVE, PairGeometry, pair_geometry, spur_geometry
 from .loadshare import face_load, load_shares
 from .stiffness import COMPONENTS, MeshStiffness, mean_stiffness, mesh_stiffness
-from .tables import QUANTITIES, MeshTables, build_tables, lumped_tables, mesh_state
+from .meshtables import QUANTITIES, MeshTables
+from .tables import build_tables, lumped_tables, mesh_state
 
 __all__ = [
     "BACK", "COMPONENTS", "DRIVE", "QUANTITIES", "MeshStiffness", "MeshTables", "PairGeometry",

@@ -49,6 +49,8 @@ import numpy as np
 from numpy.polynomial import chebyshev
 
 from ..errors import BevelsweepError
+from .geometry import pitch_angles, plain_outer_cone_distance
+from .meshtables import QUANTITIES, MeshTables, chebyshev_fit, chebyshev_points, segment_means
 
 PHASE_COLUMNS = ("phase", "roll_angle_deg")
 STIFFNESS_COLUMN = "stiffness_N_per_m"
@@ -258,9 +260,6 @@ def table_mesh_tables(gear, table, jumps, *, normalise=True):
     MeshTables
         With ``source = "table"``, ``fit_residual`` (largest |fit − row| over k_av) and ``jumps``.
     """
-    from .geometry import pitch_angles
-    from .tables import QUANTITIES, MeshTables, _segment_means, chebyshev_fit, chebyshev_points
-
     k = table.stiffness
     found = detect_jumps(table.phase, k) if isinstance(jumps, str) else np.sort(np.asarray(jumps, float))
     pieces, worst = fit_pieces(table, k, found, int(gear.table_degree))
@@ -287,13 +286,14 @@ def table_mesh_tables(gear, table, jumps, *, normalise=True):
                 coef[:, s, q] = ck
             else:
                 coef[:, s, q, 0] = const[name]
-    k_av = _segment_means(coef[0, :, 0], np.diff(bp))
+    k_av = segment_means(coef[0, :, 0], np.diff(bp))
     if normalise:
         for q in ("k", "k1"):
             coef[:, :, QUANTITIES.index(q)] /= k_av
     dense = np.linspace(-1.0, 1.0, 201)
     k_dense = chebyshev.chebval(dense, coef[0, :, 0].T, tensor=True) * (k_av if normalise else 1.0)
-    mean_module = gear.module_mm * (1.0 - 0.5 * gear.face_width_mm / gear.outer_cone_distance_mm)
+    outer = plain_outer_cone_distance(gear.module_mm, gear.teeth, gear.shaft_angle_deg)
+    mean_module = gear.module_mm * (1.0 - 0.5 * gear.face_width_mm / outer)
     return MeshTables(
         breakpoints=bp, coef=np.ascontiguousarray(coef), contact_ratio=float("nan"),
         double_zone_fraction=float("nan"), base_pitch_mm=float(np.pi * mean_module * np.cos(a)),

@@ -22,6 +22,7 @@ References
 Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, Eqs. 13, 28-36, 45 and Appendix A.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -256,6 +257,68 @@ def _assemble(*, delta, sigma, re, b, ro, width, mo, teeth, zv, x, alpha, ha, c,
         torsion_weight=np.array([wp, 1.0 - wp]), bore_radius_mm=rf_mean / bore_ratio, root_flank=bool(root_flank),
         youngs_modulus_Pa=float(E), poisson_ratio=float(nu),
     )
+
+
+# --- the pair in plain floating point: the checks of a configuration --------------------------------
+
+
+def plain_pitch_angles(teeth: tuple[int, int], shaft_angle_deg: float) -> tuple[float, float]:
+    """(delta_p, delta_g) in radians: tan delta_p = sin Sigma / (z_g/z_p + cos Sigma), delta_g = Sigma - delta_p.
+
+    The formula of :func:`pitch_angles` in Python floats (math), for the checks that run when a
+    configuration is read (no arrays, no numpy); numpy's scalar atan2 may differ from it in the last bit,
+    so the tables keep :func:`pitch_angles` and every check keeps this one.
+    """
+    sigma = math.radians(shaft_angle_deg)
+    z_p, z_g = teeth
+    delta_p = math.atan2(math.sin(sigma), z_g / z_p + math.cos(sigma))
+    return delta_p, sigma - delta_p
+
+
+def plain_outer_cone_distance(module_mm: float, teeth: tuple[int, int], shaft_angle_deg: float) -> float:
+    """R_e = m z_p / (2 sin delta_p) in millimetres, in Python floats (:func:`plain_pitch_angles`)."""
+    delta_p, _ = plain_pitch_angles(teeth, shaft_angle_deg)
+    return module_mm * teeth[0] / (2.0 * math.sin(delta_p))
+
+
+def plain_contact_path(teeth: tuple[int, int], shaft_angle_deg: float, pressure_angle_deg: float,
+                       addendum_coefficient: float, profile_shift: tuple[float, float]) -> tuple[float, float, str]:
+    """(contact ratio, mesh-in point N1A in base pitches, why there is no path) of the virtual spur pair.
+
+    Paper §2.1, Eqs. 28-31, in Python floats: the values :func:`pair_geometry` computes for every slice
+    (the same in all, every length scaling with the slice's module), here to check a pair before any table
+    is built.  NaN, NaN and the reason where the pair has no path of contact (a tip circle inside its base
+    circle, no working pressure angle); else the reason is "".
+    """
+    delta_p, delta_g = plain_pitch_angles(teeth, shaft_angle_deg)
+    z_v = (teeth[0] / math.cos(delta_p), teeth[1] / math.cos(delta_g))
+    alpha = math.radians(pressure_angle_deg)
+    shift = sum(profile_shift)
+    inv_w = math.tan(alpha) - alpha + 2.0 * shift * math.tan(alpha) / (z_v[0] + z_v[1])
+    alpha_w = _plain_inverse_involute(inv_w) if abs(shift) > 1e-14 else alpha
+    r_b = [0.5 * z * math.cos(alpha) for z in z_v]  # radii in modules
+    r_a = [0.5 * z + addendum_coefficient + x for z, x in zip(z_v, profile_shift)]
+    if not math.isfinite(alpha_w):
+        return math.nan, math.nan, "the profile shifts leave the pair no working pressure angle"
+    if not all(a > b > 0 for a, b in zip(r_a, r_b)):
+        return math.nan, math.nan, "a tip circle lies inside its base circle"
+    line = (r_b[0] + r_b[1]) * math.tan(alpha_w)
+    tip_p, tip_g = (math.sqrt(a * a - b * b) for a, b in zip(r_a, r_b))
+    pitch = math.pi * math.cos(alpha)
+    return (tip_p + tip_g - line) / pitch, (line - tip_g) / pitch, ""
+
+
+def _plain_inverse_involute(v):
+    """The angle a in (0, pi/2) with tan(a) - a = v (NaN for v <= 0), by Newton's method in Python floats."""
+    if not v > 0.0:
+        return math.nan
+    a = (3.0 * v) ** (1.0 / 3.0)
+    for _ in range(60):
+        step = (math.tan(a) - a - v) / math.tan(a) ** 2
+        a -= step
+        if abs(step) < 1e-15:
+            break
+    return a if 0.0 < a < math.pi / 2 else math.nan
 
 
 # --- contact kinematics along the mesh cycle ------------------------------------------------

@@ -39,17 +39,19 @@ Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, §3.1, Eqs. 22, 37.
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TypeVar
 
 import numpy as np
 
-from ..config import PhysicalConfig, mapped_parameters
 from .geometry import blank_mass, pair_geometry
-from .tables import model_key, tables_for_key
+from .tables import micro_element_key, model_key, tables_for_key
 
 UM = 1e-6  # metres per micrometre
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
+C = TypeVar("C")  # a run configuration: resolve returns one of the type it is given
 
 
 @dataclass(frozen=True)
@@ -88,12 +90,11 @@ class Scales:
         return omega * self.omega_n / (RPM * self.pinion_teeth)
 
 
-def _micro_element_key(cfg):
-    model = dataclasses.replace(cfg.model, stiffness="micro-element", transmission_error="harmonic", table_file="")
-    return model_key(dataclasses.replace(cfg, model=model, physical=PhysicalConfig()))
+# [physical] keys that give a scale and set no [parameters] key by themselves
+SCALE_KEYS = ("length_scale_um", "mesh_stiffness_N_per_m")
 
 
-def mean_stiffness(cfg):
+def mean_stiffness(cfg) -> tuple[float, str]:
     """(k_av in N/m, where it comes from) for the model of ``cfg``."""
     stiffness = cfg.model.stiffness
     if stiffness in ("micro-element", "table"):
@@ -101,10 +102,10 @@ def mean_stiffness(cfg):
     given = cfg.physical.mesh_stiffness_N_per_m
     if given is not None:
         return float(given), "[physical] mesh_stiffness_N_per_m"
-    return tables_for_key(_micro_element_key(cfg)).k_mean_N_per_m, "micro-element mean of [gear]"
+    return tables_for_key(micro_element_key(cfg)).k_mean_N_per_m, "micro-element mean of [gear]"
 
 
-def scales(cfg):
+def scales(cfg) -> Scales:
     """The :class:`Scales` of ``cfg`` (cached by what they depend on)."""
     k_av, k_source = mean_stiffness(cfg)
     ph = cfg.physical
@@ -142,74 +143,82 @@ def _scales(gear, k_av, k_source, mass_kg, masses_used, length_scale_um, backlas
 # --- the mapping, both ways ----------------------------------------------------------------------------------------
 
 
-def dimensionless_values(physical, sc, *, te_table=False):
+def dimensionless_values(given: Mapping[str, float | tuple[float, ...]], sc: Scales, *,
+                         te_table: bool = False) -> dict[str, float | tuple[float, ...]]:
     """{[parameters] key: value} for the keys the physical inputs set (module description).
 
     Parameters
     ----------
-    physical : PhysicalConfig
-    sc : Scales
+    given : {[physical] key: value} of the physical inputs given (numbers; triples for the bearing keys)
+    sc : Scales; its ``masses_used`` decides whether the mass ratios are set
     te_table : bool, the transmission error is tabulated (epsilon = 0: the table replaces it)
     """
-    ph, wn, me, b = physical, sc.omega_n, sc.equivalent_mass_kg, sc.length_m
+    ph, wn, me, b = given, sc.omega_n, sc.equivalent_mass_kg, sc.length_m
     mp, mg = sc.mass_kg
     out = {}
-    if ph.speed_rpm is not None:
-        out["omega"] = RPM * sc.pinion_teeth * ph.speed_rpm / wn
-    if ph.torque_Nm is not None:
-        out["F"] = (ph.torque_Nm / sc.base_radius_m[0]) / (me * b * wn ** 2)
-    if ph.backlash_um is not None:
-        out["D"] = 0.5 * ph.backlash_um * UM / b
-    if ph.te_amplitude_um is not None:
-        out["epsilon"] = ph.te_amplitude_um * UM / b
-    if ph.bearing_clearance_um is not None:
-        out["d"] = 0.5 * ph.bearing_clearance_um * UM / b
-    if ph.mesh_damping_N_s_per_m is not None:
-        out["zeta"] = ph.mesh_damping_N_s_per_m / (2.0 * me * wn)
+    if ph.get("speed_rpm") is not None:
+        out["omega"] = RPM * sc.pinion_teeth * ph["speed_rpm"] / wn
+    if ph.get("torque_Nm") is not None:
+        out["F"] = (ph["torque_Nm"] / sc.base_radius_m[0]) / (me * b * wn ** 2)
+    if ph.get("backlash_um") is not None:
+        out["D"] = 0.5 * ph["backlash_um"] * UM / b
+    if ph.get("te_amplitude_um") is not None:
+        out["epsilon"] = ph["te_amplitude_um"] * UM / b
+    if ph.get("bearing_clearance_um") is not None:
+        out["d"] = 0.5 * ph["bearing_clearance_um"] * UM / b
+    if ph.get("mesh_damping_N_s_per_m") is not None:
+        out["zeta"] = ph["mesh_damping_N_s_per_m"] / (2.0 * me * wn)
     for key, name, m in (("pinion_bearing_stiffness_N_per_m", "k_p", mp), ("gear_bearing_stiffness_N_per_m", "k_g", mg)):
-        if getattr(ph, key) is not None:
-            out[name] = tuple(k / (m * wn ** 2) for k in getattr(ph, key))
+        if ph.get(key) is not None:
+            out[name] = tuple(k / (m * wn ** 2) for k in ph[key])
     for key, name, m in (("pinion_bearing_damping_N_s_per_m", "zeta_p", mp),
                          ("gear_bearing_damping_N_s_per_m", "zeta_g", mg)):
-        if getattr(ph, key) is not None:
-            out[name] = tuple(c / (2.0 * m * wn) for c in getattr(ph, key))
-    if ph.masses_used:
+        if ph.get(key) is not None:
+            out[name] = tuple(c / (2.0 * m * wn) for c in ph[key])
+    if sc.masses_used:
         out["rho_p"], out["rho_g"] = me / mp, me / mg
     if te_table:
         out["epsilon"] = 0.0
     return out
 
 
-def physical_values(parameters, sc):
-    """Every dynamics input of ``parameters`` (a ParametersConfig) in physical units: a dict.
+def physical_values(parameters: Mapping[str, float | tuple[float, ...]],
+                    sc: Scales) -> dict[str, float | tuple[float, ...]]:
+    """Every dynamics input of ``parameters`` ({[parameters] key: value}, numbers) in physical units: a dict.
 
     Keys as in [physical] (and ``mass_kg`` from the mass ratios, m_j = m_e / ρ_j); the lengths and the
     torque are NaN when the length unit b is not known.
     """
     p, wn, me, b = parameters, sc.omega_n, sc.equivalent_mass_kg, sc.length_m
-    mp, mg = me / p.rho_p, me / p.rho_g
+    mp, mg = me / p["rho_p"], me / p["rho_g"]
     return {
-        "speed_rpm": p.omega * wn / (RPM * sc.pinion_teeth),
-        "torque_Nm": p.F * me * b * wn ** 2 * sc.base_radius_m[0],
-        "backlash_um": 2.0 * p.D * b / UM,
-        "te_amplitude_um": p.epsilon * b / UM,
-        "bearing_clearance_um": 2.0 * p.d * b / UM,
-        "mesh_damping_N_s_per_m": 2.0 * p.zeta * me * wn,
-        "pinion_bearing_stiffness_N_per_m": tuple(k * mp * wn ** 2 for k in p.k_p),
-        "gear_bearing_stiffness_N_per_m": tuple(k * mg * wn ** 2 for k in p.k_g),
-        "pinion_bearing_damping_N_s_per_m": tuple(2.0 * z * mp * wn for z in p.zeta_p),
-        "gear_bearing_damping_N_s_per_m": tuple(2.0 * z * mg * wn for z in p.zeta_g),
+        "speed_rpm": p["omega"] * wn / (RPM * sc.pinion_teeth),
+        "torque_Nm": p["F"] * me * b * wn ** 2 * sc.base_radius_m[0],
+        "backlash_um": 2.0 * p["D"] * b / UM,
+        "te_amplitude_um": p["epsilon"] * b / UM,
+        "bearing_clearance_um": 2.0 * p["d"] * b / UM,
+        "mesh_damping_N_s_per_m": 2.0 * p["zeta"] * me * wn,
+        "pinion_bearing_stiffness_N_per_m": tuple(k * mp * wn ** 2 for k in p["k_p"]),
+        "gear_bearing_stiffness_N_per_m": tuple(k * mg * wn ** 2 for k in p["k_g"]),
+        "pinion_bearing_damping_N_s_per_m": tuple(2.0 * z * mp * wn for z in p["zeta_p"]),
+        "gear_bearing_damping_N_s_per_m": tuple(2.0 * z * mg * wn for z in p["zeta_g"]),
         "mass_kg": (mp, mg),
     }
 
 
-def resolve(cfg):
+def given_inputs(physical) -> dict[str, float | tuple[float, ...]]:
+    """{[physical] key: value} of the keys a ``[physical]`` section gives (those not None)."""
+    return {key: getattr(physical, key) for key in physical.given()}
+
+
+def resolve(cfg: C) -> C:
     """``cfg`` with the [parameters] that its physical inputs (and a tabulated TE) set: what the kernels run.
 
-    Returns ``cfg`` itself when nothing is mapped; otherwise a copy with those parameters replaced (the
-    physical inputs are kept, so resolving again gives the same config).  Cached by content.
+    Returns ``cfg`` itself when nothing is mapped (no physical input but the scales of :data:`SCALE_KEYS`,
+    no TE table); otherwise a copy with those parameters replaced (the physical inputs are kept, so
+    resolving again gives the same config).  Cached by content.
     """
-    if not mapped_parameters(cfg.physical, cfg.model):
+    if cfg.model.transmission_error != "table" and all(key in SCALE_KEYS for key in cfg.physical.given()):
         return cfg
     params = _resolved_parameters(cfg, model_key(cfg) if cfg.model.stiffness == "table" else None)
     if params == cfg.parameters:
@@ -219,11 +228,12 @@ def resolve(cfg):
 
 @lru_cache(maxsize=256)
 def _resolved_parameters(cfg, _table_stamp):
-    values = dimensionless_values(cfg.physical, scales(cfg), te_table=cfg.model.transmission_error == "table")
+    values = dimensionless_values(given_inputs(cfg.physical), scales(cfg),
+                                  te_table=cfg.model.transmission_error == "table")
     return dataclasses.replace(cfg.parameters, **values)
 
 
-def te_coefficients(cfg):
+def te_coefficients(cfg) -> np.ndarray:
     """(N, 2) array of the dimensionless harmonics (a_n / b, b_n / b) of a tabulated TE; empty without one."""
     if cfg.model.transmission_error != "table":
         return np.zeros((0, 2))
@@ -257,7 +267,7 @@ def _plain(v):
     return float(v)
 
 
-def units_report(cfg):
+def units_report(cfg) -> dict:
     """The conversion table of ``cfg`` as a JSON-ready dict (``bevelsweep units``).
 
     ``scales``: the derived quantities; ``quantities``: per dynamics input its physical value, the
@@ -267,15 +277,16 @@ def units_report(cfg):
     sc = scales(cfg)
     res = resolve(cfg)
     par = res.parameters
-    mapped = mapped_parameters(cfg.physical, cfg.model)
-    phys = physical_values(par, sc)
+    te_table = cfg.model.transmission_error == "table"
+    mapped = set(dimensionless_values(given_inputs(cfg.physical), sc, te_table=te_table))  # the keys they set
+    phys = physical_values(dataclasses.asdict(par), sc)
     given = set(cfg.physical.given())
     rows = []
     for key, label, unit, pname, symbol in QUANTITIES:
         names = pname if isinstance(pname, tuple) else (pname,)
         dimless = tuple(getattr(par, n) for n in names)
         source = "physical" if key in given else ("physical" if all(n in mapped for n in names) else "parameters")
-        if names == ("epsilon",) and cfg.model.transmission_error == "table":
+        if names == ("epsilon",) and te_table:
             source = "[model] transmission_error = table"
         rows.append({"key": key, "quantity": label, "unit": unit, "physical": _plain(phys[key]),
                      "parameter": "/".join(names), "symbol": symbol,
@@ -302,7 +313,7 @@ def units_report(cfg):
     return out
 
 
-def mesh_reading(cfg):
+def mesh_reading(cfg) -> dict:
     """What the stiffness model of ``cfg`` assumes about load sharing and friction, and its table fit."""
     m = cfg.model
     out = {"stiffness": m.stiffness, "transmission_error": m.transmission_error}
@@ -330,5 +341,5 @@ def mesh_reading(cfg):
     return out
 
 
-__all__ = ["Scales", "scales", "mean_stiffness", "dimensionless_values", "physical_values", "resolve",
-           "te_coefficients", "units_report", "mesh_reading", "UM", "RPM", "PhysicalConfig"]
+__all__ = ["Scales", "scales", "mean_stiffness", "dimensionless_values", "physical_values", "given_inputs", "resolve",
+           "te_coefficients", "units_report", "mesh_reading", "UM", "RPM", "SCALE_KEYS"]

@@ -5,7 +5,7 @@ takes most of a second; every command on the same pair needs the same tables.  T
 ``$BEVELSWEEP_CACHE_DIR/tables`` (default ``$XDG_CACHE_HOME/bevelsweep``, else ``~/.cache/bevelsweep``),
 one file per key, where the key is a digest of everything the tables depend on: the ``[gear]`` section,
 the friction coefficients and reading, the bevelsweep and numpy versions and the source of the
-gear modules and of the config module (a changed formula is a new key).  A file that cannot be read is built again and
+gear modules (a changed formula is a new key).  A file that cannot be read is built again and
 replaced; a cache that cannot be written is skipped.  Each file is written to a temporary name and
 renamed, so concurrent runs never read half a file.  At most :data:`KEEP` files are kept (the oldest go).
 ``BEVELSWEEP_CACHE_DIR=`` (empty) turns the cache off.
@@ -20,11 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bevelsweep import __version__
+from ..version import __version__
 
 KEEP = 256  # table files kept; a sweep of a friction coefficient makes one per point
 _SOURCES = Path(__file__).resolve().parent
-_CONFIG = _SOURCES.parent / "config.py"  # the [gear] section's derived quantities
 
 
 def cache_folder():
@@ -39,7 +38,7 @@ def cache_folder():
 @lru_cache(maxsize=1)
 def _source_digest():
     h = hashlib.sha256()
-    for path in [*sorted(_SOURCES.glob("*.py")), _CONFIG]:
+    for path in sorted(_SOURCES.glob("*.py")):
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()

@@ -26,85 +26,18 @@ with the friction signs ``s_r, s_t`` of :func:`friction_sign_factors` (Eqs. B-1.
 of contact has ``L_i = 0``.  ``k_av`` is the mean of the drive-side stiffness over one cycle.
 """
 
-from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import ClassVar
 
 import numpy as np
 from numpy.polynomial import chebyshev
 
 from .geometry import BACK, DRIVE, GEAR, contact_kinematics, pair_geometry, pair_positions, pitch_angles
 from .loadshare import face_load, load_shares
+from .meshtables import QUANTITIES, MeshTables, chebyshev_fit, chebyshev_points, segment_means
 from .stiffness import QUADRATURE_POINTS, component_summary, mesh_stiffness
 
-QUANTITIES = ("k", "r_x", "r_y", "r_z", "h", "L1", "L2", "k1", "k2")  # coef axis 2; dynamics read the first 5
 _BREAK_TOL = 1e-9  # breakpoints closer than this (in phase) are merged
 _SUMMARY_POINTS = 400  # uniform phases for the stiffness-component summary
-
-
-@dataclass(frozen=True)
-class MeshTables:
-    """Chebyshev tables of the mesh quantities over one mesh cycle, for both contact sides.
-
-    Attributes
-    ----------
-    breakpoints : ndarray, shape (S + 1,), phases in [0, 1], strictly increasing, 0 and 1 included
-    coef : ndarray, shape (2, S, len(QUANTITIES), degree + 1), C-contiguous float64; on segment s
-        the series variable is ``x = 2 (phi - bp[s]) / (bp[s+1] - bp[s]) - 1``; side 0 drive, 1 back
-    contact_ratio, double_zone_fraction : float
-    base_pitch_mm : float, base pitch of the mean slice
-    k_mean_N_per_m, k_min_N_per_m, k_max_N_per_m : float, drive-side mesh stiffness
-    slices : int
-    pitch_phase : tuple of 2 floats, phase of the pitch-point crossing per side (nan if none)
-    mu : tuple of 2 floats, friction coefficients used (drive, back)
-    friction_signs : str, the reading of the friction signs (:func:`friction_sign_factors`)
-    load_at_points : dict, load share of a pair at A, B (entering pair) and C, D (leaving pair)
-    component_means : dict, ``{component: (mean stiffness alone N/m, mean deflection share)}``
-    source : str, "micro-element", "lumped" or "table" (a user's mesh-cycle table, :mod:`.cycletable`)
-    fit_residual : float, a table only: the largest |fit − row| of its stiffness over k_av
-    jumps : tuple, a table only: the jump phases kept as breakpoints
-    """
-
-    QUANTITIES: ClassVar[tuple] = QUANTITIES
-    breakpoints: np.ndarray
-    coef: np.ndarray
-    contact_ratio: float
-    double_zone_fraction: float
-    base_pitch_mm: float
-    k_mean_N_per_m: float
-    k_min_N_per_m: float
-    k_max_N_per_m: float
-    slices: int
-    pitch_phase: tuple
-    mu: tuple
-    friction_signs: str = "consistent"
-    load_at_points: dict = field(default_factory=dict)
-    component_means: dict = field(default_factory=dict)
-    source: str = "micro-element"
-    fit_residual: float = float("nan")
-    jumps: tuple = ()
-
-    @property
-    def degree(self):
-        return self.coef.shape[-1] - 1
-
-    def segment(self, phi):
-        """Index of the segment holding each phase (phases are taken modulo 1; 1.0 stays 1.0)."""
-        phi = np.asarray(phi, float)
-        bp = self.breakpoints
-        return np.clip(np.searchsorted(bp, phi, side="right") - 1, 0, bp.size - 2)
-
-    def evaluate(self, side, phi):
-        """Evaluate every quantity at phases ``phi`` on ``side``: dict of arrays shaped like phi."""
-        phi = np.asarray(phi, float)
-        flat = phi.ravel()
-        flat = np.where((flat < 0.0) | (flat > 1.0), np.mod(flat, 1.0), flat)
-        seg = self.segment(flat)
-        lo, hi = self.breakpoints[seg], self.breakpoints[seg + 1]
-        x = 2.0 * (flat - lo) / (hi - lo) - 1.0
-        c = np.moveaxis(self.coef[side, seg], -1, 0).transpose(0, 2, 1)  # (NC, NQ, P)
-        vals = chebyshev.chebval(x, c, tensor=False)
-        return {q: vals[n].reshape(phi.shape) for n, q in enumerate(QUANTITIES)}
 
 
 # --- exact phase functions ------------------------------------------------------------------
@@ -169,28 +102,6 @@ def table_breakpoints(geom, mu=(0.0, 0.0)):
     return np.array(out)
 
 
-def chebyshev_fit(values):
-    """Coefficients from values at the first-kind Chebyshev points (last axis), DCT-II formula."""
-    n = values.shape[-1]
-    k = np.arange(n)
-    basis = np.cos(np.pi * np.outer(k, k + 0.5) / n)  # T_j(x_k)
-    c = 2.0 / n * values @ basis.T
-    c[..., 0] *= 0.5
-    return c
-
-
-def chebyshev_points(n):
-    return np.cos(np.pi * (np.arange(n) + 0.5) / n)
-
-
-def _segment_means(coef_k, widths):
-    """Integral over [0, 1] of a piecewise Chebyshev series (coef_k: (S, NC))."""
-    j = np.arange(coef_k.shape[-1], dtype=float)
-    half_int = np.zeros_like(j)  # (1/2) int_{-1}^{1} T_j dx = 1/(1 - j^2) for even j, 0 for odd j
-    half_int[::2] = 1.0 / (1.0 - j[::2] ** 2)
-    return float(np.sum(widths * (coef_k @ half_int)))
-
-
 def build_tables(gear, *, mu_d, mu_k, friction=True, friction_signs="consistent"):
     """Tabulate the mesh quantities of both contact sides once for a gear pair.
 
@@ -219,7 +130,7 @@ def build_tables(gear, *, mu_d, mu_k, friction=True, friction_signs="consistent"
         vals = mesh_state(geom, side, phi, mu=mu[side], quadrature_points=nq, state_phi=state, signs=friction_signs)
         stacked = np.stack([vals[q].reshape(lo.size, nc) for q in QUANTITIES], axis=1)
         coef[side] = chebyshev_fit(stacked)
-    k_av = _segment_means(coef[DRIVE, :, 0], hi - lo)
+    k_av = segment_means(coef[DRIVE, :, 0], hi - lo)
     for q in ("k", "k1", "k2"):
         coef[:, :, QUANTITIES.index(q)] /= k_av
     dense = np.linspace(-1.0, 1.0, 201)
@@ -296,11 +207,21 @@ def _model_tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs, 
     return lumped_tables(gear)
 
 
-def model_key(cfg):
+def model_key(cfg) -> tuple:
     """What the mesh tables of a config depend on (hashable): gear, stiffness model, friction, the table file."""
+    return _mesh_key(cfg, cfg.model.stiffness)
+
+
+def micro_element_key(cfg) -> tuple:
+    """The :func:`model_key` of the micro-element tables of the pair and friction of ``cfg``, whatever its
+    stiffness model: the mean stiffness that scales a lumped model without a given one comes from them."""
+    return _mesh_key(cfg, "micro-element")
+
+
+def _mesh_key(cfg, stiffness):
     par, model = cfg.parameters, cfg.model
     table = None
-    if model.stiffness == "table":
+    if stiffness == "table":
         import os
 
         try:
@@ -309,7 +230,7 @@ def model_key(cfg):
         except OSError:
             stamp = None  # reported by the reader
         table = (model.table_file, model.table_jumps, stamp)
-    return cfg.gear, model.stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs, table
+    return cfg.gear, stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs, table
 
 
 def tables_for_key(key):
