@@ -4,7 +4,7 @@ Reproduces and extends the torsional-bending-axial model of Gou, Li & Zhu,
 Mechanism and Machine Theory 171 (2022) 104779.
 """
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: F401  (the bottom layer holds it)
 
 
 def read(path):

@@ -1,14 +1,18 @@
-"""The layers of the package: each imports only those below it, and the edges own their libraries.
+"""The layers of the package: each imports only those below it, no module imports itself through others, and
+the edges own their libraries.
 
 The layers, bottom to top (docs: README "The model in brief"):
 
-    config, errors, interrupts (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
+    status, errors, interrupts, version  →  gear  →  config  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting
+    →  commands  →  cli
 
-(cli, the console script in __main__ and preload, the module its workers' forkserver imports, are the top layer.)
+(cli, the console script in __main__, preload, the module its workers' forkserver imports, and the package's own
+``__init__``, whose ``bevelsweep.read`` opens any file, are the top layer.)  The gear layer takes plain numbers and
+duck-typed sections, so the configuration sits above it and its checks call the gear's geometry.
 
-A module may import bevelsweep modules of its own layer or below.  numba is for dynamics/ only;
-h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only; joblib and dask
-for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions count.
+A module may import bevelsweep modules of its own layer or below, and the modules' imports form no cycle.  numba
+is for dynamics/ only; h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only;
+joblib and dask for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions count.
 """
 
 import ast
@@ -22,9 +26,9 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
 
-RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "preload": 8,
-         "gear": 1, "dynamics": 2,
-         "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
+RANKS = {"status": 0, "errors": 0, "interrupts": 0, "version": 0, "gear": 1, "config": 2, "dynamics": 3,
+         "analysis": 4, "io": 5, "sweeps": 6, "plotting": 7, "commands": 8,
+         "cli": 9, "__main__": 9, "preload": 9, "__init__": 9}
 LIBRARIES = {  # third-party module -> the only places that may import it
     "numba": ("dynamics",),
     "h5py": ("io",),
@@ -57,9 +61,13 @@ def _rank(module):
 
 
 def _imports(module, path):
-    """(imported module, line) of every import in the file, relative imports resolved, inside functions too."""
+    """(imported module, line) of every import in the file, relative imports resolved, inside functions too.
+
+    ``from package import name`` yields ``package.name`` when that is a module of the package, else ``package``.
+    """
     tree = ast.parse(path.read_text(encoding="utf-8"))
-    package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    here = [] if module == "__init__" else module.split(".")
+    package = here if path.name == "__init__.py" else here[:-1]
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
@@ -68,13 +76,26 @@ def _imports(module, path):
             if node.level:
                 base = package[:len(package) - node.level + 1]
                 name = ".".join(["bevelsweep", *base] + ([node.module] if node.module else []))
-                if not node.module:  # from . import x: each x is a module
-                    for alias in node.names:
-                        yield f"{name}.{alias.name}", node.lineno
-                    continue
             else:
                 name = node.module
-            yield name, node.lineno
+            submodules = [f"{name}.{alias.name}" for alias in node.names if _is_module(f"{name}.{alias.name}")]
+            yield from ((sub, node.lineno) for sub in submodules)
+            if len(submodules) < len(node.names):
+                yield name, node.lineno
+
+
+def _is_module(name):
+    """Whether ``name`` (``bevelsweep.gear.tables``) is a module or package of the checked package."""
+    parts = name.split(".")
+    if parts[0] != "bevelsweep" or len(parts) < 2:
+        return False
+    where = PACKAGE.joinpath(*parts[1:])
+    return where.with_suffix(".py").is_file() or (where / "__init__.py").is_file()
+
+
+def _inner(name):
+    """The module name relative to the package (``gear.tables``; ``__init__`` for the package itself)."""
+    return name[len("bevelsweep."):] if name != "bevelsweep" else "__init__"
 
 
 def _violations():
@@ -85,8 +106,7 @@ def _violations():
             where = f"bevelsweep/{path.relative_to(PACKAGE)}:{line} imports {name}"
             top = name.split(".")[0]
             if top == "bevelsweep":
-                inner = name[len("bevelsweep."):] if name != "bevelsweep" else "__init__"
-                if _rank(inner) > mine:
+                if _rank(_inner(name)) > mine:
                     found.append(f"{where}, a layer above")
             elif top in LIBRARIES and not any(module == p or module.startswith(p + ".") for p in LIBRARIES[top]):
                 found.append(f"{where}, which belongs to {', '.join(LIBRARIES[top])} only")
@@ -110,6 +130,94 @@ def test_the_check_sees_a_violation(tmp_path, monkeypatch):
     monkeypatch.setattr(sys.modules[__name__], "PACKAGE", fake)
     found = _violations()
     assert len(found) == 2 and "belongs to io only" in found[0] and "a layer above" in found[1]
+
+
+def _graph():
+    """{module: {imported module of the package: first line}}, every module of the package a key."""
+    known = {module for module, _ in _modules()}
+    graph = {}
+    for module, path in _modules():
+        edges = graph.setdefault(module, {})
+        for name, line in _imports(module, path):
+            if name.split(".")[0] == "bevelsweep":
+                target = _inner(name)
+                while target not in known and "." in target:  # a name defined in a module: its module
+                    target = target.rpartition(".")[0]
+                if target in known and target != module:
+                    edges.setdefault(target, line)
+    return graph
+
+
+def _cycles():
+    """One cycle per strongly connected group of modules (Tarjan), each as ``a:line → b:line → a``."""
+    graph, index, low, stack, on_stack, groups = _graph(), {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = set()
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                group.add(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                groups.append(group)
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return [_shown_cycle(graph, group) for group in groups]
+
+
+def _shown_cycle(graph, group):
+    """A shortest path from the group's first module back to itself, inside the group, with the import lines."""
+    start = min(group)
+    paths, queue = {start: [start]}, [start]
+    while queue:
+        v = queue.pop(0)
+        for w in sorted(graph[v]):
+            if w == start:
+                hops = paths[v] + [start]
+                return " → ".join(f"{a} (line {graph[a][b]})" for a, b in zip(hops, hops[1:])) + f" → {start}"
+            if w in group and w not in paths:
+                paths[w] = paths[v] + [w]
+                queue.append(w)
+    raise AssertionError(f"no cycle through {start}")  # a strongly connected group always has one
+
+
+def test_no_import_cycles():
+    cycles = _cycles()
+    assert not cycles, "import cycles:\n" + "\n".join(cycles)
+
+
+def test_the_check_sees_a_cycle_through_an_import_inside_a_function(tmp_path, monkeypatch):
+    fake = tmp_path / "bevelsweep"
+    (fake / "gear").mkdir(parents=True)
+    (fake / "__init__.py").write_text("")
+    (fake / "gear" / "__init__.py").write_text("")
+    (fake / "gear" / "a.py").write_text("from .b import f\n")
+    (fake / "gear" / "b.py").write_text("def f():\n    from . import a\n")
+    (fake / "gear" / "c.py").write_text("from bevelsweep.gear import a\n")  # imports the cycle, is not in it
+    monkeypatch.setattr(sys.modules[__name__], "PACKAGE", fake)
+    assert _cycles() == ["gear.a (line 1) → gear.b (line 2) → gear.a"]
+
+
+def test_the_layers_are_in_the_documented_order():
+    """The ranks give the order of the module docstring: each layer named there is one step above the last."""
+    order = __doc__.split("bottom to top")[1].split("(cli,")[0]
+    layers = [[name.strip() for name in step.split(",")] for step in order.split("):", 1)[1].split("→")]
+    assert [sorted({RANKS[name] for name in layer}) for layer in layers] == [[n] for n in range(len(layers))]
+    assert {name for layer in layers for name in layer} | {"__main__", "preload", "__init__"} == set(RANKS)
 
 
 @pytest.mark.parametrize("modules", [

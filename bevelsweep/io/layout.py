@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..analysis.classify import KIND_NONE, MOTION_NAMES, START_NAMES, Motion, multiplier_kind
 from ..config import STATE_NAMES, dimensionless_axis
 from ..errors import MESSAGES, Status

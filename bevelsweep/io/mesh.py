@@ -12,7 +12,7 @@ its own), so that ``xarray.open_dataset(path, group=..., engine="h5netcdf")`` re
 import h5py
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..gear.geometry import BACK, DRIVE
 from ..gear.loadshare import face_load
 from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness
