@@ -74,19 +74,14 @@ class ConfigError(BevelsweepError):
         return f"{_shown(self.key)} = {self.value!r}: {self.reason}"
 
     @property
-    def keys(self):
+    def keys(self) -> list[str]:
         """The full keys the check involves (the key first)."""
         return ([self.key] if self.key is not None else []) + list(self.related)
 
-    def attributed(self, source, origins):
+    def attributed(self, source: str, origins: dict[str, str]) -> "ConfigError":
         """The same error, blamed on ``source`` (a file name or ``--set``), knowing where each key came from."""
         return ConfigError(self.key, self.value, self.reason, source=source, related=self.related,
                            effect=self.effect, origins=origins)
-
-    def with_source(self, source):
-        """Return the same error, attributed to ``source`` (a file name or ``--set``)."""
-        return ConfigError(self.key, self.value, self.reason, source=source, related=self.related,
-                           effect=self.effect, origins=self.origins)
 
 
 def _base(key):

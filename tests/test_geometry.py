@@ -19,7 +19,6 @@ def test_table1_pitch_angles_and_cone_distance():
 def test_contact_ratio(shift, eps):
     g = pair_geometry(gear(profile_shift=shift))
     assert g.contact_ratio == pytest.approx(eps, abs=5e-4)
-    assert g.double_zone_fraction + g.single_zone_fraction == pytest.approx(1.0)
 
 
 def test_contact_ratio_from_path_length_directly():

@@ -20,7 +20,7 @@ def _same(a, b):
 
 def _fresh(cfg):
     T._model_tables_cached.cache_clear()  # the in-process cache: only the disk may answer
-    return T.model_mesh_tables(cfg)
+    return T.tables_for_key(T.model_key(cfg))
 
 
 def test_kept_tables_are_the_built_tables_bit_for_bit(tmp_path, monkeypatch):

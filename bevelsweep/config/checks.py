@@ -12,9 +12,17 @@ import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import ClassVar
+from typing import Any, ClassVar, Protocol
 
 from ..errors import MISSING, ConfigError
+
+
+class Check(Protocol):
+    """What every check is: called with a value, it returns it normalised or raises :class:`Invalid`."""
+
+    def __call__(self, value: object) -> object: ...
+
+    def allowed(self) -> str: ...
 
 class Invalid(Exception):
     """A value failed its check; ``index`` locates the bad item of a list (``None``: the whole value)."""
@@ -24,7 +32,7 @@ class Invalid(Exception):
         self.reason, self.index, self.item = reason, index, item
 
 
-def kind_of(value):
+def kind_of(value: object) -> str:
     """What a value is, in TOML words, for "must be ..., not <kind>"."""
     if isinstance(value, bool):
         return "a boolean"
@@ -41,7 +49,7 @@ def kind_of(value):
     return f"a {type(value).__name__}"
 
 
-def toml_quote(text):
+def toml_quote(text: str) -> str:
     """A string as it is written in TOML."""
     return '"' + "".join(_ESCAPES.get(c, c) if ord(c) >= 0x20 and c != "\x7f" else f"\\u{ord(c):04x}"
                          for c in text) + '"'
@@ -50,7 +58,7 @@ def toml_quote(text):
 _ESCAPES = {'"': '\\"', "\\": "\\\\"}
 
 
-def suggest(name, known):
+def suggest(name: str, known: Sequence[str]) -> str:
     """`` (did you mean 'x'?)`` for a close match among ``known``, or an empty string."""
     match = difflib.get_close_matches(name, known, n=1)
     return f" (did you mean {match[0]!r}?)" if match else ""
@@ -70,7 +78,7 @@ class Number:
     lt: float | None = None
     le: float | None = None
 
-    def bounds(self):
+    def bounds(self) -> str:
         lo, lo_sym, lo_br = (self.gt, ">", "(") if self.gt is not None else (self.ge, ">=", "[")
         hi, hi_sym, hi_br = (self.lt, "<", ")") if self.lt is not None else (self.le, "<=", "]")
         if lo is not None and hi is not None:
@@ -81,10 +89,10 @@ class Number:
             return f" {hi_sym} {hi:g}"
         return ""
 
-    def allowed(self):
+    def allowed(self) -> str:
         return ("an integer" if self.integer else "a number") + self.bounds()
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         wanted = numbers.Integral if self.integer else numbers.Real
         if isinstance(value, bool) or not isinstance(value, wanted):
             raise Invalid(f"must be {self.allowed()}, not {kind_of(value)}")
@@ -98,11 +106,11 @@ class Number:
         return value
 
 
-def real(**bounds):
+def real(**bounds: float) -> Number:
     return Number(integer=False, **bounds)
 
 
-def integer(**bounds):
+def integer(**bounds: float) -> Number:
     return Number(integer=True, **bounds)
 
 
@@ -113,10 +121,10 @@ class OfType:
     type: type
     description: str
 
-    def allowed(self):
+    def allowed(self) -> str:
         return self.description
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         if not isinstance(value, self.type):
             raise Invalid(f"must be {self.allowed()}, not {kind_of(value)}")
         return value
@@ -130,10 +138,10 @@ TEXT = OfType(str, "a string")
 class Choice:
     options: tuple[str, ...]
 
-    def allowed(self):
+    def allowed(self) -> str:
         return "one of " + ", ".join(map(toml_quote, self.options))
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         if not isinstance(value, str):
             raise Invalid(f"must be {self.allowed()}, not {kind_of(value)}")
         if value not in self.options:
@@ -151,13 +159,13 @@ class ListOf:
     names: str = ""  # what the items are, e.g. "x, y, z"
     broadcast: bool = False  # one number stands for all ``size`` items
 
-    def allowed(self):
+    def allowed(self) -> str:
         count = f"{self.size} " if self.size is not None else ""
         names = f" ({self.names})" if self.names else ""
         one = f", or one number for all {self.size}" if self.broadcast else ""
         return f"a list of {count}items{names}, each {self.item.allowed()}{one}"
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         if self.broadcast and isinstance(value, numbers.Real) and not isinstance(value, bool):
             try:
                 return (self.item(value),) * self.size
@@ -184,10 +192,10 @@ class WordOr:
     meaning: str
     other: object
 
-    def allowed(self):
+    def allowed(self) -> str:
         return f"{toml_quote(self.word)} ({self.meaning}) or {self.other.allowed()}"
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         if isinstance(value, str):
             if value != self.word:
                 raise Invalid(f"must be {self.allowed()}")
@@ -203,14 +211,14 @@ class OrNone:
 
     other: object
 
-    def allowed(self):
+    def allowed(self) -> str:
         return self.other.allowed()
 
-    def __call__(self, value):
+    def __call__(self, value: object) -> object:
         return None if value is None else self.other(value)
 
 
-def setting(default, check):
+def setting(default: object, check: Check) -> Any:
     """A config field: its default and the check its value must pass."""
     return field(default=default, metadata={"check": check})
 

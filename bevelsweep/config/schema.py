@@ -10,14 +10,18 @@ imported when a [gear] section is checked, so that reading the schema imports no
 import dataclasses
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
-from ..version import __version__
 from ..errors import MISSING, ConfigError
+from ..version import __version__
 from .checks import (FLAG, TEXT, Choice, Invalid, ListOf, OrNone, Section, WordOr, integer, real, setting, suggest,
                      toml_quote)
+
+if TYPE_CHECKING:  # annotations only: the schema imports numpy in the methods that return arrays
+    import numpy as np
 
 DEFAULTS_SOURCE = "<defaults>"  # Config.source when no file was read
 OVERRIDE_SOURCE = "--set"  # the source named by errors in command-line overrides
@@ -161,17 +165,17 @@ class PhysicalConfig(Section):
     mass_kg: str | tuple[float, float] | None = setting(None, OrNone(
         WordOr("blank", "solid blanks bounded by the pitch cones", ListOf(real(gt=0), 2, "m_p, m_g"))))
 
-    def given(self):
+    def given(self) -> tuple[str, ...]:
         """The names of the keys that are given, in field order."""
         return tuple(f.name for f in fields(self) if getattr(self, f.name) is not None)
 
     @property
-    def masses_used(self):
+    def masses_used(self) -> bool:
         """Whether the member masses enter: a bearing quantity is given physically, or the masses are."""
         return self.mass_kg is not None or any(getattr(self, k) is not None for k in _BEARING_KEYS)
 
     @property
-    def has_length(self):
+    def has_length(self) -> bool:
         """Whether the length unit b is known (``length_scale_um``, or half the backlash)."""
         return self.length_scale_um is not None or (self.backlash_um is not None and self.backlash_um > 0)
 
@@ -200,7 +204,7 @@ PHYSICAL_SWEEPABLE = tuple(f"physical.{f.name}" for f in fields(PhysicalConfig) 
 SWEEP_CHOICES = SWEEPABLE + PHYSICAL_SWEEPABLE  # the values of [sweep] parameter
 
 
-def dimensionless_axis(parameter):
+def dimensionless_axis(parameter: str) -> str:
     """The [parameters] key a sweep of ``parameter`` moves along ("" when no single one: length_scale_um,
     mesh_stiffness_N_per_m): the key itself for a [parameters] sweep, the first key a [physical] key sets."""
     section, _, key = parameter.rpartition(".")
@@ -210,7 +214,7 @@ def dimensionless_axis(parameter):
     return names[0] if names else ""
 
 
-def mapped_parameters(physical, model=None):
+def mapped_parameters(physical: "PhysicalConfig", model: "ModelConfig | None" = None) -> dict[str, str]:
     """{[parameters] key: the [physical] key (or [model] key) that sets it} for a config's physical inputs.
 
     ``mass_kg`` counts once the masses are used (:attr:`PhysicalConfig.masses_used`); with
@@ -284,7 +288,7 @@ class IntegrationConfig(Section):
     settled_record_periods: int = setting(12, integer(ge=1))
 
     @property
-    def unsettled_record(self):
+    def unsettled_record(self) -> int:
         """Mesh periods a sweep's point records after a transient that did not settle: ``unsettled_record_periods``
         in the converged mode, ``record_periods`` (every point) in the fixed one."""
         return self.unsettled_record_periods if self.transient_mode == "converged" else self.record_periods
@@ -321,7 +325,7 @@ class InitialConfig(Section):
     x_n: float | None = setting(None, OrNone(real()))
     dx_n: float = setting(0.0, real())
 
-    def state(self, parameters):
+    def state(self, parameters: "ParametersConfig") -> "np.ndarray":
         """The initial state, ndarray of shape (14,), with ``x_n = D + F`` unless ``x_n`` is set."""
         import numpy as np
 
@@ -355,7 +359,7 @@ class _Grid:
             raise ConfigError(f"{s}.values", MISSING, f"holds {len(self.values)} values: at most {MAX_POINTS} "
                               f"({_POINTS_BOUND})")
 
-    def grid(self):
+    def grid(self) -> "np.ndarray":
         """The values in the order given: ``values`` if any, else ``linspace(start, stop, points)``."""
         import numpy as np
 
@@ -364,7 +368,7 @@ class _Grid:
         return np.linspace(self.start, self.stop, self.points)
 
     @property
-    def size(self):
+    def size(self) -> int:
         """The number of grid values."""
         return len(self.values) if self.values else self.points
 
@@ -385,7 +389,7 @@ class SweepConfig(_Grid, Section):
     chunk_transient_periods: int = setting(1000, integer(ge=0))
 
     @property
-    def directions(self):
+    def directions(self) -> int:
         """How many times the grid is run: 2 for ``direction = "both"``, else 1."""
         return 2 if self.direction == "both" else 1
 
@@ -405,7 +409,7 @@ class PlaneConfig(_Grid, Section):
     values: tuple[float, ...] = setting((), ListOf(real()))
 
     @property
-    def enabled(self):
+    def enabled(self) -> bool:
         return self.parameter != NO_PLANE
 
 
@@ -430,14 +434,14 @@ class BasinsConfig(Section):
                 raise ConfigError(f"basins.stop[{i}]", self.stop[i],
                                   f"must differ from start[{i}] = {self.start[i]:g} when points[{i}] > 1")
 
-    def axes(self):
+    def axes(self) -> "tuple[np.ndarray, np.ndarray]":
         """The two grid axes, ``linspace(start[i], stop[i], points[i])``."""
         import numpy as np
 
         return tuple(np.linspace(self.start[i], self.stop[i], self.points[i]) for i in range(2))
 
     @property
-    def size(self):
+    def size(self) -> int:
         return self.points[0] * self.points[1]
 
 
@@ -627,7 +631,7 @@ class Config:
                               f"is given by the {model.stiffness} mesh model (its mean k_av); give it only with "
                               "[model] stiffness = \"constant\" or \"harmonic\"")
 
-    def replace_parameter(self, name: str, value) -> "Config":
+    def replace_parameter(self, name: str, value: float | Sequence[float]) -> "Config":
         """A copy with ``[parameters] name = value`` (or ``[physical] key = value`` for ``name =
         "physical.key"``), checked; for the (x, y, z) keys a number sets all three.
 
@@ -737,12 +741,12 @@ def unused_keys(cfg: "Config") -> dict[str, str]:
     return out
 
 
-def owner_text(owner):
+def owner_text(owner: str) -> str:
     """How the key that sets a mapped [parameters] key is named in messages."""
     return owner if owner.startswith(("[", "the ")) else f"[physical] {owner}"
 
 
-def toml_value(value):
+def toml_value(value: object) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -752,7 +756,7 @@ def toml_value(value):
     return "[" + ", ".join(map(toml_value, value)) + "]"
 
 
-def set_elsewhere(cfg):
+def set_elsewhere(cfg: "Config") -> dict[str, str]:
     """{[parameters] key: what sets it} for a config: its physical inputs, a TE table and a swept [physical] key."""
     mapped = mapped_parameters(cfg.physical, cfg.model)
     section, _, key = cfg.sweep.parameter.rpartition(".")

@@ -42,8 +42,10 @@ Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, Eqs. 2, 37 and §3.1.
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import chebyshev
@@ -92,7 +94,7 @@ def _fail(path, text):
     raise TableError(f"{path}: {text}")
 
 
-def read_cycle_table(path, pinion_teeth):
+def read_cycle_table(path: str | os.PathLike, pinion_teeth: int) -> "CycleTable":
     """Read and check a mesh-cycle table (see the module description); cached by file content.
 
     Parameters
@@ -186,7 +188,7 @@ def _read_cached(path, pinion_teeth, mtime, size):
         phase_column=column, lines=np.array(lines))
 
 
-def require(table, column, key):
+def require(table: "CycleTable", column: str, key: str) -> None:
     """The column ``column`` of ``table`` (raises :class:`TableError` naming ``key`` when it is absent)."""
     data = table.stiffness if column == STIFFNESS_COLUMN else table.te
     if data is None:
@@ -197,7 +199,7 @@ def require(table, column, key):
 # --- the stiffness ----------------------------------------------------------------------------------------------
 
 
-def detect_jumps(phase, k):
+def detect_jumps(phase: np.ndarray, k: np.ndarray) -> np.ndarray:
     """Phases of the jumps of a sampled periodic curve: steps over JUMP_FACTOR times the median step.
 
     The step between the last row and the first (across the end of the cycle) counts too; a jump is put
@@ -223,7 +225,8 @@ def _unwrap(phi, start):
     return np.where(phi >= start, phi, phi + 1.0)
 
 
-def fit_pieces(table, values, jumps, max_degree):
+def fit_pieces(table: "CycleTable", values: np.ndarray, jumps: np.ndarray,
+               max_degree: int) -> tuple[list[tuple[float, float, np.ndarray]], float]:
     """Least-squares Chebyshev series of each smooth piece between the jumps.
 
     Returns a list of (start, end, coefficients) and the largest |fit − row| over the rows.
@@ -245,7 +248,8 @@ def fit_pieces(table, values, jumps, max_degree):
     return out, worst
 
 
-def table_mesh_tables(gear, table, jumps, *, normalise=True):
+def table_mesh_tables(gear: Any, table: "CycleTable", jumps: str | Sequence[float], *,
+                      normalise: bool = True) -> MeshTables:
     """MeshTables of a tabulated stiffness: one lumped contact, both sides, jumps kept (module description).
 
     Parameters
@@ -316,7 +320,7 @@ class TeSeries:
     amplitude: float         # largest |e − a0| of the fit over the cycle
 
 
-def te_series(table, harmonics):
+def te_series(table: "CycleTable", harmonics: int) -> "TeSeries":
     """Least-squares Fourier series of ``harmonics`` harmonics of the TE column (module description)."""
     e = require(table, TE_COLUMN, "transmission_error")
     rows = e.size

@@ -25,14 +25,17 @@ Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, Eqs. 13, 28-36, 45 and Appe
 import math
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 DRIVE, BACK = 0, 1  # contact sides, the index used by every table
 PINION, GEAR = 0, 1  # member index of the (2, ...) arrays
 _MM = 1e-3  # metres per millimetre
 
 
-def involute(a):
+def involute(a: ArrayLike) -> np.ndarray:
     """inv(a) = tan(a) - a."""
     return np.tan(a) - a
 
@@ -88,18 +91,14 @@ class PairGeometry:
     poisson_ratio: float
 
     @property
-    def slices(self):
+    def slices(self) -> int:
         return self.cone_distance_mm.size
 
     @property
-    def double_zone_fraction(self):
+    def double_zone_fraction(self) -> float:
         return self.contact_ratio - 1.0
 
-    @property
-    def single_zone_fraction(self):
-        return 2.0 - self.contact_ratio
-
-    def pitch_phase(self, side):
+    def pitch_phase(self, side: int) -> float:
         """Phase in [0, 1) at which a pair crosses the pitch point on ``side``; nan if never."""
         u = self.pitch_u if side == DRIVE else self.contact_ratio - self.pitch_u
         return float(u % 1.0) if 0.0 < u < self.contact_ratio else float("nan")
@@ -108,7 +107,7 @@ class PairGeometry:
 # --- construction ---------------------------------------------------------------------------
 
 
-def pitch_angles(teeth, shaft_angle):
+def pitch_angles(teeth: ArrayLike, shaft_angle: float) -> np.ndarray:
     """Pitch cone angles: tan(delta_p) = sin(Sigma) / (z_g/z_p + cos(Sigma))."""
     zp, zg = teeth
     dp = np.arctan2(np.sin(shaft_angle), zg / zp + np.cos(shaft_angle))
@@ -146,7 +145,8 @@ def _tooth_angle(z, x, alpha):
     return np.pi / (2 * z) + involute(alpha) + 2.0 * x * np.tan(alpha) / z
 
 
-def blank_inertia(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
+def blank_inertia(pitch_angle: ArrayLike, outer_cone_distance_mm: float, face_width_mm: float,
+                  density: float) -> np.ndarray:
     """Mass moment of inertia (kg m^2) of a solid conical frustum bounded by the pitch cone.
 
     The frustum spans cone distances ``R_e - b .. R_e``; its radius is ``R sin(delta)`` and its
@@ -158,7 +158,8 @@ def blank_inertia(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
     return np.pi * density * np.cos(d) * np.sin(d) ** 4 * (re**5 - ri**5) / 10.0
 
 
-def blank_mass(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
+def blank_mass(pitch_angle: ArrayLike, outer_cone_distance_mm: float, face_width_mm: float,
+               density: float) -> np.ndarray:
     """Mass (kg) of the solid conical frustum of :func:`blank_inertia`.
 
     Radius ``R sin(delta)`` over the axial length ``b cos(delta)``:
@@ -170,7 +171,7 @@ def blank_mass(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
     return np.pi * density * np.cos(d) * np.sin(d) ** 2 * (re**3 - ri**3) / 3.0
 
 
-def pair_geometry(gear):
+def pair_geometry(gear: Any) -> PairGeometry:
     """Slices of virtual spur gears of a straight bevel pair.
 
     Parameters
@@ -206,9 +207,10 @@ def pair_geometry(gear):
     )
 
 
-def spur_geometry(teeth, module_mm, pressure_angle_deg, face_width_mm, *, profile_shift=(0.0, 0.0),
-                  addendum_coefficient=1.0, clearance_coefficient=0.25, bore_ratio=2.0, root_flank=False,
-                  youngs_modulus_GPa=206.0, poisson_ratio=0.3):
+def spur_geometry(teeth: tuple[int, int], module_mm: float, pressure_angle_deg: float, face_width_mm: float, *,
+                  profile_shift: tuple[float, float] = (0.0, 0.0), addendum_coefficient: float = 1.0,
+                  clearance_coefficient: float = 0.25, bore_ratio: float = 2.0, root_flank: bool = False,
+                  youngs_modulus_GPa: float = 206.0, poisson_ratio: float = 0.3) -> PairGeometry:
     """A spur gear pair as one slice, for checking the stiffness code against spur results."""
     teeth = np.asarray(teeth, float)
     mo = np.array([float(module_mm)])
@@ -324,7 +326,8 @@ def _plain_inverse_involute(v):
 # --- contact kinematics along the mesh cycle ------------------------------------------------
 
 
-def pair_positions(geom, side, phi, state_phi=None):
+def pair_positions(geom: PairGeometry, side: int, phi: ArrayLike,
+                   state_phi: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Drive-equivalent path positions of the two pairs and whether each is in contact.
 
     Parameters
@@ -351,7 +354,7 @@ def pair_positions(geom, side, phi, state_phi=None):
     return u, contact
 
 
-def contact_kinematics(geom, u):
+def contact_kinematics(geom: PairGeometry, u: ArrayLike) -> dict[str, np.ndarray]:
     """Distances, radii, pressure angles and sliding sign at drive-equivalent positions ``u``.
 
     With ``p_b`` the slice base pitch (Eqs. 34-36, 28-30, 32-33; lengths in mm):

@@ -12,6 +12,7 @@ from typing import ClassVar
 
 import numpy as np
 from numpy.polynomial import chebyshev
+from numpy.typing import ArrayLike
 
 QUANTITIES = ("k", "r_x", "r_y", "r_z", "h", "L1", "L2", "k1", "k2")  # coef axis 2; dynamics read the first 5
 
@@ -58,17 +59,13 @@ class MeshTables:
     fit_residual: float = float("nan")
     jumps: tuple = ()
 
-    @property
-    def degree(self):
-        return self.coef.shape[-1] - 1
-
-    def segment(self, phi):
+    def segment(self, phi: ArrayLike) -> np.ndarray:
         """Index of the segment holding each phase (phases are taken modulo 1; 1.0 stays 1.0)."""
         phi = np.asarray(phi, float)
         bp = self.breakpoints
         return np.clip(np.searchsorted(bp, phi, side="right") - 1, 0, bp.size - 2)
 
-    def evaluate(self, side, phi):
+    def evaluate(self, side: int, phi: ArrayLike) -> dict[str, np.ndarray]:
         """Evaluate every quantity at phases ``phi`` on ``side``: dict of arrays shaped like phi."""
         phi = np.asarray(phi, float)
         flat = phi.ravel()

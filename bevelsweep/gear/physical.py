@@ -42,7 +42,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -73,19 +73,19 @@ class Scales:
     pinion_teeth: int
 
     @property
-    def force_N(self):
+    def force_N(self) -> float:
         """The force unit m_e b ω_n² (= k_av b): F_m = 1 is this many newtons."""
         return self.equivalent_mass_kg * self.length_m * self.omega_n ** 2
 
     @property
-    def natural_frequency_Hz(self):
+    def natural_frequency_Hz(self) -> float:
         return self.omega_n / (2.0 * math.pi)
 
-    def mesh_frequency_Hz(self, omega):
+    def mesh_frequency_Hz(self, omega: float) -> float:
         """f_h = ω ω_n / 2π of the dimensionless mesh frequency ``omega``."""
         return omega * self.omega_n / (2.0 * math.pi)
 
-    def speed_rpm(self, omega):
+    def speed_rpm(self, omega: float) -> float:
         """The pinion speed of the dimensionless mesh frequency ``omega``: n_p = 60 ω ω_n / (2π z_p)."""
         return omega * self.omega_n / (RPM * self.pinion_teeth)
 
@@ -94,7 +94,7 @@ class Scales:
 SCALE_KEYS = ("length_scale_um", "mesh_stiffness_N_per_m")
 
 
-def mean_stiffness(cfg) -> tuple[float, str]:
+def mean_stiffness(cfg: Any) -> tuple[float, str]:
     """(k_av in N/m, where it comes from) for the model of ``cfg``."""
     stiffness = cfg.model.stiffness
     if stiffness in ("micro-element", "table"):
@@ -105,7 +105,7 @@ def mean_stiffness(cfg) -> tuple[float, str]:
     return tables_for_key(micro_element_key(cfg)).k_mean_N_per_m, "micro-element mean of [gear]"
 
 
-def scales(cfg) -> Scales:
+def scales(cfg: Any) -> Scales:
     """The :class:`Scales` of ``cfg`` (cached by what they depend on)."""
     k_av, k_source = mean_stiffness(cfg)
     ph = cfg.physical
@@ -206,7 +206,7 @@ def physical_values(parameters: Mapping[str, float | tuple[float, ...]],
     }
 
 
-def given_inputs(physical) -> dict[str, float | tuple[float, ...]]:
+def given_inputs(physical: Any) -> dict[str, float | tuple[float, ...]]:
     """{[physical] key: value} of the keys a ``[physical]`` section gives (those not None)."""
     return {key: getattr(physical, key) for key in physical.given()}
 
@@ -233,7 +233,7 @@ def _resolved_parameters(cfg, _table_stamp):
     return dataclasses.replace(cfg.parameters, **values)
 
 
-def te_coefficients(cfg) -> np.ndarray:
+def te_coefficients(cfg: Any) -> np.ndarray:
     """(N, 2) array of the dimensionless harmonics (a_n / b, b_n / b) of a tabulated TE; empty without one."""
     if cfg.model.transmission_error != "table":
         return np.zeros((0, 2))
@@ -267,7 +267,7 @@ def _plain(v):
     return float(v)
 
 
-def units_report(cfg) -> dict:
+def units_report(cfg: Any) -> dict:
     """The conversion table of ``cfg`` as a JSON-ready dict (``bevelsweep units``).
 
     ``scales``: the derived quantities; ``quantities``: per dynamics input its physical value, the
@@ -313,7 +313,7 @@ def units_report(cfg) -> dict:
     return out
 
 
-def mesh_reading(cfg) -> dict:
+def mesh_reading(cfg: Any) -> dict:
     """What the stiffness model of ``cfg`` assumes about load sharing and friction, and its table fit."""
     m = cfg.model
     out = {"stiffness": m.stiffness, "transmission_error": m.transmission_error}

@@ -15,18 +15,21 @@ import hashlib
 import os
 import pickle
 import tempfile
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
 from ..version import __version__
 
+T = TypeVar("T")  # what a cache entry holds
 KEEP = 256  # table files kept; a sweep of a friction coefficient makes one per point
 _SOURCES = Path(__file__).resolve().parent
 
 
-def cache_folder():
+def cache_folder() -> Path | None:
     """The folder of the table files, or None when the cache is off."""
     root = os.environ.get("BEVELSWEEP_CACHE_DIR")
     if root is None:
@@ -44,7 +47,7 @@ def _source_digest():
     return h.hexdigest()
 
 
-def table_key(*inputs):
+def table_key(*inputs: object) -> str:
     """The digest naming the table file of ``inputs`` (reprs of the gear config and the friction settings)."""
     h = hashlib.sha256()
     for part in (__version__, np.__version__, _source_digest(), *map(repr, inputs)):
@@ -53,7 +56,7 @@ def table_key(*inputs):
     return h.hexdigest()[:32]
 
 
-def cached(build, kind, *inputs):
+def cached(build: Callable[[], T], kind: type, *inputs: object) -> T:
     """``build()``, or the object kept for ``inputs`` by an earlier call (a ``kind`` instance)."""
     folder = cache_folder()
     if folder is None:

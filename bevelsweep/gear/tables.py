@@ -27,11 +27,13 @@ of contact has ``L_i = 0``.  ``k_av`` is the mean of the drive-side stiffness ov
 """
 
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import chebyshev
+from numpy.typing import ArrayLike
 
-from .geometry import BACK, DRIVE, GEAR, contact_kinematics, pair_geometry, pair_positions, pitch_angles
+from .geometry import BACK, DRIVE, GEAR, PairGeometry, contact_kinematics, pair_geometry, pair_positions, pitch_angles
 from .loadshare import face_load, load_shares
 from .meshtables import QUANTITIES, MeshTables, chebyshev_fit, chebyshev_points, segment_means
 from .stiffness import QUADRATURE_POINTS, component_summary, mesh_stiffness
@@ -43,7 +45,7 @@ _SUMMARY_POINTS = 400  # uniform phases for the stiffness-component summary
 # --- exact phase functions ------------------------------------------------------------------
 
 
-def friction_sign_factors(side, reading):
+def friction_sign_factors(side: int, reading: str) -> tuple[float, float]:
     """Signs (radial, tangential) of the friction terms of r_x, r_y and of r_z, h on ``side``.
 
     ``"consistent"``: the friction force is perpendicular to the normal force and opposes the
@@ -57,7 +59,8 @@ def friction_sign_factors(side, reading):
     raise ValueError(f"unknown friction_signs reading {reading!r}")
 
 
-def mesh_state(geom, side, phi, *, mu, quadrature_points=QUADRATURE_POINTS, state_phi=None, signs="consistent"):
+def mesh_state(geom: PairGeometry, side: int, phi: ArrayLike, *, mu: float, quadrature_points: int = QUADRATURE_POINTS,
+               state_phi: ArrayLike | None = None, signs: str = "consistent") -> dict[str, np.ndarray]:
     """The quantities of :data:`QUANTITIES` at phases ``phi``, with k, k1, k2 in N/m.
 
     ``state_phi`` decides the discrete state (pairs in contact, sliding sign); the table builder
@@ -87,7 +90,7 @@ def mesh_state(geom, side, phi, *, mu, quadrature_points=QUADRATURE_POINTS, stat
     }
 
 
-def table_breakpoints(geom, mu=(0.0, 0.0)):
+def table_breakpoints(geom: PairGeometry, mu: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
     """Union over both sides of the jump phases: 0, eps - 1, 1 and the pitch-point crossings."""
     points = [0.0, geom.contact_ratio - 1.0, 1.0]
     for side in (DRIVE, BACK):
@@ -102,7 +105,8 @@ def table_breakpoints(geom, mu=(0.0, 0.0)):
     return np.array(out)
 
 
-def build_tables(gear, *, mu_d, mu_k, friction=True, friction_signs="consistent"):
+def build_tables(gear: Any, *, mu_d: float, mu_k: float, friction: bool = True,
+                 friction_signs: str = "consistent") -> MeshTables:
     """Tabulate the mesh quantities of both contact sides once for a gear pair.
 
     Parameters
@@ -154,7 +158,7 @@ def build_tables(gear, *, mu_d, mu_k, friction=True, friction_signs="consistent"
     )
 
 
-def lumped_tables(gear):
+def lumped_tables(gear: Any) -> MeshTables:
     """Constant-stiffness lumped contact: k = 1, h = 1, r = (sin a cos d_g, sin a sin d_g, cos a).
 
     One segment [0, 1]; L1 = 1, L2 = 0, k1 = 1, k2 = 0 on both sides.  Used to check the dynamics
@@ -175,7 +179,7 @@ def lumped_tables(gear):
     )
 
 
-def pair_loads(tables, t, contact, omega):
+def pair_loads(tables: MeshTables, t: ArrayLike, contact: ArrayLike, omega: float) -> list[np.ndarray]:
     """Load shares (L1, L2) of the entering and leaving pair at times ``t``.
 
     Read from the tables at the mesh phase φ = ωt/2π mod 1, on the back side (1) in back-side
@@ -207,12 +211,12 @@ def _model_tables_cached(gear, stiffness, mu_d, mu_k, friction, friction_signs, 
     return lumped_tables(gear)
 
 
-def model_key(cfg) -> tuple:
+def model_key(cfg: Any) -> tuple:
     """What the mesh tables of a config depend on (hashable): gear, stiffness model, friction, the table file."""
     return _mesh_key(cfg, cfg.model.stiffness)
 
 
-def micro_element_key(cfg) -> tuple:
+def micro_element_key(cfg: Any) -> tuple:
     """The :func:`model_key` of the micro-element tables of the pair and friction of ``cfg``, whatever its
     stiffness model: the mean stiffness that scales a lumped model without a given one comes from them."""
     return _mesh_key(cfg, "micro-element")
@@ -233,12 +237,6 @@ def _mesh_key(cfg, stiffness):
     return cfg.gear, stiffness, par.mu_d, par.mu_k, model.friction, model.friction_signs, table
 
 
-def tables_for_key(key):
+def tables_for_key(key: tuple) -> MeshTables:
     """The master mesh tables for a :func:`model_key` (built once per key and cached)."""
     return _model_tables_cached(*key)
-
-
-def model_mesh_tables(cfg):
-    """The master mesh tables of the model of ``cfg``: micro-element, lumped (constant, harmonic) or a user table."""
-    return tables_for_key(model_key(cfg))
-

@@ -322,7 +322,6 @@ def _limits(ax, stem, style):
 
 
 LENGTH_PANELS = ("phase", "poincare", "history", "spectrum")  # drawn in µm for a file in physical units
-FORCE_PANELS = ("force", "pair_forces")                      # in N for a file in physical units
 
 
 def _newtons(axes):
