@@ -8,10 +8,9 @@ that links it, so a deep chain of compiled functions costs compile time at every
 ``leaf`` compiles a function that allocates nothing: it is compiled without numba's reference
 counting (``_nrt=False``), so calling it costs no atomic increments and decrements of its array
 arguments (about 10 ns each; the vector field takes seven arrays and is called millions of times).
-``driver`` compiles the functions that allocate their work arrays.  Both are cached on disk and
-never use ``fastmath``, so results are bit-identical whatever the process, and both release the
-GIL (``nogil``), so that the threads of one process (a dask worker with several threads) integrate
-points in parallel.
+It is cached on disk and never uses ``fastmath``, so results are bit-identical whatever the process,
+and it releases the GIL (``nogil``), so that the threads of one process (a dask worker with several
+threads) integrate points in parallel.
 
 numba keys a cached function on its own source file only: an edit of a function it calls in
 another file, or of the options here, goes unseen, and the cache would go on serving the old code.
@@ -28,7 +27,6 @@ from pathlib import Path
 from numba import njit
 
 leaf = njit(cache=True, nogil=True, _nrt=False)
-driver = njit(cache=True, nogil=True)
 piece = njit(inline="always", nogil=True)
 
 STAMP = "bevelsweep-kernels.sha256"  # the digest of the kernel sources the cache was written from
