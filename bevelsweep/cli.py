@@ -25,6 +25,7 @@ import click
 from bevelsweep import __version__
 from bevelsweep.__main__ import POOLED
 from bevelsweep.commands import basins, continuation, export, info, mesh, orbit, plot, run, units
+from bevelsweep.commands import init as init_command
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.run import NOTHING_YET
 from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
@@ -96,11 +97,12 @@ def _debug_option():
 def main():
     """Multi-state meshing dynamics of straight bevel gear drives (Gou, Li & Zhu, MMT 171 (2022) 104779).
 
-    Every command takes an optional CONFIG file (TOML; configs/default.toml documents every key; without one the
-    defaults apply) and any number of --set section.key=value overrides.
+    Every command takes an optional CONFIG file (TOML; `bevelsweep init -o FILE` writes one with every key, its
+    meaning and its default; without one the defaults apply) and any number of --set section.key=value overrides.
     """
 
 
 for _module in (mesh, orbit, run, basins, continuation, plot, info, export, units):
     _module.command.params.append(_debug_option())  # --debug after the command's name too
     main.add_command(_module.command)
+main.add_command(init_command.command)

@@ -40,7 +40,7 @@ def rows(text):
 def main():
     print("| key | default | meaning [unit] (allowed) |")
     print("|---|---|---|")
-    for section, key, value, comment in rows((ROOT / "configs/default.toml").read_text()):
+    for section, key, value, comment in rows((ROOT / "bevelsweep/configs/default.toml").read_text()):
         comment = comment.replace("|", "\\|").strip()
         shown = f"{value.split(', e.g. ')[0]}, e.g. `{value.split(', e.g. ')[1]}`" if value.startswith("not set") else f"`{value}`"
         print(f"| `{section}.{key}` | {shown} | {comment} |")

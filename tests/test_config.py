@@ -11,9 +11,10 @@ from bevelsweep.config import (
     DEFAULTS_SOURCE, SECTIONS, STATE_NAMES, SWEEPABLE, Config, GearConfig, SweepConfig, load_config, loads_config,
     parse_override,
 )
+from bevelsweep.config.examples import example_names, examples_folder
 from bevelsweep.errors import ConfigError
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+CONFIGS = Path(str(examples_folder()))  # the package data: what an installed bevelsweep ships
 PHYSICAL_KEYS = ("speed_rpm", "torque_Nm", "backlash_um", "length_scale_um", "te_amplitude_um", "bearing_clearance_um",
                  "mesh_damping_N_s_per_m", "mesh_stiffness_N_per_m", "pinion_bearing_stiffness_N_per_m",
                  "gear_bearing_stiffness_N_per_m", "pinion_bearing_damping_N_s_per_m",
@@ -343,3 +344,65 @@ def test_plane_configs(name, outer, lo, hi):
     assert (cfg.sweep.parameter, cfg.sweep.start, cfg.sweep.stop, cfg.sweep.points) == ("omega", 0.5, 3.0, 100)
     assert (cfg.plane.parameter, cfg.plane.start, cfg.plane.stop, cfg.plane.points) == (outer, lo, hi, 100)
     assert cfg.sweep.chunks == 1 and cfg.integration.transient_mode == "converged"
+
+
+# --- the shipped examples and ``bevelsweep init`` ------------------------------------------------------------------
+
+
+def test_the_checkouts_configs_folder_is_the_package_data():
+    """configs/ of a checkout links to the package's folder: one copy of each file, nothing to drift apart."""
+    root = Path(__file__).resolve().parents[1] / "configs"
+    assert root.resolve() == CONFIGS.resolve()
+    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == sorted(example_names()) and "default" in example_names()
+
+
+def test_init_writes_the_commented_defaults(tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / "start.toml"
+    done = CliRunner().invoke(main, ["init", "-o", str(path)])
+    assert done.exit_code == 0, done.output
+    assert load_config(path) == load_config(None) and load_config(path).source == str(path)
+    assert sum(line.lstrip().startswith("#") for line in path.read_text().splitlines()) > 100  # the comments too
+
+
+@pytest.mark.parametrize("name", example_names())
+def test_init_writes_every_example_as_shipped(name, tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / f"{name}.toml"
+    done = CliRunner().invoke(main, ["init", name, "-o", str(path)])
+    assert done.exit_code == 0, done.output
+    assert path.read_bytes() == (CONFIGS / f"{name}.toml").read_bytes()
+    assert load_config(path) == load_config(CONFIGS / f"{name}.toml")
+
+
+def test_init_refuses_to_overwrite(tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / "mine.toml"
+    path.write_text("[sweep]\npoints = 3\n")
+    done = CliRunner().invoke(main, ["init", "omega", "-o", str(path)])
+    assert done.exit_code == 2 and done.output == f"Error: {path} exists; give --overwrite to replace it\n"
+    assert path.read_text() == "[sweep]\npoints = 3\n"
+    done = CliRunner().invoke(main, ["init", "omega", "-o", str(path), "--overwrite"])
+    assert done.exit_code == 0 and load_config(path).sweep.parameter == "omega" and load_config(path).sweep.points > 3
+
+
+def test_init_lists_the_examples_and_names_an_unknown_one():
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    listed = CliRunner().invoke(main, ["init", "--list"])
+    assert listed.exit_code == 0 and [line.split()[0] for line in listed.output.splitlines()] == example_names()
+    done = CliRunner().invoke(main, ["init", "omgea"])
+    assert done.exit_code == 2 and done.output == ("Error: 'omgea' is not a shipped example config (did you mean "
+                                                   "'omega'? bevelsweep init --list names them)\n")
+
