@@ -406,3 +406,68 @@ def test_init_lists_the_examples_and_names_an_unknown_one():
     assert done.exit_code == 2 and done.output == ("Error: 'omgea' is not a shipped example config (did you mean "
                                                    "'omega'? bevelsweep init --list names them)\n")
 
+
+# --- keys that the chosen modes leave unused ------------------------------------------------------------------------
+
+
+def test_a_key_the_mode_ignores_gets_one_note_when_set(write_config):
+    from bevelsweep.config import ignored_notes
+
+    path = write_config("[integration]\ntransient_periods = 800\nsettle_cycles = 4\n")
+    sets = ["model.te_harmonics=4", "integration.transient_periods=900"]
+    notes = ignored_notes(load_config(path, sets), path, sets)
+    assert notes == [  # the override's value, once; settle_cycles is read in the converged mode
+        '[integration] transient_periods = 900 is ignored with [integration] transient_mode = "converged" (the '
+        "transient runs until the orbit settles)",
+        '[model] te_harmonics = 4 is ignored with [model] transmission_error = "harmonic" (it is the tabulated '
+        "error's)",
+    ]
+    fixed = ["integration.transient_mode=fixed", "integration.settle_cycles=4", "integration.transient_periods=9"]
+    assert [n.split(" is ")[0] for n in ignored_notes(load_config(None, fixed), None, fixed)] == [
+        "[integration] settle_cycles = 4"]
+    assert ignored_notes(load_config(None), None) == []  # nothing set, nothing to say
+
+
+def _another(value):
+    """A valid value other than ``value`` for the keys of :func:`unused_keys`."""
+    if isinstance(value, str):
+        return {"detect": [0.25], "consistent": "as-printed"}.get(value, "consistent")
+    if isinstance(value, int):
+        return value + 3
+    return value * 1.5 if value else 0.25
+
+
+def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for():
+    """The oracle of the notes: changing a key that a mode leaves unused leaves a point of that mode bit for bit as
+    it was (its transient, its record, its label and exponent), and the transient a sweep gives its chunks."""
+    import dataclasses
+
+    from bevelsweep.analysis.point import simulate_point
+    from bevelsweep.config import unused_keys
+    from bevelsweep.sweeps.continuation import _transient
+
+    from helpers import _equal
+
+    short = ["integration.transient_periods=6", "integration.record_periods=6", "integration.max_transient_periods=30",
+             "integration.unsettled_record_periods=6", "integration.settled_record_periods=6",
+             "integration.settle_min_periods=4", "sweep.points=4", "lyapunov.method=two-trajectory"]
+    modes = [[], ["integration.transient_mode=fixed"], ["integration.transient_mode=fixed", "sweep.continuation=false"],
+             ["model.stiffness=harmonic", "model.friction=false", "model.stiffness_amplitude=0.1"]]
+    checked = set()
+    for sets in modes:
+        base = load_config(None, short + sets)
+        before = simulate_point(base)
+        for full in unused_keys(base):
+            section, _, key = full.partition(".")
+            value = getattr(getattr(base, section), key)
+            other = _another(value)
+            changed = load_config(None, short + sets + [f"{full}={other!r}".replace("'", '"')])
+            assert getattr(getattr(changed, section), key) != value, full
+            assert _transient(changed, None) == _transient(base, None), (sets, full)
+            after = simulate_point(changed)
+            differ = [f.name for f in dataclasses.fields(before) if f.name != "wall_time"
+                      and not _equal(getattr(before, f.name), getattr(after, f.name))]
+            assert not differ, (sets, full, differ)
+            checked.add(full)
+    assert {"integration.transient_periods", "integration.settle_tolerance", "sweep.chunk_transient_periods",
+            "model.table_jumps", "model.te_harmonics", "model.friction_signs"} <= checked

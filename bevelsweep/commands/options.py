@@ -56,12 +56,14 @@ def config_options(command):
 
 def load(config, overrides):
     """The checked config of a command (file, then ``--set``), with a note on stderr for each bearing triple
-    given as one number (it sets all three directions)."""
-    from ..config import broadcast_keys, load_config
+    given as one number (it sets all three directions) and for each key set that its modes leave unused."""
+    from ..config import broadcast_keys, ignored_notes, load_config
 
     cfg = load_config(config, overrides)
     for key, value in broadcast_keys(config, overrides):
         echo_err(f"note: {key} = {value} sets all three directions (x, y, z)")
+    for line in ignored_notes(cfg, config, overrides):
+        echo_err(f"note: {line}")
     return cfg
 
 

@@ -87,7 +87,7 @@ def ignored_notes(cfg: Config, path: str | Path | None, overrides: Sequence[str]
     for full, why in unused_keys(cfg).items():
         section, _, key = full.partition(".")
         if key in table.get(section, {}):
-            notes.append(f"[{section}] {key} = {toml_value(table[section][key])} is not used {why}")
+            notes.append(f"[{section}] {key} = {toml_value(table[section][key])} is ignored {why}")
     return notes
 
 
