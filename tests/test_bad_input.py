@@ -20,7 +20,7 @@ from helpers import BATTERY, FAST, TINY, TORSIONAL, bevelsweep, tiny
 SWEEP = [arg for s in (*FAST, *TORSIONAL, *TINY) for arg in ("--set", s)]  # a tiny sweep, seconds to run
 CONTACT_4 = ["--set", "gear.teeth=[40,60]", "--set", "gear.pressure_angle_deg=10",
              "--set", "gear.addendum_coefficient=1.5"]  # the pair: contact ratio 3.757
-SELF_TOML = "[sweep]\npoints = 3\nchunks = 1\n[integration]\ntransient_periods = 5\nrecord_periods = 5\n"
+SELF_TOML = "[sweep]\npoints = 3\nchunks = 1\n[integration]\ntransient_mode = \"fixed\"\ntransient_periods = 5\nrecord_periods = 5\n"
 
 
 @dataclass
