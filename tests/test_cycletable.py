@@ -11,7 +11,8 @@ import pytest
 from bevelsweep.analysis.point import mesh_tables, simulate_point
 from bevelsweep.dynamics.kernel_tables import KernelTables
 from bevelsweep.gear.cycletable import TableError, detect_jumps, read_cycle_table, te_series
-from bevelsweep.gear.tables import QUANTITIES, build_tables
+from bevelsweep.gear.meshtables import QUANTITIES
+from bevelsweep.gear.tables import build_tables
 
 from helpers import bevelsweep, cfg_of
 from reference_model import ReferenceModel

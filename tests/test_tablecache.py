@@ -2,10 +2,10 @@
 
 import dataclasses
 import numpy as np
-import pytest
 
 from bevelsweep.config import load_config
 from bevelsweep.gear import tables as T
+from bevelsweep.gear.meshtables import MeshTables
 from bevelsweep.gear.tablecache import cached, table_key
 
 
@@ -57,13 +57,13 @@ def test_a_damaged_file_is_built_again(tmp_path, monkeypatch):
         calls.append(1)
         return T.lumped_tables(load_config(None).gear)
 
-    first = cached(build, T.MeshTables, "pair")
+    first = cached(build, MeshTables, "pair")
     (path,) = (tmp_path / "tables").glob("*.pickle")
     path.write_bytes(path.read_bytes()[:40])  # truncated, as by a full disk
-    again = cached(build, T.MeshTables, "pair")
+    again = cached(build, MeshTables, "pair")
     assert len(calls) == 2
     _same(first, again)
-    assert cached(build, T.MeshTables, "pair") is not None and len(calls) == 2  # the rewritten file is read
+    assert cached(build, MeshTables, "pair") is not None and len(calls) == 2  # the rewritten file is read
     assert not list((tmp_path / "tables").glob(".tables-*"))  # no temporary file left
 
 
@@ -75,9 +75,9 @@ def test_off_or_unwritable_the_tables_are_built(tmp_path, monkeypatch):
         return T.lumped_tables(load_config(None).gear)
 
     monkeypatch.setenv("BEVELSWEEP_CACHE_DIR", "")
-    assert cached(build, T.MeshTables, "x") is not None
+    assert cached(build, MeshTables, "x") is not None
     blocked = tmp_path / "a file"
     blocked.write_text("not a folder")  # the cache folder cannot be made, whoever runs this
     monkeypatch.setenv("BEVELSWEEP_CACHE_DIR", str(blocked))
-    assert cached(build, T.MeshTables, "x") is not None
+    assert cached(build, MeshTables, "x") is not None
     assert len(built) == 2 and blocked.read_text() == "not a folder"

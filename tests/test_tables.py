@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from bevelsweep.gear.geometry import BACK, DRIVE, contact_kinematics, pair_geometry, pair_positions
-from bevelsweep.gear.tables import QUANTITIES, build_tables, lumped_tables, mesh_state
+from bevelsweep.gear.meshtables import QUANTITIES
+from bevelsweep.gear.tables import build_tables, lumped_tables, mesh_state
 from helpers import gear
 
 MU = 0.05
