@@ -437,22 +437,32 @@ def _another(value):
     return value * 1.5 if value else 0.25
 
 
-def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for():
+def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for(tmp_path):
     """The oracle of the notes: changing a key that a mode leaves unused leaves a point of that mode bit for bit as
-    it was (its transient, its record, its label and exponent), and the transient a sweep gives its chunks."""
+    it was (its transient, its record, its label and exponent), and a sweep's file too (the chunks' first points)."""
     import dataclasses
 
-    from bevelsweep.analysis.point import simulate_point
-    from bevelsweep.config import unused_keys
-    from bevelsweep.sweeps.continuation import _transient
+    from click.testing import CliRunner
 
-    from helpers import _equal
+    from bevelsweep.analysis.point import simulate_point
+    from bevelsweep.cli import main
+    from bevelsweep.config import unused_keys
+
+    from helpers import _equal, h5_content
 
     short = ["integration.transient_periods=6", "integration.record_periods=6", "integration.max_transient_periods=30",
              "integration.unsettled_record_periods=6", "integration.settled_record_periods=6",
-             "integration.settle_min_periods=4", "sweep.points=4", "lyapunov.method=two-trajectory"]
+             "integration.settle_min_periods=4", "sweep.points=4", "sweep.chunks=2", "lyapunov.method=two-trajectory"]
     modes = [[], ["integration.transient_mode=fixed"], ["integration.transient_mode=fixed", "sweep.continuation=false"],
              ["model.stiffness=harmonic", "model.friction=false", "model.stiffness_amplitude=0.1"]]
+
+    def sweep(sets, name):
+        path = tmp_path / name
+        args = [a for s in sets for a in ("--set", s)]
+        done = CliRunner().invoke(main, ["run", *args, "-o", str(path), "-j", "1", "--overwrite", "--no-progress"])
+        assert done.exit_code == 0, done.output
+        return {k: v for k, v in h5_content(path).items() if isinstance(v, tuple)}  # the datasets
+
     checked = set()
     for sets in modes:
         base = load_config(None, short + sets)
@@ -460,14 +470,16 @@ def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for():
         for full in unused_keys(base):
             section, _, key = full.partition(".")
             value = getattr(getattr(base, section), key)
-            other = _another(value)
-            changed = load_config(None, short + sets + [f"{full}={other!r}".replace("'", '"')])
+            other = [f"{full}={_another(value)!r}".replace("'", '"')]
+            changed = load_config(None, short + sets + other)
             assert getattr(getattr(changed, section), key) != value, full
-            assert _transient(changed, None) == _transient(base, None), (sets, full)
             after = simulate_point(changed)
             differ = [f.name for f in dataclasses.fields(before) if f.name != "wall_time"
                       and not _equal(getattr(before, f.name), getattr(after, f.name))]
             assert not differ, (sets, full, differ)
+            if section == "sweep":
+                a, b = sweep(short + sets, "a.h5"), sweep(short + sets + other, "b.h5")
+                assert a.keys() == b.keys() and not [k for k in a if not _equal(a[k], b[k])], (sets, full)
             checked.add(full)
     assert {"integration.transient_periods", "integration.settle_tolerance", "sweep.chunk_transient_periods",
             "model.table_jumps", "model.te_harmonics", "model.friction_signs"} <= checked
