@@ -483,3 +483,16 @@ def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for(tmp_path
             checked.add(full)
     assert {"integration.transient_periods", "integration.settle_tolerance", "sweep.chunk_transient_periods",
             "model.table_jumps", "model.te_harmonics", "model.friction_signs"} <= checked
+
+
+def test_every_name_of_the_single_module_config_is_still_importable():
+    """config.py became a package; what other modules and users imported from it stays where it was."""
+    import bevelsweep.config as config
+
+    names = ("BasinsConfig Config ConfigError ContinuationConfig DEFAULTS_SOURCE GearConfig InitialConfig "
+             "IntegrationConfig LabelConfig LyapunovConfig MAX_GRID_POINTS MAX_POINTS MISSING ModelConfig NO_PLANE "
+             "OVERRIDE_SOURCE OutputConfig PHYSICAL_PARAMETERS PHYSICAL_SWEEPABLE ParametersConfig PhysicalConfig "
+             "PlaneConfig SECTIONS STATE_NAMES SWEEPABLE SWEEP_CHOICES SweepConfig broadcast_keys dimensionless_axis "
+             "load_config loads_config mapped_parameters parse_override set_elsewhere").split()
+    assert [name for name in names if not hasattr(config, name)] == []
+    assert set(names) <= set(config.__all__)

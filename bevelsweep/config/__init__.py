@@ -1,10 +1,10 @@
 """Run configuration: TOML files read into frozen, validated dataclasses.
 
-Three modules: :mod:`.checks`, the validation framework (one check object per kind of value);
-:mod:`.schema`, one dataclass per TOML section (:class:`GearConfig` for ``[gear]``, ...) gathered in
-:class:`Config`; :mod:`.loader`, the TOML reader and the ``--set`` overrides.  Every name of the three
-that the rest of the package and its users import is importable from here.  ``bevelsweep init``
-writes the commented default config, which documents every key.
+:mod:`.checks` is the validation framework (one check object per kind of value); :mod:`.schema`, one
+dataclass per TOML section (:class:`GearConfig` for ``[gear]``, ...) gathered in :class:`Config`;
+:mod:`.loader`, the TOML reader and the ``--set`` overrides; :mod:`.examples`, the example configs
+shipped as package data (``bevelsweep init`` writes them; ``default`` documents every key).  Every
+name that the rest of the package and its users import is importable from here.
 
 Nothing here imports numpy at import time, so that the command line starts fast; the [gear] checks
 import :mod:`bevelsweep.gear.geometry` when a section is built.
