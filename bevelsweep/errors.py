@@ -2,11 +2,11 @@
 
 Library code raises :class:`BevelsweepError` subclasses for bad input; the CLI turns them into
 one line and exit status 2.  Failures *inside* a run (divergence, step-size underflow, ...) are
-never exceptions: kernels return a :class:`Status` code (defined with them, in
-:mod:`bevelsweep.dynamics.status`, and re-exported here) and the caller records it.
+never exceptions: kernels return a :class:`Status` code (defined in the bottom layer,
+:mod:`bevelsweep.status`, and re-exported here) and the caller records it.
 """
 
-from .dynamics.status import MESSAGES, Status  # noqa: F401  (re-exported: the codes are defined with the kernels)
+from .status import MESSAGES, Status  # noqa: F401  (re-exported: the codes of bevelsweep.status)
 
 
 class BevelsweepError(Exception):
@@ -74,19 +74,14 @@ class ConfigError(BevelsweepError):
         return f"{_shown(self.key)} = {self.value!r}: {self.reason}"
 
     @property
-    def keys(self):
+    def keys(self) -> list[str]:
         """The full keys the check involves (the key first)."""
         return ([self.key] if self.key is not None else []) + list(self.related)
 
-    def attributed(self, source, origins):
+    def attributed(self, source: str, origins: dict[str, str]) -> "ConfigError":
         """The same error, blamed on ``source`` (a file name or ``--set``), knowing where each key came from."""
         return ConfigError(self.key, self.value, self.reason, source=source, related=self.related,
                            effect=self.effect, origins=origins)
-
-    def with_source(self, source):
-        """Return the same error, attributed to ``source`` (a file name or ``--set``)."""
-        return ConfigError(self.key, self.value, self.reason, source=source, related=self.related,
-                           effect=self.effect, origins=self.origins)
 
 
 def _base(key):

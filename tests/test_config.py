@@ -11,9 +11,10 @@ from bevelsweep.config import (
     DEFAULTS_SOURCE, SECTIONS, STATE_NAMES, SWEEPABLE, Config, GearConfig, SweepConfig, load_config, loads_config,
     parse_override,
 )
+from bevelsweep.config.examples import example_names, examples_folder
 from bevelsweep.errors import ConfigError
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+CONFIGS = Path(str(examples_folder()))  # the package data: what an installed bevelsweep ships
 PHYSICAL_KEYS = ("speed_rpm", "torque_Nm", "backlash_um", "length_scale_um", "te_amplitude_um", "bearing_clearance_um",
                  "mesh_damping_N_s_per_m", "mesh_stiffness_N_per_m", "pinion_bearing_stiffness_N_per_m",
                  "gear_bearing_stiffness_N_per_m", "pinion_bearing_damping_N_s_per_m",
@@ -343,3 +344,155 @@ def test_plane_configs(name, outer, lo, hi):
     assert (cfg.sweep.parameter, cfg.sweep.start, cfg.sweep.stop, cfg.sweep.points) == ("omega", 0.5, 3.0, 100)
     assert (cfg.plane.parameter, cfg.plane.start, cfg.plane.stop, cfg.plane.points) == (outer, lo, hi, 100)
     assert cfg.sweep.chunks == 1 and cfg.integration.transient_mode == "converged"
+
+
+# --- the shipped examples and ``bevelsweep init`` ------------------------------------------------------------------
+
+
+def test_the_checkouts_configs_folder_is_the_package_data():
+    """configs/ of a checkout links to the package's folder: one copy of each file, nothing to drift apart."""
+    root = Path(__file__).resolve().parents[1] / "configs"
+    assert root.resolve() == CONFIGS.resolve()
+    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == sorted(example_names()) and "default" in example_names()
+
+
+def test_init_writes_the_commented_defaults(tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / "start.toml"
+    done = CliRunner().invoke(main, ["init", "-o", str(path)])
+    assert done.exit_code == 0, done.output
+    assert load_config(path) == load_config(None) and load_config(path).source == str(path)
+    assert sum(line.lstrip().startswith("#") for line in path.read_text().splitlines()) > 100  # the comments too
+
+
+@pytest.mark.parametrize("name", example_names())
+def test_init_writes_every_example_as_shipped(name, tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / f"{name}.toml"
+    done = CliRunner().invoke(main, ["init", name, "-o", str(path)])
+    assert done.exit_code == 0, done.output
+    assert path.read_bytes() == (CONFIGS / f"{name}.toml").read_bytes()
+    assert load_config(path) == load_config(CONFIGS / f"{name}.toml")
+
+
+def test_init_refuses_to_overwrite(tmp_path):
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    path = tmp_path / "mine.toml"
+    path.write_text("[sweep]\npoints = 3\n")
+    done = CliRunner().invoke(main, ["init", "omega", "-o", str(path)])
+    assert done.exit_code == 2 and done.output == f"Error: {path} exists; give --overwrite to replace it\n"
+    assert path.read_text() == "[sweep]\npoints = 3\n"
+    done = CliRunner().invoke(main, ["init", "omega", "-o", str(path), "--overwrite"])
+    assert done.exit_code == 0 and load_config(path).sweep.parameter == "omega" and load_config(path).sweep.points > 3
+
+
+def test_init_lists_the_examples_and_names_an_unknown_one():
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    listed = CliRunner().invoke(main, ["init", "--list"])
+    assert listed.exit_code == 0 and [line.split()[0] for line in listed.output.splitlines()] == example_names()
+    done = CliRunner().invoke(main, ["init", "omgea"])
+    assert done.exit_code == 2 and done.output == ("Error: 'omgea' is not a shipped example config (did you mean "
+                                                   "'omega'? bevelsweep init --list names them)\n")
+
+
+# --- keys that the chosen modes leave unused ------------------------------------------------------------------------
+
+
+def test_a_key_the_mode_ignores_gets_one_note_when_set(write_config):
+    from bevelsweep.config import ignored_notes
+
+    path = write_config("[integration]\ntransient_periods = 800\nsettle_cycles = 4\n")
+    sets = ["model.te_harmonics=4", "integration.transient_periods=900"]
+    notes = ignored_notes(load_config(path, sets), path, sets)
+    assert notes == [  # the override's value, once; settle_cycles is read in the converged mode
+        '[integration] transient_periods = 900 is ignored with [integration] transient_mode = "converged" (the '
+        "transient runs until the orbit settles)",
+        '[model] te_harmonics = 4 is ignored with [model] transmission_error = "harmonic" (it is the tabulated '
+        "error's)",
+    ]
+    fixed = ["integration.transient_mode=fixed", "integration.settle_cycles=4", "integration.transient_periods=9"]
+    assert [n.split(" is ")[0] for n in ignored_notes(load_config(None, fixed), None, fixed)] == [
+        "[integration] settle_cycles = 4"]
+    assert ignored_notes(load_config(None), None) == []  # nothing set, nothing to say
+
+
+def _another(value):
+    """A valid value other than ``value`` for the keys of :func:`unused_keys`."""
+    if isinstance(value, str):
+        return {"detect": [0.25], "consistent": "as-printed"}.get(value, "consistent")
+    if isinstance(value, int):
+        return value + 3
+    return value * 1.5 if value else 0.25
+
+
+def test_every_key_said_to_be_ignored_changes_nothing_it_is_ignored_for(tmp_path):
+    """The oracle of the notes: changing a key that a mode leaves unused leaves a point of that mode bit for bit as
+    it was (its transient, its record, its label and exponent), and a sweep's file too (the chunks' first points)."""
+    import dataclasses
+
+    from click.testing import CliRunner
+
+    from bevelsweep.analysis.point import simulate_point
+    from bevelsweep.cli import main
+    from bevelsweep.config import unused_keys
+
+    from helpers import _equal, h5_content
+
+    short = ["integration.transient_periods=6", "integration.record_periods=6", "integration.max_transient_periods=30",
+             "integration.unsettled_record_periods=6", "integration.settled_record_periods=6",
+             "integration.settle_min_periods=4", "sweep.points=4", "sweep.chunks=2", "lyapunov.method=two-trajectory"]
+    modes = [[], ["integration.transient_mode=fixed"], ["integration.transient_mode=fixed", "sweep.continuation=false"],
+             ["model.stiffness=harmonic", "model.friction=false", "model.stiffness_amplitude=0.1"]]
+
+    def sweep(sets, name):
+        path = tmp_path / name
+        args = [a for s in sets for a in ("--set", s)]
+        done = CliRunner().invoke(main, ["run", *args, "-o", str(path), "-j", "1", "--overwrite", "--no-progress"])
+        assert done.exit_code == 0, done.output
+        return {k: v for k, v in h5_content(path).items() if isinstance(v, tuple)}  # the datasets
+
+    checked = set()
+    for sets in modes:
+        base = load_config(None, short + sets)
+        before = simulate_point(base)
+        for full in unused_keys(base):
+            section, _, key = full.partition(".")
+            value = getattr(getattr(base, section), key)
+            other = [f"{full}={_another(value)!r}".replace("'", '"')]
+            changed = load_config(None, short + sets + other)
+            assert getattr(getattr(changed, section), key) != value, full
+            after = simulate_point(changed)
+            differ = [f.name for f in dataclasses.fields(before) if f.name != "wall_time"
+                      and not _equal(getattr(before, f.name), getattr(after, f.name))]
+            assert not differ, (sets, full, differ)
+            if section == "sweep":
+                a, b = sweep(short + sets, "a.h5"), sweep(short + sets + other, "b.h5")
+                assert a.keys() == b.keys() and not [k for k in a if not _equal(a[k], b[k])], (sets, full)
+            checked.add(full)
+    assert {"integration.transient_periods", "integration.settle_tolerance", "sweep.chunk_transient_periods",
+            "model.table_jumps", "model.te_harmonics", "model.friction_signs"} <= checked
+
+
+def test_every_name_of_the_single_module_config_is_still_importable():
+    """config.py became a package; what other modules and users imported from it stays where it was."""
+    import bevelsweep.config as config
+
+    names = ("BasinsConfig Config ConfigError ContinuationConfig DEFAULTS_SOURCE GearConfig InitialConfig "
+             "IntegrationConfig LabelConfig LyapunovConfig MAX_GRID_POINTS MAX_POINTS MISSING ModelConfig NO_PLANE "
+             "OVERRIDE_SOURCE OutputConfig PHYSICAL_PARAMETERS PHYSICAL_SWEEPABLE ParametersConfig PhysicalConfig "
+             "PlaneConfig SECTIONS STATE_NAMES SWEEPABLE SWEEP_CHOICES SweepConfig broadcast_keys dimensionless_axis "
+             "load_config loads_config mapped_parameters parse_override set_elsewhere").split()
+    assert [name for name in names if not hasattr(config, name)] == []
+    assert set(names) <= set(config.__all__)

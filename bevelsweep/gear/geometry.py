@@ -22,16 +22,20 @@ References
 Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, Eqs. 13, 28-36, 45 and Appendix A.
 """
 
+import math
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 DRIVE, BACK = 0, 1  # contact sides, the index used by every table
 PINION, GEAR = 0, 1  # member index of the (2, ...) arrays
 _MM = 1e-3  # metres per millimetre
 
 
-def involute(a):
+def involute(a: ArrayLike) -> np.ndarray:
     """inv(a) = tan(a) - a."""
     return np.tan(a) - a
 
@@ -87,18 +91,14 @@ class PairGeometry:
     poisson_ratio: float
 
     @property
-    def slices(self):
+    def slices(self) -> int:
         return self.cone_distance_mm.size
 
     @property
-    def double_zone_fraction(self):
+    def double_zone_fraction(self) -> float:
         return self.contact_ratio - 1.0
 
-    @property
-    def single_zone_fraction(self):
-        return 2.0 - self.contact_ratio
-
-    def pitch_phase(self, side):
+    def pitch_phase(self, side: int) -> float:
         """Phase in [0, 1) at which a pair crosses the pitch point on ``side``; nan if never."""
         u = self.pitch_u if side == DRIVE else self.contact_ratio - self.pitch_u
         return float(u % 1.0) if 0.0 < u < self.contact_ratio else float("nan")
@@ -107,7 +107,7 @@ class PairGeometry:
 # --- construction ---------------------------------------------------------------------------
 
 
-def pitch_angles(teeth, shaft_angle):
+def pitch_angles(teeth: ArrayLike, shaft_angle: float) -> np.ndarray:
     """Pitch cone angles: tan(delta_p) = sin(Sigma) / (z_g/z_p + cos(Sigma))."""
     zp, zg = teeth
     dp = np.arctan2(np.sin(shaft_angle), zg / zp + np.cos(shaft_angle))
@@ -145,7 +145,8 @@ def _tooth_angle(z, x, alpha):
     return np.pi / (2 * z) + involute(alpha) + 2.0 * x * np.tan(alpha) / z
 
 
-def blank_inertia(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
+def blank_inertia(pitch_angle: ArrayLike, outer_cone_distance_mm: float, face_width_mm: float,
+                  density: float) -> np.ndarray:
     """Mass moment of inertia (kg m^2) of a solid conical frustum bounded by the pitch cone.
 
     The frustum spans cone distances ``R_e - b .. R_e``; its radius is ``R sin(delta)`` and its
@@ -157,7 +158,8 @@ def blank_inertia(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
     return np.pi * density * np.cos(d) * np.sin(d) ** 4 * (re**5 - ri**5) / 10.0
 
 
-def blank_mass(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
+def blank_mass(pitch_angle: ArrayLike, outer_cone_distance_mm: float, face_width_mm: float,
+               density: float) -> np.ndarray:
     """Mass (kg) of the solid conical frustum of :func:`blank_inertia`.
 
     Radius ``R sin(delta)`` over the axial length ``b cos(delta)``:
@@ -169,7 +171,7 @@ def blank_mass(pitch_angle, outer_cone_distance_mm, face_width_mm, density):
     return np.pi * density * np.cos(d) * np.sin(d) ** 2 * (re**3 - ri**3) / 3.0
 
 
-def pair_geometry(gear):
+def pair_geometry(gear: Any) -> PairGeometry:
     """Slices of virtual spur gears of a straight bevel pair.
 
     Parameters
@@ -205,9 +207,10 @@ def pair_geometry(gear):
     )
 
 
-def spur_geometry(teeth, module_mm, pressure_angle_deg, face_width_mm, *, profile_shift=(0.0, 0.0),
-                  addendum_coefficient=1.0, clearance_coefficient=0.25, bore_ratio=2.0, root_flank=False,
-                  youngs_modulus_GPa=206.0, poisson_ratio=0.3):
+def spur_geometry(teeth: tuple[int, int], module_mm: float, pressure_angle_deg: float, face_width_mm: float, *,
+                  profile_shift: tuple[float, float] = (0.0, 0.0), addendum_coefficient: float = 1.0,
+                  clearance_coefficient: float = 0.25, bore_ratio: float = 2.0, root_flank: bool = False,
+                  youngs_modulus_GPa: float = 206.0, poisson_ratio: float = 0.3) -> PairGeometry:
     """A spur gear pair as one slice, for checking the stiffness code against spur results."""
     teeth = np.asarray(teeth, float)
     mo = np.array([float(module_mm)])
@@ -258,10 +261,73 @@ def _assemble(*, delta, sigma, re, b, ro, width, mo, teeth, zv, x, alpha, ha, c,
     )
 
 
+# --- the pair in plain floating point: the checks of a configuration --------------------------------
+
+
+def plain_pitch_angles(teeth: tuple[int, int], shaft_angle_deg: float) -> tuple[float, float]:
+    """(delta_p, delta_g) in radians: tan delta_p = sin Sigma / (z_g/z_p + cos Sigma), delta_g = Sigma - delta_p.
+
+    The formula of :func:`pitch_angles` in Python floats (math), for the checks that run when a
+    configuration is read (no arrays, no numpy); numpy's scalar atan2 may differ from it in the last bit,
+    so the tables keep :func:`pitch_angles` and every check keeps this one.
+    """
+    sigma = math.radians(shaft_angle_deg)
+    z_p, z_g = teeth
+    delta_p = math.atan2(math.sin(sigma), z_g / z_p + math.cos(sigma))
+    return delta_p, sigma - delta_p
+
+
+def plain_outer_cone_distance(module_mm: float, teeth: tuple[int, int], shaft_angle_deg: float) -> float:
+    """R_e = m z_p / (2 sin delta_p) in millimetres, in Python floats (:func:`plain_pitch_angles`)."""
+    delta_p, _ = plain_pitch_angles(teeth, shaft_angle_deg)
+    return module_mm * teeth[0] / (2.0 * math.sin(delta_p))
+
+
+def plain_contact_path(teeth: tuple[int, int], shaft_angle_deg: float, pressure_angle_deg: float,
+                       addendum_coefficient: float, profile_shift: tuple[float, float]) -> tuple[float, float, str]:
+    """(contact ratio, mesh-in point N1A in base pitches, why there is no path) of the virtual spur pair.
+
+    Paper §2.1, Eqs. 28-31, in Python floats: the values :func:`pair_geometry` computes for every slice
+    (the same in all, every length scaling with the slice's module), here to check a pair before any table
+    is built.  NaN, NaN and the reason where the pair has no path of contact (a tip circle inside its base
+    circle, no working pressure angle); else the reason is "".
+    """
+    delta_p, delta_g = plain_pitch_angles(teeth, shaft_angle_deg)
+    z_v = (teeth[0] / math.cos(delta_p), teeth[1] / math.cos(delta_g))
+    alpha = math.radians(pressure_angle_deg)
+    shift = sum(profile_shift)
+    inv_w = math.tan(alpha) - alpha + 2.0 * shift * math.tan(alpha) / (z_v[0] + z_v[1])
+    alpha_w = _plain_inverse_involute(inv_w) if abs(shift) > 1e-14 else alpha
+    r_b = [0.5 * z * math.cos(alpha) for z in z_v]  # radii in modules
+    r_a = [0.5 * z + addendum_coefficient + x for z, x in zip(z_v, profile_shift)]
+    if not math.isfinite(alpha_w):
+        return math.nan, math.nan, "the profile shifts leave the pair no working pressure angle"
+    if not all(a > b > 0 for a, b in zip(r_a, r_b)):
+        return math.nan, math.nan, "a tip circle lies inside its base circle"
+    line = (r_b[0] + r_b[1]) * math.tan(alpha_w)
+    tip_p, tip_g = (math.sqrt(a * a - b * b) for a, b in zip(r_a, r_b))
+    pitch = math.pi * math.cos(alpha)
+    return (tip_p + tip_g - line) / pitch, (line - tip_g) / pitch, ""
+
+
+def _plain_inverse_involute(v):
+    """The angle a in (0, pi/2) with tan(a) - a = v (NaN for v <= 0), by Newton's method in Python floats."""
+    if not v > 0.0:
+        return math.nan
+    a = (3.0 * v) ** (1.0 / 3.0)
+    for _ in range(60):
+        step = (math.tan(a) - a - v) / math.tan(a) ** 2
+        a -= step
+        if abs(step) < 1e-15:
+            break
+    return a if 0.0 < a < math.pi / 2 else math.nan
+
+
 # --- contact kinematics along the mesh cycle ------------------------------------------------
 
 
-def pair_positions(geom, side, phi, state_phi=None):
+def pair_positions(geom: PairGeometry, side: int, phi: ArrayLike,
+                   state_phi: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Drive-equivalent path positions of the two pairs and whether each is in contact.
 
     Parameters
@@ -288,7 +354,7 @@ def pair_positions(geom, side, phi, state_phi=None):
     return u, contact
 
 
-def contact_kinematics(geom, u):
+def contact_kinematics(geom: PairGeometry, u: ArrayLike) -> dict[str, np.ndarray]:
     """Distances, radii, pressure angles and sliding sign at drive-equivalent positions ``u``.
 
     With ``p_b`` the slice base pitch (Eqs. 34-36, 28-30, 32-33; lengths in mm):

@@ -5,7 +5,7 @@ takes most of a second; every command on the same pair needs the same tables.  T
 ``$BEVELSWEEP_CACHE_DIR/tables`` (default ``$XDG_CACHE_HOME/bevelsweep``, else ``~/.cache/bevelsweep``),
 one file per key, where the key is a digest of everything the tables depend on: the ``[gear]`` section,
 the friction coefficients and reading, the bevelsweep and numpy versions and the source of the
-gear modules and of the config module (a changed formula is a new key).  A file that cannot be read is built again and
+gear modules (a changed formula is a new key).  A file that cannot be read is built again and
 replaced; a cache that cannot be written is skipped.  Each file is written to a temporary name and
 renamed, so concurrent runs never read half a file.  At most :data:`KEEP` files are kept (the oldest go).
 ``BEVELSWEEP_CACHE_DIR=`` (empty) turns the cache off.
@@ -15,19 +15,21 @@ import hashlib
 import os
 import pickle
 import tempfile
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
-from bevelsweep import __version__
+from ..version import __version__
 
+T = TypeVar("T")  # what a cache entry holds
 KEEP = 256  # table files kept; a sweep of a friction coefficient makes one per point
 _SOURCES = Path(__file__).resolve().parent
-_CONFIG = _SOURCES.parent / "config.py"  # the [gear] section's derived quantities
 
 
-def cache_folder():
+def cache_folder() -> Path | None:
     """The folder of the table files, or None when the cache is off."""
     root = os.environ.get("BEVELSWEEP_CACHE_DIR")
     if root is None:
@@ -39,13 +41,13 @@ def cache_folder():
 @lru_cache(maxsize=1)
 def _source_digest():
     h = hashlib.sha256()
-    for path in [*sorted(_SOURCES.glob("*.py")), _CONFIG]:
+    for path in sorted(_SOURCES.glob("*.py")):
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()
 
 
-def table_key(*inputs):
+def table_key(*inputs: object) -> str:
     """The digest naming the table file of ``inputs`` (reprs of the gear config and the friction settings)."""
     h = hashlib.sha256()
     for part in (__version__, np.__version__, _source_digest(), *map(repr, inputs)):
@@ -54,7 +56,7 @@ def table_key(*inputs):
     return h.hexdigest()[:32]
 
 
-def cached(build, kind, *inputs):
+def cached(build: Callable[[], T], kind: type, *inputs: object) -> T:
     """``build()``, or the object kept for ``inputs`` by an earlier call (a ``kind`` instance)."""
     folder = cache_folder()
     if folder is None:
