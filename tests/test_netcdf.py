@@ -100,3 +100,28 @@ def test_read_of_a_sweep_still_running(files, tmp_path):
         assert 0 < done.sum() < sw.sizes["point"]
         np.testing.assert_array_equal(sw["label"].values[done], whole["label"].values[done])
         np.testing.assert_array_equal(sw["omega"].values, whole["omega"].values)
+
+
+def test_read_of_a_sweep_that_finishes_while_it_is_read(files, tmp_path, monkeypatch):
+    """The run's last chunk lands after ``read`` has found the file incomplete: it reads the complete file."""
+    import bevelsweep
+    import bevelsweep.io.read as reading
+    from helpers import Stop, stop
+
+    path = tmp_path / "cut.h5"
+    with pytest.raises(Stop):
+        run_sweep(tiny(), path=path, jobs=1, progress=False, on_chunk=stop)
+    read_sweep, finished = reading.read_sweep, []
+
+    def finishing_first(*args, **kwargs):  # the run resumed and completed between the check and the read
+        if not finished:
+            finished.append(run_sweep(tiny(), path=path, jobs=1, progress=False))
+        return read_sweep(*args, **kwargs)
+
+    monkeypatch.setattr(reading, "read_sweep", finishing_first)
+    tree = bevelsweep.read(path)
+    assert finished, "the read did not look at the part files"
+    with xr.open_datatree(files["up"], engine="h5netcdf") as whole:
+        assert set(tree.groups) == set(whole.groups)
+        xr.testing.assert_identical(tree["sweep"].to_dataset().drop_vars("wall_time"),
+                                    whole["sweep"].to_dataset().drop_vars("wall_time").load())

@@ -7,35 +7,24 @@ killed at any moment, only ever sees complete files.
 
 import errno
 import os
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import h5py
 
 from ..errors import BevelsweepError
+from .kinds import KINDS, kinds_text
 
 PARTIAL_SUFFIX = ".partial"  # the file being written, next to its final name
-FILE_KINDS = {  # the kinds of bevelsweep files (root attribute ``kind``) and the command that writes each
-    "sweep": "run",
-    "orbit": "orbit",
-    "mesh": "mesh -o",
-    "branch": "continue",
-    "plane": "run with [plane] parameter",
-    "basins": "basins",
-}
-
-
-def kinds_text():
-    """"sweep, orbit, mesh, plane or basins file (bevelsweep run, orbit, ...)": what may be given, for messages."""
-    names = list(FILE_KINDS)
-    return (f"{', '.join(names[:-1])} or {names[-1]} file (bevelsweep "
-            + ", ".join(FILE_KINDS.values()) + ")")
 
 
 STR = h5py.string_dtype("utf-8")  # the dtype of text datasets
 
 
-def dataset(group, name, data=None, *, units, description=None, long_name=None, scales=(), **kw):
+def dataset(group: h5py.Group, name: str, data: Any = None, *, units: str | None, description: str | None = None,
+            long_name: str | None = None, scales: tuple = (), **kw: Any) -> h5py.Dataset:
     """Create ``group[name]`` with its ``units`` (UDUNITS text, "1" when dimensionless; None for text and flags),
     ``description`` and ``long_name`` (CF: the axis label) attributes; attach ``scales`` per axis."""
     d = group.create_dataset(name, data=data, **kw)
@@ -51,7 +40,8 @@ def dataset(group, name, data=None, *, units, description=None, long_name=None, 
     return d
 
 
-def flags(ds, names, *, messages=None, fill=None):
+def flags(ds: h5py.Dataset, names: Sequence[str], *, messages: Sequence[str] | None = None,
+          fill: str | None = None) -> None:
     """Mark the integer dataset ``ds`` as a code: the attribute ``names`` (the meaning of code i, indexed by
     the code) and the CF attributes ``flag_values`` / ``flag_meanings`` that xarray and netCDF tools read;
     ``messages`` (a sentence per code) optional; ``fill`` the name of code −1 (points not computed), if used."""
@@ -67,7 +57,7 @@ def flags(ds, names, *, messages=None, fill=None):
         ds.attrs["messages"] = list(messages)
 
 
-def fsync(path):
+def fsync(path: str | os.PathLike) -> None:
     """Flush the file at ``path`` to disk."""
     fd = os.open(path, os.O_RDONLY)
     try:
@@ -76,12 +66,12 @@ def fsync(path):
         os.close(fd)
 
 
-def partial(path):
+def partial(path: Path) -> Path:
     """``<path>.partial``: where a file is written before it appears."""
     return path.with_name(path.name + PARTIAL_SUFFIX)
 
 
-def cannot_write(path, exc):
+def cannot_write(path: str | os.PathLike, exc: OSError) -> BevelsweepError:
     """The error for an OSError met creating a file of the output ``path`` (h5py's text left out)."""
     reason = os.strerror(exc.errno) if exc.errno else str(exc).split(" (", 1)[0]
     where = Path(path).parent
@@ -92,7 +82,7 @@ def cannot_write(path, exc):
 
 
 @contextmanager
-def new_file(path):
+def new_file(path: str | os.PathLike) -> Iterator[h5py.File]:
     """An h5py file that appears at ``path`` complete, or not at all (a failed session leaves ``path`` as it was).
 
     A file that cannot be created is a :class:`BevelsweepError` naming ``path`` and the reason (not h5py's text).
@@ -113,23 +103,30 @@ def new_file(path):
         raise
 
 
-def known_kind(path, verb):
-    """The kind of the bevelsweep file ``path`` (a key of :data:`FILE_KINDS`), or one clean error naming what
-    ``verb`` (e.g. "plot", "bevelsweep info reads") accepts: a missing path, a directory, another file."""
+def known_kind(path: str | os.PathLike, verb: str) -> str:
+    """The kind of the bevelsweep file ``path`` (a key of :data:`bevelsweep.io.kinds.KINDS`), or one clean error
+    naming what ``verb`` (e.g. "plot", "bevelsweep info reads") accepts: a missing path, a directory, another
+    file, or a file of a known kind without the groups every file of that kind has (so that no reader meets a
+    KeyError)."""
     path = Path(path)
     if not path.exists():
         raise BevelsweepError(f"{path}: no such file")
     if path.is_dir():
         raise BevelsweepError(f"{path} is a directory, not a bevelsweep file")
     kind = file_kind(path)
-    if kind not in FILE_KINDS:
+    if kind not in KINDS:
         what = f"a bevelsweep file of unknown kind {kind!r}" if kind else "not a bevelsweep file"
         raise BevelsweepError(f"{path} is {what}; {verb} a {kinds_text()}")
+    with h5py.File(path, "r") as f:
+        missing = [g for g in KINDS[kind].groups if not isinstance(f.get(g), h5py.Group)]
+    if missing:
+        raise BevelsweepError(f"{path}: not a complete bevelsweep {kind} file (no group /{missing[0]})")
     return kind
 
 
-def file_kind(path):
-    """The ``kind`` attribute of a bevelsweep file, None for another HDF5 file."""
+def file_kind(path: str | os.PathLike) -> str | None:
+    """The ``kind`` attribute of a bevelsweep file ("" when it has none), None for another HDF5 file; a file
+    that is not HDF5 is a :class:`BevelsweepError`."""
     try:
         with h5py.File(path, "r") as f:
             if "bevelsweep_version" not in f.attrs:

@@ -23,8 +23,9 @@ from ..analysis.classify import KIND_NONE, MOTION_NAMES, START_NAMES, Motion, mu
 from ..config import STATE_NAMES, dimensionless_axis
 from ..errors import MESSAGES, Status
 from .files import STR, dataset, flags
+from .kinds import LAYOUT_KINDS
 
-KINDS = ("sweep", "orbit", "plane", "basins")  # the kinds of this layout (a plane or basin map adds its own groups)
+KINDS = LAYOUT_KINDS  # the kinds of this layout (a plane or basin map adds its own groups: io/kinds.py)
 SECTIONS = ("time", "drive", "back", "orbit")  # /sections groups: Γn, Γp, Γq, the refined periodic orbit
 SECTION_ROWS = 4096  # HDF5 chunk length of the growing section datasets
 VOLATILE = ("sweep/wall_time",)  # datasets that differ between two runs of the same sweep

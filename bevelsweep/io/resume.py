@@ -7,23 +7,24 @@ and its grid and chunks follow from it.
 """
 
 import dataclasses
+import os
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import BevelsweepError
+from .kinds import KINDS
 from .layout import VALUE_AXIS
 from .parts import remove_parts
 from .read import read_sweep
 from .sweep import create_sweep
 
 IGNORED_OUTPUT_KEYS = ("file", "trajectory_samples_per_period")  # keys that do not change a sweep file
-IGNORED_SECTIONS = {"sweep": ("plane", "basins", "continuation"), "plane": ("basins", "continuation"),
-                    "basins": ("sweep", "plane", "continuation")}  # sections that do not change a file of each kind
 
 
-def _keys_added(stored_toml, config, ignored=()):
+def _keys_added(stored_toml: str, config: Any, ignored: tuple[str, ...] = ()) -> list[str]:
     """``section.key`` names that ``config``, read from ``stored_toml``, writes and the stored text does not set:
     the keys added since the file was written, which took today's defaults when it was read back."""
     stored, now = tomllib.loads(stored_toml), tomllib.loads(config.to_toml())
@@ -31,7 +32,7 @@ def _keys_added(stored_toml, config, ignored=()):
             for k in keys if k not in stored.get(s, {})]
 
 
-def prepare_sweep(path, cfg, plan, *, overwrite=False):
+def prepare_sweep(path: str | os.PathLike, cfg: Any, plan: Any, *, overwrite: bool = False) -> np.ndarray:
     """Open the file of ``cfg`` for a run of ``plan`` (a sweep, plane or basin map): a new file, or the one to resume.
 
     ``plan`` is a :class:`bevelsweep.sweeps.plan.SweepPlan`: its kind, rows (``values``, ``direction``),
@@ -49,16 +50,20 @@ def prepare_sweep(path, cfg, plan, *, overwrite=False):
     """
     path = Path(path)
     kind = plan.kind
+    ignored = KINDS[kind].unchanged_by
     if path.exists() and not overwrite:
+        if not KINDS[kind].resumes:
+            raise BevelsweepError(f"{path} exists and a {kind} file is not resumed: use --overwrite to replace it, "
+                                  "or -o for another file")
         hint = "use --overwrite to replace it, or -o for another file"
         old = read_sweep(path, sections=False, what=kind)
         if old.config is None:
             raise BevelsweepError(f"{path}: its configuration does not load ({old.config_error}); {hint}")
-        missing = _keys_added(old.config_toml, old.config, IGNORED_SECTIONS[kind])
+        missing = _keys_added(old.config_toml, old.config, ignored)
         if missing:
             raise BevelsweepError(f"{path} was written by an older bevelsweep, without {', '.join(missing)}: its points "
                                   f"follow other model defaults; {hint}")
-        difference = config_difference(old.config, cfg, IGNORED_SECTIONS[kind])
+        difference = config_difference(old.config, cfg, ignored)
         if difference:
             raise BevelsweepError(f"{path} holds a {kind} of a different configuration ({difference}); {hint}")
         if not (np.array_equal(old.value, plan.values) and np.array_equal(old.chunk_start, plan.chunk_start)
@@ -75,11 +80,12 @@ def prepare_sweep(path, cfg, plan, *, overwrite=False):
     return np.zeros(len(plan.chunks), dtype=bool)
 
 
-def config_difference(old, new, ignored=()):
+def config_difference(old: Any, new: Any, ignored: tuple[str, ...] = ()) -> str:
     """The first key whose value differs between two configs, as text ("" when they match).
 
     ``[output] file`` and ``trajectory_samples_per_period`` are not compared: they do not change
-    what a sweep file holds; nor are the sections ``ignored`` (those that do not change a file of its kind).
+    what a sweep file holds; nor are the sections ``ignored`` (a kind's ``unchanged_by``: they do not change a
+    file of its kind, :mod:`bevelsweep.io.kinds`).
     """
     for section in dataclasses.fields(old):
         if section.name == "source" or section.name in ignored:

@@ -8,20 +8,26 @@ are not touched.
 """
 
 import io
+import os
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
 
 from ..errors import BevelsweepError
-from .files import file_kind
+from .files import known_kind
+from .kinds import KINDS, FileKind
 from .layout import FIELDS, SECTIONS, label_axes
 
-_LAYOUT_KINDS = ("sweep", "plane", "basins")
+READ_ATTEMPTS = 3  # reads of a file whose run finishes meanwhile (the next one finds it complete)
 
 
-def read(path):
+def read(path: str | os.PathLike) -> Any:
     """The bevelsweep file at ``path`` as an xarray DataTree, loaded (docs/hdf5.md has the layout).
+
+    A run may finish while its file is read (the complete file replaces the one with part files): the tree is
+    then that of the complete file, never a mixture.
 
     Returns
     -------
@@ -32,7 +38,8 @@ def read(path):
     Raises
     ------
     BevelsweepError
-        For a file that is not a bevelsweep file, or when xarray or h5netcdf is not installed.
+        For a file that is not a bevelsweep file (or lacks the groups of its kind), or when xarray or h5netcdf
+        is not installed.
     """
     try:
         import xarray as xr
@@ -41,30 +48,33 @@ def read(path):
         raise BevelsweepError(f"reading {path} as xarray objects needs xarray and h5netcdf ({exc.name} is not "
                               "installed): pip install 'bevelsweep[data]'") from None
     path = Path(path)
-    kind = file_kind(path)
-    if kind is None:
-        raise BevelsweepError(f"{path} is not a bevelsweep file")
-    if kind in _LAYOUT_KINDS and not _complete(path):
-        source = _merged_image(path, kind)
-    else:
-        source = path
-    with xr.open_datatree(source, engine="h5netcdf") as tree:
-        return tree.load()
+    kind = KINDS[known_kind(path, "bevelsweep.read reads")]
+    for _ in range(READ_ATTEMPTS):
+        source = _merged_image(path, kind) if kind.layout and not _complete(path) else path
+        if source is not None:
+            with xr.open_datatree(source, engine="h5netcdf") as tree:
+                return tree.load()
+    raise BevelsweepError(f"{path}: its run kept finishing pieces while it was read: read it again")
 
 
-def _complete(path):
-    with h5py.File(path, "r") as f:
+def _complete(source: Any) -> bool:
+    with h5py.File(source, "r") as f:
         return bool(f["chunks"].attrs["complete"])
 
 
-def _merged_image(path, kind):
-    """An in-memory copy of the file with the finished points of its part files written in."""
-    from .grid import write_grid
-    from .plane import fill_plane
-    from .read import read_sweep
+def _merged_image(path: Path, kind: FileKind) -> io.BytesIO | None:
+    """An in-memory copy of the incomplete file with the finished points of its part files written in: the file
+    as it is at one moment (it is replaced when complete, never changed in place), then its parts.  The copy
+    itself when it is complete already; None when the run completed after the copy was taken (read again)."""
+    from . import read as reading
 
-    table = read_sweep(path, sections=True, what=kind)
     image = io.BytesIO(path.read_bytes())
+    if _complete(image):
+        image.seek(0)
+        return image
+    table = reading.read_sweep(path, sections=True, what=kind.name)
+    if table.complete:  # the run finished after the copy: the parts are gone, the complete file is in place
+        return None
     with h5py.File(image, "r+") as f:
         sw = f["sweep"]
         for name in FIELDS:
@@ -82,10 +92,8 @@ def _merged_image(path, kind):
                 f["lyapunov"][column].resize(np.shape(data)[0], axis=0)
                 f["lyapunov"][column][...] = data
         f["chunks/done"][...] = table.chunk_done
-        if kind == "plane":
-            fill_plane(f)
-        elif kind == "sweep":
-            write_grid(f)
+        if kind.image is not None:
+            kind.image(f)
         label_axes(f)
     image.seek(0)
     return image
