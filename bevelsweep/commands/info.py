@@ -12,14 +12,16 @@ Example::
 
 import math
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
 
 PLANE_LABELS = 10  # labels listed with their share of a plane (the text; --json lists them all)
 
 
-def label_intervals(value, label, done):
+def label_intervals(value: Any, label: Any, done: Any) -> list[tuple]:
     """Runs of consecutive rows with the same label: list of (label, first value, last value, count).
 
     Rows not on disk end a run and belong to none.
@@ -58,7 +60,7 @@ def _config(toml):
         return None
 
 
-def describe(path, warn=print):
+def describe(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
     """What the bevelsweep file ``path`` holds, as plain data (dicts, lists, numbers, text).
 
     Every kind: ``file``, ``kind``, ``version``, ``config`` (the stored configuration, section -> key ->
@@ -75,23 +77,51 @@ def describe(path, warn=print):
         For a missing file or one that is not a bevelsweep file.
     """
     from ..io.files import known_kind
+    from ..io.kinds import KINDS
 
-    kind = known_kind(path, "bevelsweep info reads")
-    if kind == "branch":
-        return _branch(path)
-    if kind == "mesh":
-        return _mesh(path)
-    return _table(path, kind, warn)
+    return KINDS[known_kind(path, "bevelsweep info reads")].summary(path, warn)
 
 
-def _table(path, kind, warn):
+# the summary of each kind (named by its record in bevelsweep.io.kinds): the points of a file of the sweep
+# layout (_table) and what the kind adds to them
+
+def sweep_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A sweep file: the points, and the runs of each label per direction."""
+    return _table(path, "sweep", warn, lambda f: {"labels": _sweep_labels(f)})
+
+
+def orbit_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """An orbit file: its point, label, sections and trajectory."""
+    return _table(path, "orbit", warn, lambda f: {"point": _orbit(f)})
+
+
+def plane_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A plane file: the points, and the share of the grid of each label per direction."""
+    return _table(path, "plane", warn, lambda f: {"labels": _plane(path)})
+
+
+def basins_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A basin file: the starts, and the attractors with their basin fractions."""
+    return _table(path, "basins", warn, lambda f: {"attractors": _basins(path)})
+
+
+def branch_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A branch file: its branches with their special points."""
+    return _branch(path)
+
+
+def mesh_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A mesh file: the pair, the contact ratio, the stiffness and the load shares."""
+    return _mesh(path)
+
+
+def _table(path, kind, warn, detail):
     import numpy as np
 
     from ..analysis.classify import MOTION_NAMES, Motion
     from ..errors import Status
     from ..io.output import writer
     from ..io.read import read_sweep
-    from ..sweeps.plan import DIRECTION_NAMES
 
     f = read_sweep(path, sections=False, what=kind)
     running = None if f.complete else writer(path)
@@ -113,21 +143,21 @@ def _table(path, kind, warn):
             _invalid(f.path, what, unknown, warn)
     if not done.any():
         return d
-    if f.kind == "orbit":
-        d["point"] = _orbit(f)
-    elif f.kind == "plane":
-        d["labels"] = _plane(path)
-    elif f.kind == "basins":
-        d["attractors"] = _basins(path)
-    else:
-        directions = [None] if f.direction is None else list(DIRECTION_NAMES)
-        d["labels"] = []
-        for sign in directions:
-            rows = slice(None) if sign is None else f.direction == sign
-            runs = [{"label": str(lab), "from": float(lo), "to": float(hi), "points": int(count)}
-                    for lab, lo, hi, count in label_intervals(f.value[rows], f.label[rows], done[rows])]
-            d["labels"].append({"direction": None if sign is None else DIRECTION_NAMES[sign], "runs": runs})
+    d.update(detail(f))
     return d
+
+
+def _sweep_labels(f):
+    from ..sweeps.plan import DIRECTION_NAMES
+
+    directions = [None] if f.direction is None else list(DIRECTION_NAMES)
+    labels = []
+    for sign in directions:
+        rows = slice(None) if sign is None else f.direction == sign
+        runs = [{"label": str(lab), "from": float(lo), "to": float(hi), "points": int(count)}
+                for lab, lo, hi, count in label_intervals(f.value[rows], f.label[rows], f.done[rows])]
+        labels.append({"direction": None if sign is None else DIRECTION_NAMES[sign], "runs": runs})
+    return labels
 
 
 def _plane(path):
@@ -300,12 +330,15 @@ def _config_lines(d):
     return lines
 
 
-def text_lines(d):
+def text_lines(d: dict) -> list[str]:
     """The lines ``bevelsweep info`` prints for the description ``d`` of :func:`describe`."""
-    if d["kind"] == "branch":
-        return _branch_lines(d)
-    if d["kind"] == "mesh":
-        return _mesh_lines(d)
+    from ..io.kinds import KINDS
+
+    return KINDS[d["kind"]].summary_lines(d)
+
+
+def _table_lines(d, more):
+    """The lines of a file of the sweep layout: its state, configuration and counts, then ``more(d)``."""
     lines = [f"{d['file']}: bevelsweep {d['kind']} file (bevelsweep {d['version']}), {d['state']}",
              *_config_lines(d)]
     what = "starts" if d["kind"] == "basins" else "points"
@@ -314,13 +347,32 @@ def text_lines(d):
         return lines
     for what in ("motion", "status"):
         lines.append(f"  {what}: " + ", ".join(f"{n} {name}" for name, n in d[what].items()))
-    if d["kind"] == "orbit":
-        return lines + _orbit_lines(d["point"])
-    if d["kind"] == "plane":
-        return lines + _plane_lines(d["labels"])
-    if d["kind"] == "basins":
-        return lines + _basins_lines(d["attractors"])
-    for block in d["labels"]:
+    return lines + more(d)
+
+
+def sweep_lines(d: dict) -> list[str]:
+    """The lines of :func:`sweep_summary`."""
+    return _table_lines(d, lambda d: _label_lines(d["labels"]))
+
+
+def orbit_lines(d: dict) -> list[str]:
+    """The lines of :func:`orbit_summary`."""
+    return _table_lines(d, lambda d: _orbit_lines(d["point"]))
+
+
+def plane_lines(d: dict) -> list[str]:
+    """The lines of :func:`plane_summary`."""
+    return _table_lines(d, lambda d: _plane_lines(d["labels"]))
+
+
+def basins_lines(d: dict) -> list[str]:
+    """The lines of :func:`basins_summary`."""
+    return _table_lines(d, lambda d: _basins_lines(d["attractors"]))
+
+
+def _label_lines(blocks):
+    lines = []
+    for block in blocks:
         lines.append("  labels:" if block["direction"] is None else f"  labels ({block['direction']}):")
         for run in block["runs"]:
             span = f"{run['from']:g}" if run["points"] == 1 else f"{run['from']:g} – {run['to']:g}"
@@ -375,7 +427,8 @@ def _orbit_lines(p):
     return lines
 
 
-def _branch_lines(d):
+def branch_lines(d: dict) -> list[str]:
+    """The lines of :func:`branch_summary`."""
     from .continuation import special_line
 
     n = len(d["branches"])
@@ -402,7 +455,8 @@ def _branch_lines(d):
     return lines
 
 
-def _mesh_lines(d):
+def mesh_lines(d: dict) -> list[str]:
+    """The lines of :func:`mesh_summary`."""
     return [f"{d['file']}: bevelsweep mesh file (bevelsweep {d['version']})",
             f"  pair: teeth {d['teeth'][0]} / {d['teeth'][1]}, pitch angles {d['pitch_angle_deg'][0]:.4g} / "
             f"{d['pitch_angle_deg'][1]:.4g} deg, face width {d['face_width_mm']:g} mm, outer cone distance "
@@ -415,7 +469,7 @@ def _mesh_lines(d):
             "  load shares: " + ", ".join(f"L({p}) = {v:.4g}" for p, v in d["load_share"].items())]
 
 
-def info(path, echo=print, warn=print):
+def info(path: str | Path, echo: Callable[[str], Any] = print, warn: Callable[[str], Any] = print) -> dict:
     """Print the summary of the bevelsweep file ``path`` (:func:`describe`, as lines); returns the description."""
     d = describe(path, warn)
     for line in text_lines(d):
@@ -423,7 +477,7 @@ def info(path, echo=print, warn=print):
     return d
 
 
-def public(d):
+def public(d: dict) -> dict:
     """The description without what only the text needs (the loaded Config objects)."""
     return {k: v for k, v in d.items() if not k.startswith("_")}
 

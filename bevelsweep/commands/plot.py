@@ -12,7 +12,9 @@ Example::
     bevelsweep plot basins.h5                     # a basin map: basins.png
 """
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -24,13 +26,14 @@ from ..plotting import FORMATS
 from .options import echo_err
 
 
-def plot(path, *, out_dir=None, fmt="png", var=None, units=None, sweep=None, row=None, echo=print, warn=echo_err,
-         style=None):
+def plot(path: str | Path, *, out_dir: str | Path | None = None, fmt: str = "png", var: str | None = None,
+         units: str | None = None, sweep: str | Path | None = None, row: float | None = None,
+         echo: Callable[[str], Any] = print, warn: Callable[[str], Any] = echo_err, style: Any = None) -> list[Path]:
     """Write the figures of the file ``path`` and print the path of each.
 
     Parameters
     ----------
-    path : path of a sweep, orbit, mesh, branch, plane or basin file
+    path : path of a bevelsweep file of any kind (bevelsweep.io.kinds)
     out_dir : path, optional (default: ``<stem>_plots/`` next to the file)
     fmt : "png", "pdf" or "svg"
     var : str, optional, state variable of a sweep's bifurcation diagram or a branch plot (default x_n), or an

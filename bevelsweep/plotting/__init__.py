@@ -1,4 +1,5 @@
-"""Figures of bevelsweep files: :func:`plot_file` recognises the file and writes its figures.
+"""Figures of bevelsweep files: :func:`plot_file` looks the file's kind up (:mod:`bevelsweep.io.kinds`) and
+calls its ``plot_<kind>``.
 
 * sweep files (``bevelsweep run``): :mod:`bevelsweep.plotting.sweep`, the n-p-q strip, the bifurcation
   diagram, the impact sections and the TLE (paper Figs. 13, 16, 18);
@@ -15,32 +16,50 @@ matplotlib is imported by the submodules only, so importing this package costs n
 """
 
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from .common import FORMATS  # the --format choices
 DEFAULT_VAR = "x_n"  # state variable of the bifurcation diagram
 
 
-def _stderr(message):
+def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
 
 
-def default_out_dir(path):
+@dataclass(frozen=True)
+class PlotOptions:
+    """What :func:`plot_file` was asked for, handed to the figures of the file's kind (``plot_<kind>``)."""
+
+    fmt: str = "png"
+    var: str = DEFAULT_VAR
+    units: str | None = None
+    row: float | None = None
+    sweep: Path | None = None
+    warn: Callable[[str], Any] = _stderr
+    style: Any = None  # a bevelsweep.plotting.common.Style
+
+
+def default_out_dir(path: str | Path) -> Path:
     """``<stem>_plots/`` next to the file."""
     path = Path(path)
     return path.with_name(f"{path.stem}_plots")
 
 
-def file_kind(path):
-    """"sweep", "orbit", "mesh", "branch", "plane" or "basins"; raises :class:`BevelsweepError` for anything else."""
+def file_kind(path: str | Path) -> str:
+    """The kind of a bevelsweep file (a key of :data:`bevelsweep.io.kinds.KINDS`); raises
+    :class:`BevelsweepError` for anything else."""
     from ..io.files import known_kind
 
     return known_kind(path, "plot")
 
 
-def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, units=None, warn=_stderr, sweep=None,
-              style=None):
-    """Write the figures of a sweep, orbit, mesh, branch, plane or basin file; returns the paths written.
+def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str = "png", var: str | None = None,
+              row: float | None = None, units: str | None = None, warn: Callable[[str], Any] = _stderr,
+              sweep: str | Path | None = None, style: Any = None) -> list[Path]:
+    """Write the figures of a bevelsweep file of any kind (its record's ``figures``); returns the paths written.
 
     Parameters
     ----------
@@ -54,7 +73,8 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, units=None, 
         (into ``<out_dir>/row_<parameter>=<value>/``) instead of the maps
     units : "physical", "dimensionless" or None, optional: the units of a sweep's or orbit's figures (default:
         physical when the file has physical inputs)
-    warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running
+    warn : callable, receives each warning line (default: stderr), e.g. for a sweep still running, or an option
+        that does not apply to the file's kind (its record's ``plot_options``)
     style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
     sweep : path, optional, for a branch file: the sweep drawn underneath (default: the sweep the
         branch started from, when that file is there)
@@ -73,81 +93,91 @@ def plot_file(path, out_dir=None, *, fmt="png", var=None, row=None, units=None, 
 
     if fmt not in FORMATS:
         raise BevelsweepError(f"format {fmt!r}: must be one of {', '.join(FORMATS)}")
+    from ..io.kinds import KINDS, names_with
     from ..io.layout import OUTPUT_FIELDS
 
     if var is not None and var not in STATE_NAMES + OUTPUT_FIELDS:
         raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES + OUTPUT_FIELDS)}")
     if units is not None and units not in ("physical", "dimensionless"):
         raise BevelsweepError(f"--units {units!r}: must be physical or dimensionless")
-    kind = file_kind(path)
+    kind = KINDS[file_kind(path)]
+    takes = kind.plot_options
     out = Path(out_dir) if out_dir is not None else default_out_dir(path)
     from .common import DEFAULT_STYLE
 
     style = style or DEFAULT_STYLE
-    if sweep is not None and kind != "branch":
-        warn(f"{path}: --sweep applies to branch files only; ignored")
-    if row is not None and kind != "plane":
-        raise BevelsweepError(f"{path}: --row applies to plane files only, not to a {kind} file")
-    if kind == "branch":
-        return _plot_branch(path, out, fmt=fmt, var=var or DEFAULT_VAR, sweep=sweep, warn=warn, style=style)
-    if kind not in ("sweep", "plane") and var is not None:
-        warn(f"{path}: --var applies to sweep files and plane rows only; ignored for "
-             f"{'an' if kind == 'orbit' else 'a'} {kind} file")
-    if kind == "plane" and var is not None and row is None:
+    if sweep is not None and "sweep" not in takes:
+        warn(f"{path}: --sweep applies to {names_with('sweep')} files only; ignored")
+    if row is not None and "row" not in takes:
+        raise BevelsweepError(f"{path}: --row applies to {names_with('row')} files only, not to a {kind.name} file")
+    if var is not None and not takes & {"var", "row_var"}:
+        warn(f"{path}: --var applies to sweep files and plane rows only; ignored for {kind.article} {kind.name} file")
+    if var is not None and "row_var" in takes and row is None:
         warn(f"{path}: --var applies to the bifurcation diagram of one row (--row VALUE); ignored")
-    if kind in ("mesh", "basins") and (style.xlim or style.ylim):
-        warn(f"{path}: --xlim and --ylim apply to sweep, orbit, branch and plane figures; ignored for a {kind} file")
-    if kind == "sweep":
-        return _plot_sweep(path, out, fmt=fmt, var=var or DEFAULT_VAR, units=units, warn=warn, style=style)
-    if kind == "plane":
-        return _plot_plane(path, out, fmt=fmt, var=var or DEFAULT_VAR, row=row, warn=warn, style=style)
-    if kind == "basins":
-        from ..io.basins import read_basins
-        from .basins import write_basins_plots
-
-        b = read_basins(path)
-        if not b.table.done.all():
-            warn(f"{path}: {int(b.table.done.sum())} of {b.table.points} starts computed (a run still going, or "
-                 "interrupted: run the same command again to resume); drawing the attractors found so far")
-        return write_basins_plots(b, out, fmt=fmt, style=style)
-    if kind == "orbit":
-        from .orbit import plot_orbit_file
-
-        return plot_orbit_file(path, out, fmt=fmt, units=units, style=style)
-    return _plot_mesh(path, out, fmt=fmt, style=style)
+    if (style.xlim or style.ylim) and "limits" not in takes:
+        warn(f"{path}: --xlim and --ylim apply to {names_with('limits')} figures; ignored for a {kind.name} file")
+    options = PlotOptions(fmt=fmt, var=var or DEFAULT_VAR, units=units, row=row,
+                          sweep=Path(sweep) if sweep is not None and "sweep" in takes else None, warn=warn,
+                          style=style)
+    return kind.figures(path, out, options)
 
 
-def _plot_sweep(path, out, *, fmt, var, units, warn, style):
+# the figures of each kind (named by its record in bevelsweep.io.kinds)
+
+def plot_sweep(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A sweep: the n-p-q strip, the bifurcation diagram, the impact sections, the TLE, the outputs."""
     from ..io.read import read_sweep
     from .sweep import missing_caption, write_sweep_plots
 
     f = read_sweep(path, what="sweep")
     caption = missing_caption(f)
     if caption:
-        warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
-             "drawing what is complete")
-    return write_sweep_plots(f, out, fmt=fmt, var=var, units=units, style=style)
+        o.warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
+               "drawing what is complete")
+    return write_sweep_plots(f, out, fmt=o.fmt, var=o.var, units=o.units, style=o.style)
 
 
-def _plot_branch(path, out, *, fmt, var, sweep, warn, style):
+def plot_orbit(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """An orbit: phase portrait with Poincaré points, F_m and the pair forces."""
+    from .orbit import plot_orbit_file
+
+    return plot_orbit_file(path, out, fmt=o.fmt, units=o.units, style=o.style)
+
+
+def plot_basins(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A basin map: the attractor of every start, with the attractors' stroboscopic points."""
+    from ..io.basins import read_basins
+    from .basins import write_basins_plots
+
+    b = read_basins(path)
+    if not b.table.done.all():
+        o.warn(f"{path}: {int(b.table.done.sum())} of {b.table.points} starts computed (a run still going, or "
+               "interrupted: run the same command again to resume); drawing the attractors found so far")
+    return write_basins_plots(b, out, fmt=o.fmt, style=o.style)
+
+
+def plot_branch(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A branch file: its branches over a sweep's bifurcation diagram (``o.sweep``, or the one it started from)."""
     from ..errors import BevelsweepError
     from ..io.branch import read_branch
     from ..io.read import read_sweep
     from .branch import write_branch_plots
 
     f = read_branch(path)
+    sweep = o.sweep
     if sweep is None and f.sweep_file:
         sweep = Path(f.sweep_file)
         if not sweep.exists():
-            warn(f"{path}: the sweep it started from, {sweep}, is not there; drawing the branches alone")
+            o.warn(f"{path}: the sweep it started from, {sweep}, is not there; drawing the branches alone")
             sweep = None
     swept = read_sweep(sweep, what="sweep") if sweep is not None else None
     if swept is not None and swept.parameter != f.parameter:
         raise BevelsweepError(f"{sweep} sweeps {swept.parameter}, the branches follow {f.parameter}")
-    return write_branch_plots(f, out, sweep=swept, fmt=fmt, var=var, style=style)
+    return write_branch_plots(f, out, sweep=swept, fmt=o.fmt, var=o.var, style=o.style)
 
 
-def _plot_plane(path, out, *, fmt, var, row, warn, style):
+def plot_plane(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A plane: the n-p-q, TLE and back-side-contact maps, or (``o.row``) the sweep plots of one outer row."""
     import dataclasses
 
     import numpy as np
@@ -157,24 +187,25 @@ def _plot_plane(path, out, *, fmt, var, row, warn, style):
 
     pf = read_plane(path)
     if not pf.table.done.all():
-        warn(f"{path}: {int(pf.table.done.sum())} of {pf.table.points} points computed (a run still going, or "
-             "interrupted: run the same command again to resume); drawing what is complete")
-    if row is None:
-        return write_plane_plots(pf, out, fmt=fmt, style=style)
+        o.warn(f"{path}: {int(pf.table.done.sum())} of {pf.table.points} points computed (a run still going, or "
+               "interrupted: run the same command again to resume); drawing what is complete")
+    if o.row is None:
+        return write_plane_plots(pf, out, fmt=o.fmt, style=o.style)
     from ..io.plane import read_plane_row
     from .sweep import write_sweep_plots
 
     g = pf.grid
-    value, one = read_plane_row(path, row)
-    if not np.isclose(value, row, rtol=1e-9, atol=1e-12):
-        warn(f"{path}: no row at {g.outer_parameter} = {row:g}; drawing the nearest, {g.outer_parameter} = {value:g}")
+    value, one = read_plane_row(path, o.row)
+    if not np.isclose(value, o.row, rtol=1e-9, atol=1e-12):
+        o.warn(f"{path}: no row at {g.outer_parameter} = {o.row:g}; drawing the nearest, {g.outer_parameter} = "
+               f"{value:g}")
     one = dataclasses.replace(one, path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
-    return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=fmt, var=var, style=style)
+    return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=o.fmt, var=o.var, style=o.style)
 
 
-def _plot_mesh(path, out, *, fmt, style):
-    # The mesh file stores the tables (read_tables) and the configuration text; the path profiles
-    # of the plots need the geometry, rebuilt from that text.
+def plot_mesh(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A mesh file: the mesh plots, with the geometry rebuilt from the stored configuration (the file holds the
+    tables, not the path profiles)."""
     from ..config import loads_config
     from ..errors import BevelsweepError
     from ..gear.geometry import pair_geometry
@@ -187,4 +218,4 @@ def _plot_mesh(path, out, *, fmt, style):
                               "plot it with bevelsweep mesh CONFIG --plot DIR")
     cfg = loads_config(toml, source=str(path))
     return write_mesh_plots(pair_geometry(cfg.gear), read_tables(path), out,
-                            quadrature_points=cfg.gear.quadrature_points, fmt=fmt, style=style)
+                            quadrature_points=cfg.gear.quadrature_points, fmt=o.fmt, style=o.style)
