@@ -11,10 +11,10 @@ What each kind writes is its record's ``tables`` (:mod:`bevelsweep.io.kinds`), n
 * an orbit: the same three, and ``trajectory`` (one row per dense sample: t, the 14 state variables, F_m,
   the contact state, the load shares L1, L2 and the pair forces F1, F2);
 * a plane: ``points``, ``outputs`` and ``sections``, each with both coordinates (outer, then inner);
-* a basin map: ``points`` (one row per start: its row, its two grid coordinates, the id and label of the
-  attractor it reaches, then the columns of a sweep's points), ``outputs``, ``sections`` and ``attractors``
-  (one row per attractor: id, label, n, p, q, motion, status, TLE, count, basin fraction, first start,
-  impacts);
+* a basin map: ``points`` (one row per start: its row, its two grid coordinates ``<variable>_start``, the id
+  and label of the attractor it reaches, then the columns of a sweep's points), ``outputs``, ``sections``
+  and ``attractors`` (one row per attractor: id, label, n, p, q, motion, status, TLE, count, basin
+  fraction, first start, impacts);
 * a branch file: ``points`` (one row per branch point: branch, its period, the point, the parameter, the
   stability and signature columns, the first section point x_0) and ``special`` (one row per special point);
 * a mesh file: ``mesh`` (one row per side and phase: every tabulated quantity, the stiffnesses also in N/m)
@@ -235,7 +235,7 @@ def basins_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, C
     att, (v1, v2) = b.attractors, b.grid.variables
     start = np.asarray(f.value, dtype=np.int64)  # the row i N2 + j of the start (i, j) on the grid
     i, j = np.divmod(start, b.grid.axes[1].size)
-    where = {v1: b.grid.axes[0][i], v2: b.grid.axes[1][j]}
+    where = {f"{v1}_start": b.grid.axes[0][i], f"{v2}_start": b.grid.axes[1][j]}  # apart from the state columns
     ids = np.asarray(b.ids).reshape(-1)[start]
     reached = {"attractor": ids, "attractor_label": [str(att.label[k]) if k >= 0 else "" for k in ids]}
     tables = {"points": point_table(f, {"row": start, **where, **reached}),
