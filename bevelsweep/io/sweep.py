@@ -12,9 +12,9 @@ import h5py
 import numpy as np
 
 from ..errors import BevelsweepError
-from . import basins, plane
 from .files import new_file
 from .grid import create_grid, fill_grid
+from .kinds import kind_groups
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
 from .parts import (
     KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_as_read, rows_between, rows_done,
@@ -22,8 +22,7 @@ from .parts import (
 )
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
-KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
-               "basins": (basins.create_basins, basins.grid_of, basins.fill_basins)}
+KIND_GROUPS = kind_groups()
 
 
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
