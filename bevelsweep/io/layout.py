@@ -14,8 +14,11 @@
 :func:`point_rows` turns finished points into the rows they add; :func:`put_rows` writes them.
 """
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
+import h5py
 import numpy as np
 
 from .. import __version__
@@ -129,13 +132,13 @@ FIELDS.update({
 OUTPUT_FIELDS = tuple(_OUTPUTS)  # the engineering outputs, in order
 
 
-def field_value(name, result):
+def field_value(name: str, result: Any) -> Any:
     """The value of /sweep field ``name`` for the PointResult ``result``."""
     f = FIELDS[name]
     return f.value(result) if f.value is not None else getattr(result, name)
 
 
-def empty_field(name, rows):
+def empty_field(name: str, rows: int) -> np.ndarray:
     """The rows of field ``name`` for points not computed."""
     f = FIELDS[name]
     shape = (rows, f.width) if f.width else (rows,)
@@ -156,21 +159,21 @@ _RESERVED = ("point", "direction", "value", "outer", "multiplier")  # names /swe
 _UDUNITS = {"rpm": "min-1", "N m": "N m", "µm": "um", "N s/m": "N s m-1", "N/m": "N m-1", "kg": "kg"}
 
 
-def coordinate_name(parameter):
+def coordinate_name(parameter: str) -> str:
     """The name of the swept value's coordinate in ``/sweep``: the parameter's key (``omega``; ``speed_rpm`` for
     ``physical.speed_rpm``), or ``value`` where that name is taken (a basin map's start index)."""
     key = parameter.rpartition(".")[2]
     return "value" if key in FIELDS or key in _RESERVED else key
 
 
-def value_dataset(f):
+def value_dataset(f: h5py.File) -> h5py.Dataset:
     """The coordinate of the swept value in the open file ``f`` (``/sweep/value`` in files before the name)."""
     sw = f["sweep"]
     name = coordinate_name(str(f.attrs["parameter"]))
     return sw[name] if name in sw else sw["value"]
 
 
-def parameter_units(parameter):
+def parameter_units(parameter: str) -> tuple[str, str]:
     """(UDUNITS units, long name) of a swept parameter: "1" for a [parameters] key, the physical unit for a
     [physical] one (rpm as min-1)."""
     section, _, key = parameter.rpartition(".")
@@ -182,9 +185,11 @@ def parameter_units(parameter):
     return "1", f"{key} (dimensionless, [parameters] {key})"
 
 
-def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_start, chunk_stop,
-                  store_history, version=__version__, validate=False, value_units=None, value_description=None,
-                  chunk_chain=None):
+def create_layout(f: h5py.File, *, kind: str, config_toml: str, parameter: str, values: Sequence[float],
+                  direction: Sequence[int] | None, chunk_start: Sequence[int], chunk_stop: Sequence[int],
+                  store_history: bool, version: str = __version__, validate: bool = False,
+                  value_units: str | None = None, value_description: str | None = None,
+                  chunk_chain: Sequence[int] | None = None) -> None:
     """Root attributes and every group and dataset, with the rows of points not yet computed.
 
     ``value_units`` and ``value_description`` describe ``/sweep/value`` when it is not the swept
@@ -251,7 +256,7 @@ def create_layout(f, *, kind, config_toml, parameter, values, direction, chunk_s
 DIRECTION_DESCRIPTION = "sweep direction: +1 up (the [sweep] grid in its order), -1 down (reversed)"
 
 
-def field_dataset(group, name, data, *, scales):
+def field_dataset(group: h5py.Group, name: str, data: np.ndarray, *, scales: tuple) -> h5py.Dataset:
     """``group[name]``, the /sweep field ``name`` (or its values on a grid) with its dtype, units (none for
     text), description and, for a code, its CF flags."""
     fd = FIELDS[name]
@@ -261,7 +266,7 @@ def field_dataset(group, name, data, *, scales):
     return ds
 
 
-def read_field(sw, name):
+def read_field(sw: h5py.Group, name: str) -> np.ndarray:
     """The values of field ``name`` of the /sweep group ``sw`` (text as str)."""
     return sw[name].asstr()[()] if FIELDS[name].dtype is STR else sw[name][()]
 
@@ -276,7 +281,7 @@ def _mark_codes(ds, name):
         flags(ds, [START_NAMES[k] for k in sorted(START_NAMES)], fill="not_computed")
 
 
-def label_axes(f):
+def label_axes(f: h5py.File) -> None:
     """Name the axes of the appended datasets of a complete file (``/sections/*``, ``/lyapunov``) and of
     ``/chunks``, each group with its own dimension scales, so that every group opens on its own in xarray."""
     for name in SECTIONS:
@@ -307,14 +312,16 @@ def label_axes(f):
             ch[key].dims[0].attach_scale(chunk)
 
 
-def names_scale(g, name="variable", description="state variable (the columns of state)"):
+def names_scale(g: h5py.Group, name: str = "variable",
+                description: str = "state variable (the columns of state)") -> h5py.Dataset:
     """The dimension scale ``name`` of ``g``: the 14 state variable names (the columns of a state array)."""
     d = dataset(g, name, np.array(STATE_NAMES, dtype=object), dtype=STR, units=None, description=description)
     d.make_scale(name)
     return d
 
 
-def append(ds, data):
+def append(ds: h5py.Dataset, data: np.ndarray) -> None:
+    """Add the rows ``data`` at the end of the resizable dataset ``ds`` (along its first axis)."""
     data = np.asarray(data)
     if data.shape[0] == 0:
         return
@@ -323,7 +330,7 @@ def append(ds, data):
     ds[n0:] = data
 
 
-def strobe_times(result, omega):
+def strobe_times(result: Any, omega: float) -> np.ndarray:
     """Times t = 2πj/ω of the stroboscopic rows of a point, counted from the start of the point."""
     m = result.strobe.shape[0]
     j = np.arange(result.final_period - m + 1, result.final_period + 1)
@@ -342,7 +349,7 @@ def _section_rows(result, omega):
             "orbit": rows(result.orbit, times[times.size - m:] if times.size >= m else np.full(m, np.nan))}
 
 
-def point_rows(start, points, omegas, history):
+def point_rows(start: int, points: Sequence[Any], omegas: Sequence[float], history: bool) -> dict[str, np.ndarray]:
     """What consecutive points starting at row ``start`` add to a file: {dataset path: rows}.
 
     ``sweep/<field>`` hold one row per point; the ``sections/*`` and ``lyapunov/*`` rows are
@@ -369,8 +376,8 @@ APPENDED = tuple(f"sections/{name}/{column}" for name in SECTIONS for column in 
     "lyapunov/history", "lyapunov/point")  # datasets whose rows are appended point after point
 
 
-def put_rows(f, start, rows):
-    """Write the rows of :func:`_point_rows` into a file of the full layout."""
+def put_rows(f: h5py.File, start: int, rows: Mapping[str, np.ndarray]) -> None:
+    """Write the rows of :func:`point_rows` into a file of the full layout."""
     for key, data in rows.items():
         if key.startswith("sweep/"):
             f[key][start:start + len(data)] = data
