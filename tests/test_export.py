@@ -258,3 +258,19 @@ def test_info_export_and_read_do_not_import_matplotlib(files, tmp_path):
             "assert 'matplotlib' not in sys.modules, 'matplotlib imported'\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
+
+
+def test_a_run_still_going_exports_what_is_done(files, tmp_path):
+    from helpers import Stop, stop
+
+    path = tmp_path / "cut.h5"
+    with pytest.raises(Stop):
+        run_sweep(tiny("sweep.direction=both"), path=path, jobs=1, progress=False, on_chunk=stop)
+    t = _read(_export(path, tmp_path / "tables"), "csv")
+    whole = _read(_export(files["both"], tmp_path / "whole"), "csv")
+    done = t["points"]["computed"].to_numpy()
+    assert len(t["points"]) == len(whole["points"]) and 0 < done.sum() < done.size
+    for name in ("label", "tle"):
+        np.testing.assert_array_equal(t["points"][name][done], whole["points"][name][done])
+    assert t["outputs"]["dte_rms"][~done].isna().all()
+    assert set(t["sections"]["row"]) == set(np.flatnonzero(done))

@@ -1,5 +1,7 @@
 """Reading sweep and orbit files, with the parts of a sweep still running or interrupted merged in."""
 
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -10,7 +12,7 @@ from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from ..gear.physical import resolve
 from .files import file_kind
-from .layout import FIELDS, KINDS, SECTIONS, empty_field, read_field, value_dataset
+from .layout import FIELDS, SECTIONS, empty_field, read_field, value_dataset
 from .parts import PartGone, chunk_chains, chunks_final, read_part, rows_done, sources
 
 
@@ -22,7 +24,7 @@ class Section:
     point: np.ndarray  # (rows,) row of /sweep
     t: np.ndarray      # (rows,) time from the start of the point
 
-    def of(self, i):
+    def of(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """(state, t) of the rows of point ``i``."""
         mask = self.point == i
         return self.state[mask], self.t[mask]
@@ -91,16 +93,17 @@ class SweepFile:
     trajectory: dict | None = None                # orbit files: t, state, F_m, contact, L1, L2, F1, F2
 
     @property
-    def points(self):
+    def points(self) -> int:
+        """The rows of /sweep: every point, computed or not."""
         return self.value.size
 
     @property
-    def multipliers(self):
+    def multipliers(self) -> np.ndarray:
         """(rows, 14) complex Floquet multipliers, largest modulus first (NaN where none)."""
         return self.multiplier_real + 1j * self.multiplier_imag
 
     @property
-    def done(self):
+    def done(self) -> np.ndarray:
         """Bool per row: the point is on disk (a chunk of a running sweep may be part-way)."""
         if self.row_done is not None:
             return self.row_done
@@ -117,15 +120,15 @@ class TableFile:
     table: SweepFile  # one row per point, parts of an incomplete run merged
 
     @property
-    def path(self):
+    def path(self) -> Path:
         return self.table.path
 
     @property
-    def complete(self):
+    def complete(self) -> bool:
         return self.table.complete
 
 
-def row_codes(path, *, what=None):
+def row_codes(path: str | os.PathLike, *, what: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(on disk, motion, status) per row of a sweep file, or of the point table of a plane or basin map: the codes
     of a run's summary, read alone from a complete file (2 ms; :func:`read_sweep` reads every field and the
     configuration) and with the part files of an incomplete one merged."""
@@ -137,7 +140,8 @@ def row_codes(path, *, what=None):
     return table.done, table.motion, table.status
 
 
-def read_sweep(path, *, sections=True, what=None, rows=None):
+def read_sweep(path: str | os.PathLike, *, sections: bool = True, what: str | None = None,
+               rows: Sequence[int] | None = None) -> SweepFile:
     """Read a sweep or orbit file, or the point table of a plane or basin map.
 
     Parameters
@@ -266,7 +270,7 @@ def _read_points(ds, point, keep):
     return np.concatenate(pieces) if pieces else ds[0:0]
 
 
-def subset(f, rows):
+def subset(f: SweepFile, rows: Sequence[int]) -> SweepFile:
     """A :class:`SweepFile` of the rows ``rows`` (sorted) of ``f``, renumbered 0 .., as a sweep of their own.
 
     The sections of ``f`` must hold (at least) the rows of these points.
