@@ -279,6 +279,25 @@ def test_mesh_file(tmp_path):
     assert all(p.read_bytes().startswith(b"%PDF") for p in paths)
 
 
+def test_options_a_kind_does_not_take_are_named_and_ignored(files, tmp_path):
+    """Which options apply is each kind's record (bevelsweep.io.kinds): the others warn, and --row refuses."""
+    from bevelsweep.commands.mesh import run
+    from bevelsweep.plotting.common import Style
+
+    cfg = load_config(None, ["gear.slices=8", "gear.quadrature_points=16"])
+    mesh = tmp_path / "mesh.h5"
+    run(cfg.gear, mu_d=0.05, mu_k=0.05, friction=True, output=mesh, config_toml=cfg.to_toml(), echo=_quiet)
+    warnings = []
+    plot_file(mesh, tmp_path / "m", var="dx_n", sweep=files["up"], style=Style(xlim=(0.0, 1.0)),
+              warn=warnings.append)
+    assert warnings == [f"{mesh}: --sweep applies to branch files only; ignored",
+                        f"{mesh}: --var applies to sweep files and plane rows only; ignored for a mesh file",
+                        f"{mesh}: --xlim and --ylim apply to sweep, orbit, branch and plane figures; ignored for a "
+                        "mesh file"]
+    with pytest.raises(BevelsweepError, match=r"--row applies to plane files only, not to a sweep file"):
+        plot_file(files["up"], tmp_path / "s", row=1.0)
+
+
 def test_not_a_bevelsweep_file(tmp_path):
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
