@@ -203,6 +203,21 @@ def test_an_orbit_s_trajectory_in_physical_units(files, tmp_path):
     np.testing.assert_allclose(slope[1:-1], v[1:-1], atol=2e-2 * np.abs(v).max())
 
 
+def test_a_branch_with_physical_inputs_has_the_operating_speed(tmp_path):
+    """Continued in zeta at 9000 rpm: every point runs at 9000 rpm, its mesh frequency z_p times the speed."""
+    sets = [*TORSIONAL, "lyapunov.enabled=false", "physical.speed_rpm=9000", "physical.torque_Nm=15",
+            "physical.backlash_um=80", "continuation.parameter=zeta", "continuation.min=0.04",
+            "continuation.max=0.12", "continuation.max_steps=10", "integration.transient_periods=200",
+            "integration.transient_mode=fixed"]
+    done = _invoke("continue", *[a for s in sets for a in ("--set", s)], "-o", tmp_path / "zeta.h5")
+    assert done.exit_code == 0, done.output
+    points = _read(_export(tmp_path / "zeta.h5", tmp_path), "csv")["points"]
+    assert len(points) > 1 and points["zeta"].nunique() > 1
+    np.testing.assert_allclose(points["n_p_rpm"], 9000.0, rtol=1e-12)
+    np.testing.assert_allclose(points["f_mesh_Hz"], 9000.0 / 60 * load_config(None, []).gear.teeth[0], rtol=1e-12)
+    np.testing.assert_allclose(points["x_n_um"], points["x_n"] * 40.0, rtol=1e-12)  # b: half the 80 um backlash
+
+
 # --- the overwrite policy --------------------------------------------------------------------------------------
 
 def test_an_existing_table_is_kept_without_overwrite(files, tmp_path):

@@ -33,7 +33,7 @@ def command(file: Path, out_dir: Path | None, fmt: str, sections: bool, overwrit
     plane:   points, outputs, sections, each with both coordinates
     basins:  points (a row per start: its grid coordinates, attractor id and label), outputs, sections,
              attractors
-    branch:  points (a row per branch point), special (a row per special point)
+    branch:  points (a row per branch point; [physical] inputs: n_p_rpm, x_n_um, ...), special
     mesh:    mesh (a row per side and phase; stiffness also in N/m), coefficients (Chebyshev)
 
     \b

@@ -20,8 +20,9 @@ What each kind writes is its record's ``tables`` (:mod:`bevelsweep.io.kinds`), n
 * a mesh file: ``mesh`` (one row per side and phase: every tabulated quantity, the stiffnesses also in N/m)
   and ``coefficients`` (one row per side, segment and quantity: the Chebyshev coefficients).
 
-With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``) also carry columns in physical
-units, named with their unit (``n_p_rpm``, ``dte_rms_um``, ``F_m_max_N``, ...; :func:`physical_columns`).
+With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``, a branch file's ``points``) also
+carry columns in physical units, named with their unit (``n_p_rpm``, ``dte_rms_um``, ``F_m_max_N``, ...;
+:func:`physical_columns`).
 
 CSV needs nothing beyond the standard library; Parquet needs ``pyarrow`` (``pip install bevelsweep[data]``).
 A table is written next to its final name and moved there when complete; an existing one is replaced only
@@ -253,7 +254,8 @@ def basins_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, C
 def branch_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, Columns]:
     """A branch file: ``points`` (every branch, one row per point) and ``special`` (one row per special point).
 
-    ``sections`` has no table of its own here: the first section point x_0 of each orbit is in ``points``.
+    ``sections`` has no table of its own here: the first section point x_0 of each orbit is in ``points``
+    (with [physical] inputs also in um and mm/s, with the pinion speed ``n_p_rpm`` and ``f_mesh_Hz``).
     """
     from .branch import POINT_FIELDS, read_branch
 
@@ -268,12 +270,38 @@ def branch_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, C
         cols.update({name: d[name] for name in POINT_FIELDS if name in d})
         x0 = d["sections"][:, 0, :]
         cols.update({name: x0[:, i] for i, name in enumerate(STATE_NAMES)})
+        cols.update(_branch_physical(f.config, lam, d[lam], x0))
         points.append(cols)
         k = sp["kind"].size
         special.append({"branch": np.full(k, int(br.name)), "kind": sp["kind"], lam: sp[lam], "point": sp["point"],
                         "bracket": sp["bracket"], "multiplier_real": sp["multiplier_real"],
                         "multiplier_imag": sp["multiplier_imag"], "note": sp["note"]})
     return {"points": _stacked(points), "special": _stacked(special)}
+
+
+def _branch_physical(cfg, parameter, values, x0):
+    """With [physical] inputs: the pinion speed and mesh frequency of each branch point, and its x_0 in um and
+    mm/s, from the scales of the configuration (those a sweep's points carry); {} without."""
+    from ..gear.physical import UM, resolve, scales
+
+    if cfg is None or not cfg.physical.given():
+        return {}
+    sc = scales(cfg)
+    if parameter == "omega":
+        omega = np.asarray(values, dtype=float)
+    else:
+        try:
+            omega = np.full(len(values), resolve(cfg).parameters.omega)
+        except BevelsweepError:  # e.g. a mesh-cycle table not at hand
+            omega = np.full(len(values), np.nan)
+    b, rate = sc.length_m / UM, sc.omega_n
+    columns = {"n_p_rpm": sc.speed_rpm(omega), "f_mesh_Hz": sc.mesh_frequency_Hz(omega)}
+    for i, name in enumerate(STATE_NAMES):
+        columns[f"{name}_mm_per_s" if name.startswith("d") else f"{name}_um"] = (
+            x0[:, i] * b * rate * 1e-3 if name.startswith("d") else x0[:, i] * b)
+    columns.update({"length_unit_um": np.full(len(values), b),
+                    "natural_frequency_Hz": np.full(len(values), sc.natural_frequency_Hz)})
+    return columns
 
 
 def _stacked(tables):
