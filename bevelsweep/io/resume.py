@@ -52,10 +52,9 @@ def prepare_sweep(path: str | os.PathLike, cfg: Any, plan: Any, *, overwrite: bo
     kind = plan.kind
     ignored = KINDS[kind].unchanged_by
     if path.exists() and not overwrite:
-        if not KINDS[kind].resumes:
-            raise BevelsweepError(f"{path} exists and a {kind} file is not resumed: use --overwrite to replace it, "
-                                  "or -o for another file")
         hint = "use --overwrite to replace it, or -o for another file"
+        if not KINDS[kind].resumes:
+            raise BevelsweepError(f"{path} exists and a {kind} file is not resumed; {hint}")
         old = read_sweep(path, sections=False, what=kind)
         if old.config is None:
             raise BevelsweepError(f"{path}: its configuration does not load ({old.config_error}); {hint}")
