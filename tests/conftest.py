@@ -1,11 +1,25 @@
 """Fixtures shared by the test modules; ``tests/oracles`` (independent reference solutions) on the import path."""
 
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "oracles"))
+
+
+def pytest_configure(config):
+    """Under pytest-xdist, compile the kernels into numba's on-disk cache once, before the workers start.
+
+    Every worker, and every process a test starts, then loads the kernels from that one cache instead of each
+    compiling them at the same time (a cold compile takes about 13 s of CPU).  The compile runs in a child
+    process, so that this process imports no numba; numba writes each cache file whole and renames it into
+    place, so a later compile of the same kernel by two processes at once is safe too.
+    """
+    if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        return  # a worker, or a serial run: the first test compiles, in the process that runs the tests
+    subprocess.run([sys.executable, "-c", "from bevelsweep.sweeps.workers import warm_up; warm_up()"], check=True)
 
 
 @pytest.fixture
