@@ -18,9 +18,15 @@ The residual of a landmark is (found - paper) / span of its sweep (2.5, 0.5, 0.3
 does not show counts as MISSING = 0.25 (a quarter of the span).  The score of a pair is the RMS of its 17
 residuals.  Files are kept in ``--out`` and reused (a rerun only analyses them), so the grid can grow.
 
+The fit and its score use the same 17 landmarks, so the best score is an in-sample figure.  ``--holdout`` checks
+how well the fit predicts what it did not see: for each figure, the pair fitted on the landmarks of the other two
+is scored on that figure's landmarks alone; and for each landmark, the pair fitted on the other 16 gives that
+landmark's residual (leave one out).
+
     python scripts/identify_mass_ratios.py --points 300 --grid 0.1 0.15 0.2 0.25 0.3 0.4 0.5 0.7 1.0
     python scripts/identify_mass_ratios.py --points 600 --pairs 0.2,0.25 0.25,0.25 --out out/ident600
     python scripts/identify_mass_ratios.py --summary            # the table of what --out holds
+    python scripts/identify_mass_ratios.py --summary --holdout  # and the hold-out scores of the fit
 """
 
 import argparse
@@ -138,8 +144,41 @@ def residuals(found):
     return out
 
 
-def score(res):
-    return math.sqrt(sum(r[2] ** 2 for r in res.values()) / len(res))
+def score(res, keys=None):
+    """RMS residual of ``res`` over the landmarks ``keys`` (default: all of them)."""
+    keys = list(res) if keys is None else list(keys)
+    return math.sqrt(sum(res[k][2] ** 2 for k in keys) / len(keys))
+
+
+def _fit(table, keys):
+    """The pair of ``table`` with the lowest score over the landmarks ``keys``."""
+    return min(table, key=lambda rho: score(table[rho], keys))
+
+
+def holdout(table):
+    """Print how the fit predicts landmarks it was not fitted on (by figure, and leave one landmark out)."""
+    everything = list(PAPER)
+    best = _fit(table, everything)
+    print("\nhold-out by figure: fitted on the other two figures, scored on this one's landmarks")
+    print(f"{'held out':>8} {'fitted pair':>12} {'held-out score':>15} {'all-17 fit':>11} {'best possible':>14}"
+          f" {'rho = (1, 1)':>13}")
+    for fig in FIGURES:
+        held = [k for k in everything if k[0] == fig]
+        rho = _fit(table, [k for k in everything if k[0] != fig])
+        oracle = _fit(table, held)
+        printed = f"{score(table[1.0, 1.0], held):13.4f}" if (1.0, 1.0) in table else f"{'-':>13}"
+        print(f"{fig:>8} {rho[0]:5g}, {rho[1]:<5g} {score(table[rho], held):15.4f} "
+              f"{score(table[best], held):11.4f} {score(table[oracle], held):14.4f} {printed}")
+    print("\nleave one landmark out: fitted on the other 16, the residual of the one left out")
+    held_out = []
+    for key in everything:
+        rho = _fit(table, [k for k in everything if k != key])
+        r = table[rho][key][2]
+        held_out.append(r)
+        print(f"  {key[0]} {key[1]:<32} fitted {rho[0]:g}, {rho[1]:g}  residual {r:+.3f}"
+              f"  (all-17 fit {table[best][key][2]:+.3f})")
+    rms = math.sqrt(np.mean(np.square(held_out)))
+    print(f"leave-one-out RMS {rms:.4f} against the in-sample score {score(table[best]):.4f} of {best[0]:g}, {best[1]:g}")
 
 
 def _file(out, rho, fig):
@@ -218,6 +257,8 @@ def main(argv=None):
     parser.add_argument("--json", type=Path, help="write the scores and residuals of every pair here")
     parser.add_argument("--figure", type=Path, help="draw the score surface over the grid (PNG) here")
     parser.add_argument("--matrix", action="store_true", help="print the score surface as a rho_p x rho_g table")
+    parser.add_argument("--holdout", action="store_true",
+                        help="score the fit on landmarks it was not fitted on (by figure; leave one out)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     pairs = [tuple(p) for p in itertools.product(args.grid, args.grid)]
@@ -264,6 +305,8 @@ def main(argv=None):
                 print(f"| {p:g} | " + " | ".join("" if np.isnan(x) else f"{x:.3f}" for x in grid[i]) + " |")
         if args.figure:
             _draw_surface(ps, gs, grid, best, args.figure)
+    if args.holdout:
+        holdout(table)
     if args.json:
         args.json.write_text(json.dumps([{"rho_p": r[0], "rho_g": r[1], "score": score(table[r]),
                                           "landmarks": [{"figure": k[0], "landmark": k[1], "found": v[0],
