@@ -7,7 +7,7 @@ that links it, so a deep chain of compiled functions costs compile time at every
 
 ``leaf`` compiles a function that allocates nothing: it is compiled without numba's reference
 counting (``_nrt=False``), so calling it costs no atomic increments and decrements of its array
-arguments (about 10 ns each; the vector field takes seven arrays and is called millions of times).
+arguments (the vector field takes seven arrays and is called millions of times per point).
 ``driver`` compiles the functions that allocate their work arrays.  Both are cached on disk and
 never use ``fastmath``, so results are bit-identical whatever the process, and both release the
 GIL (``nogil``), so that the threads of one process (a dask worker with several threads) integrate

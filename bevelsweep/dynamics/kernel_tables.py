@@ -26,8 +26,8 @@ def kernel_tables(tables):
     ``KERNEL_PIECES`` equal pieces per segment, each a series of degree ``KERNEL_DEGREE``
     interpolating the master series at its Chebyshev points.  The pieces join to ~1e-13 (they are
     not breakpoints: the functions are analytic there) and cost four times fewer operations to
-    evaluate (6 terms against 25); 64 pieces of degree 5 measured faster than 8 of degree 10 and
-    32 of degree 6, at the same accuracy.
+    evaluate (6 terms against 25): many short series evaluate faster than few long ones of the same
+    accuracy.
 
     Parameters
     ----------

@@ -60,8 +60,8 @@ kbound : float64 (2, S, 2), bounds on |k| and |dk/dφ| per side and segment
 FieldArgs = namedtuple("FieldArgs", ["p", "bp", "coef", "mode", "cycle", "seg", "tab"])
 FieldArgs.__doc__ = """The argument bundle of the gear field :func:`rhs`: where on the mesh cycle, in which mode.
 
-p, bp, coef : the arrays of the :class:`GearSystem` the field reads (flat: a nested tuple measured
-    10 ns slower per call, numba passing every array of it as separate arguments)
+p, bp, coef : the arrays of the :class:`GearSystem` the field reads (flat, because numba passes every
+    array of a nested tuple as a separate argument on every call)
 mode : int64 (N_MODE,), the mode the field is evaluated in (see the module description)
 cycle : int, the mesh cycle j, t in [2πj/ω, 2π(j+1)/ω)
 seg : int, the table segment the time lies in

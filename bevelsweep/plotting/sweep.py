@@ -15,7 +15,7 @@ need no display and leave no figure open.
 
 Notes
 -----
-Dense sweeps (10⁶ section points) draw in seconds: every point cloud is one ``Line2D`` of markers
+Dense sweeps (10⁶ section points) stay cheap to draw: every point cloud is one ``Line2D`` of markers
 (no per-point Python work), the marker size shrinks with the number of points, and the clouds are
 rasterised in vector formats (PDF, SVG), whose files would otherwise hold one path per point.
 """
