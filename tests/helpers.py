@@ -284,3 +284,26 @@ def modules_after_warm_up(names):
 
     warm_up()
     return [name for name in names if name in sys.modules]
+
+
+# --- small files of the command-line kinds -----------------------------------------------------------------------
+
+# the lumped backlash oscillator at a point with a stable period-1 orbit (an impact each period)
+OSCILLATOR = [*TORSIONAL, "parameters.F=0.1", "parameters.epsilon=0.06", "parameters.zeta=0.05", "parameters.D=1",
+              "parameters.omega=0.7", "lyapunov.enabled=false"]
+
+
+def mesh_file(path):
+    """``bevelsweep mesh -o path`` of the default pair."""
+    done = bevelsweep("mesh", "-o", path)
+    assert done.returncode == 0, done.stderr
+    return path
+
+
+def branch_file(path):
+    """``bevelsweep continue -o path``: the oscillator's period-1 branch over omega in [0.5, 1]."""
+    sets = [*OSCILLATOR, "continuation.min=0.5", "continuation.max=1.0", "integration.transient_periods=200",
+            "integration.transient_mode=fixed", "initial.x_n=0.62", "initial.dx_n=0.095"]
+    done = bevelsweep("continue", *[a for s in sets for a in ("--set", s)], "-o", path)
+    assert done.returncode == 0, done.stderr
+    return path
