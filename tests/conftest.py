@@ -22,6 +22,23 @@ def pytest_configure(config):
     subprocess.run([sys.executable, "-c", "from bevelsweep.sweeps.workers import warm_up; warm_up()"], check=True)
 
 
+# modules whose tests share a module-scoped fixture that writes files (a sweep, a basin map, a branch, ...): under
+# pytest-xdist each worker that runs one of their tests would compute the fixture again, so each module's tests
+# go to one worker (--dist loadgroup, set in pyproject.toml)
+SHARED_FIXTURES = {
+    "test_bad_input.py", "test_basins.py", "test_branch.py", "test_branch_fig13.py", "test_continuation.py",
+    "test_continue_command.py", "test_export.py", "test_hdf5_doc.py", "test_netcdf.py", "test_parts.py",
+    "test_plotting.py", "test_reliability.py", "test_results_h5.py", "test_scripting.py", "test_tables.py",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put the tests of each module of :data:`SHARED_FIXTURES` in one xdist group (unless a test names its own)."""
+    for item in items:
+        if item.path.name in SHARED_FIXTURES and item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+
+
 @pytest.fixture
 def write_config(tmp_path):
     """Write TOML text to ``tmp_path/<name>`` and return its path."""
