@@ -24,7 +24,7 @@ def pytest_configure(config):
 
 # modules whose tests share a module-scoped fixture that writes files (a sweep, a basin map, a branch, ...): under
 # pytest-xdist each worker that runs one of their tests would compute the fixture again, so each module's tests
-# go to one worker (--dist loadgroup, set in pyproject.toml)
+# go to one worker (--dist loadgroup, in the addopts of pyproject.toml)
 SHARED_FIXTURES = {
     "test_bad_input.py", "test_basins.py", "test_branch.py", "test_branch_fig13.py", "test_continuation.py",
     "test_continue_command.py", "test_export.py", "test_hdf5_doc.py", "test_netcdf.py", "test_parts.py",
