@@ -2,7 +2,7 @@
 
 For every pair of a grid, runs the three sweeps of configs/omega.toml, load.toml and error.toml with
 ``[parameters] rho_p, rho_g`` set (converged transients, ``--points`` per sweep), finds the landmarks
-below in each, and scores them against the paper's values (model-notes §6; docs/model.md §9):
+below in each, and scores them against the paper's values (model-notes §6; docs/validation.md):
 
     Fig. 13 (omega, 0.5-3):  the end of the last 1-0-0 run (grazing, 0.79; a 1-1-0 window of a superharmonic
         resonance below it does not count); the end of the 1-1-0 that follows (Hopf, 0.87);
