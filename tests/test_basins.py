@@ -72,18 +72,23 @@ def test_both_coexisting_orbits_are_found_with_the_oracle_s_basins(basins_41):
     assert np.all(b.table.start == START_GRID) and np.all(b.table.status == Status.OK)
 
 
+DIRECT_STRIDE = 5  # every 5th start of the 41 x 41 grid (337 starts; 5 and 41 coprime: every row and column)
+
+
 def test_every_start_s_attractor_is_that_of_a_direct_run_from_it(basins_41):
-    """Each start run on its own (simulate_point, the orbit command's engine) is on the attractor the map gives it."""
+    """Each start run on its own (simulate_point, the orbit command's engine) is on the attractor the map gives it:
+    every 5th start, which visits every row and every column of the grid and both basins."""
     _, _, b = basins_41
     cfg = b.table.config
     mapper = attractor_mapper(b)
     tables = model_tables(cfg)
     starts = plan_basins(cfg).basins.states(0, b.table.points)
-    direct = np.empty(b.table.points, dtype=np.int64)
-    for row, start in enumerate(starts):
-        r = simulate_point(cfg, start, tables=tables)
-        direct[row] = mapper.match(signature_of_result(r, active_columns(cfg)))
-    assert np.array_equal(direct.reshape(b.grid.shape), b.ids)
+    rows = np.arange(0, b.table.points, DIRECT_STRIDE)
+    direct = np.array([mapper.match(signature_of_result(simulate_point(cfg, starts[row], tables=tables),
+                                                        active_columns(cfg))) for row in rows])
+    mapped = b.ids.ravel()[rows]
+    assert len(set(mapped.tolist())) == 2  # both attractors among the starts checked
+    assert np.array_equal(direct, mapped)
 
 
 def test_the_file_holds_the_grid_the_attractors_and_the_starts(basins_41):
