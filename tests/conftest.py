@@ -51,6 +51,26 @@ def write_config(tmp_path):
     return write
 
 
+def pytest_sessionfinish(session):
+    """An xdist worker hands what its reliability tests saw to the controller, which prints the summary."""
+    if hasattr(session.config, "workeroutput"):
+        from helpers import BATTERY, RELIABILITY
+
+        session.config.workeroutput["battery"] = dict(BATTERY)
+        session.config.workeroutput["reliability"] = dict(RELIABILITY)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    """The controller adds up the figures of each xdist worker as it finishes (see pytest_sessionfinish)."""
+    from helpers import BATTERY, RELIABILITY
+
+    output = getattr(node, "workeroutput", {})
+    for key, total in (("battery", BATTERY), ("reliability", RELIABILITY)):
+        for name, count in output.get(key, {}).items():
+            total[name] += count
+
+
 def pytest_terminal_summary(terminalreporter):
     """The figures of the reliability battery (tests/test_bad_input.py, tests/test_reliability.py), when they ran."""
     from helpers import BATTERY, RELIABILITY
