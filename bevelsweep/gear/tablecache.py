@@ -5,16 +5,22 @@ takes most of a second; every command on the same pair needs the same tables.  T
 ``$BEVELSWEEP_CACHE_DIR/tables`` (default ``$XDG_CACHE_HOME/bevelsweep``, else ``~/.cache/bevelsweep``),
 one file per key, where the key is a digest of everything the tables depend on: the ``[gear]`` section,
 the friction coefficients and reading, the bevelsweep and numpy versions and the source of the
-gear modules (a changed formula is a new key).  A file that cannot be read is built again and
-replaced; a cache that cannot be written is skipped.  Each file is written to a temporary name and
-renamed, so concurrent runs never read half a file.  At most :data:`KEEP` files are kept (the oldest go).
-``BEVELSWEEP_CACHE_DIR=`` (empty) turns the cache off.
+gear modules (a changed formula is a new key).
+
+A cache file is data, never code: an ``.npz`` archive of plain arrays read with ``allow_pickle=False``,
+the scalar fields as one JSON text, and the key the file was written for, which must equal the key
+asked for.  A file that cannot be read or fails a check is built again and replaced; a cache that
+cannot be written is skipped.  Each file is written to a temporary name created exclusively in the
+folder and renamed, so concurrent runs never read half a file.  At most :data:`KEEP` files are kept
+(the oldest go).  ``BEVELSWEEP_CACHE_DIR=`` (empty) turns the cache off.
 """
 
+import dataclasses
 import hashlib
+import json
 import os
-import pickle
 import tempfile
+import zipfile
 from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
@@ -26,6 +32,7 @@ from ..version import __version__
 
 T = TypeVar("T")  # what a cache entry holds
 KEEP = 256  # table files kept; a sweep of a friction coefficient makes one per point
+SUFFIX = ".npz"  # a table file: an archive of plain arrays and one JSON text
 _SOURCES = Path(__file__).resolve().parent
 
 
@@ -56,26 +63,71 @@ def table_key(*inputs: object) -> str:
     return h.hexdigest()[:32]
 
 
+def _encode(obj: object) -> tuple[dict, str]:
+    """The arrays of a cache file for the dataclass ``obj``: its arrays as they are, the rest as JSON."""
+    arrays, scalars = {}, {}
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, np.ndarray):
+            arrays[f.name] = v
+        else:
+            scalars[f.name] = v
+    return arrays, json.dumps(scalars, allow_nan=True)
+
+
+def _tuples(value):
+    """JSON lists back to the tuples they were (dicts of tuples included)."""
+    if isinstance(value, list):
+        return tuple(_tuples(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _tuples(v) for k, v in value.items()}
+    return value
+
+
+def _decode(data, kind, key):
+    """The ``kind`` instance held by the opened archive ``data``, or None if it is not one written for ``key``."""
+    if "key" not in data.files or "fields" not in data.files or str(data["key"][()]) != key:
+        return None
+    scalars = json.loads(str(data["fields"][()]))
+    if not isinstance(scalars, dict):
+        return None
+    values = {}
+    for f in dataclasses.fields(kind):
+        if f.name in data.files:
+            arr = data[f.name]
+            if arr.dtype.kind not in "fiu":
+                return None
+            values[f.name] = np.ascontiguousarray(arr)
+        elif f.name in scalars:
+            values[f.name] = _tuples(scalars[f.name])
+        else:
+            return None
+    return kind(**values)
+
+
 def cached(build: Callable[[], T], kind: type, *inputs: object) -> T:
-    """``build()``, or the object kept for ``inputs`` by an earlier call (a ``kind`` instance)."""
+    """``build()``, or the ``kind`` dataclass kept for ``inputs`` by an earlier call."""
     folder = cache_folder()
     if folder is None:
         return build()
-    path = folder / f"{table_key(*inputs)}.pickle"
+    key = table_key(*inputs)
+    path = folder / f"{key}{SUFFIX}"
     try:
-        with open(path, "rb") as fh:
-            obj = pickle.load(fh)
-        if isinstance(obj, kind):
-            return obj
-    except Exception:  # absent, truncated, from another layout: build it again
-        pass
+        if path.is_file() and not path.is_symlink():
+            with np.load(path, allow_pickle=False) as data:
+                obj = _decode(data, kind, key)
+            if obj is not None:
+                return obj
+    except (OSError, ValueError, TypeError, KeyError, zipfile.BadZipFile, json.JSONDecodeError):
+        pass  # absent, truncated, foreign or from another layout: build it again
     obj = build()
     try:
         folder.mkdir(parents=True, exist_ok=True)
+        arrays, scalars = _encode(obj)
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tables-", suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as fh:
-                pickle.dump(obj, fh, protocol=pickle.HIGHEST_PROTOCOL)
+                np.savez(fh, key=np.array(key), fields=np.array(scalars), **arrays)
             os.replace(tmp, path)
         finally:
             if os.path.exists(tmp):
@@ -87,7 +139,7 @@ def cached(build: Callable[[], T], kind: type, *inputs: object) -> T:
 
 
 def _prune(folder):
-    files = sorted(folder.glob("*.pickle"), key=lambda p: p.stat().st_mtime)
+    files = sorted(folder.glob(f"*{SUFFIX}"), key=lambda p: p.stat().st_mtime)
     for old in files[:-KEEP]:
         try:
             old.unlink()
@@ -95,4 +147,4 @@ def _prune(folder):
             pass
 
 
-__all__ = ["cached", "cache_folder", "table_key", "KEEP"]
+__all__ = ["cached", "cache_folder", "table_key", "KEEP", "SUFFIX"]
