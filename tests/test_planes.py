@@ -152,9 +152,34 @@ def test_the_command_info_and_plots(tmp_path):
     plot = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs")
     assert plot.stdout.split() == [w for n in ("plane", "labels", "tle", "back")
                                    for w in ("wrote", str(tmp_path / "figs" / f"{n}.png"))]
-    row = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs", "--row", "0.15")
-    assert row.returncode == 0 and "no row at F = 0.15; drawing the nearest, F = 0.14" in row.stderr
+    row = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs", "--row", "0.14")
+    assert row.returncode == 0, row.stderr
     assert (tmp_path / "figs" / "row_F=0.14" / "sweep.png").exists()
+    for value, message in (("0.15", "no row at F = 0.15; the nearest rows are F = 0.1 and 0.14 (3 rows from 0.1 to 0.2)"),
+                           ("7", "no row at F = 7; the nearest rows are F = 0.14 and 0.2"),
+                           ("nan", "--row nan: must be a finite value of F")):
+        off = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "off", "--row", value)
+        assert off.returncode == 2 and message in off.stderr and "Traceback" not in off.stderr, off.stderr
+        assert not (tmp_path / "off").exists() or not any((tmp_path / "off").rglob("*.png"))
+
+
+def test_a_crafted_outer_parameter_never_leads_out_of_the_output_folder(tmp_path):
+    """The row folder is built from a checked name: a file whose outer parameter reads '../../escape' draws
+    its row inside -o all the same (the attribute is data, not a path)."""
+    import h5py
+
+    sets = sum((["--set", s] for s in (*FAST, *TORSIONAL, *TINY, *PLANE)), [])
+    assert bevelsweep("run", *sets, "-o", tmp_path / "p.h5", "--jobs", "1", "--no-progress").returncode == 0
+    crafted = "../../../../escape"
+    with h5py.File(tmp_path / "p.h5", "r+") as f:  # HDF5 takes '..' as a plain name: the file still reads
+        f["plane"][crafted] = f["plane"]["F"][()]
+        f.attrs["outer_parameter"] = crafted
+    out = tmp_path / "deep" / "figs"
+    plot = bevelsweep("plot", tmp_path / "p.h5", "-o", out, "--row", "0.14")
+    assert plot.returncode == 0, plot.stderr
+    pngs = list(tmp_path.rglob("*.png"))
+    assert pngs and all(out in p.parents for p in pngs), pngs
+    assert (out / "row_outer=0.14" / "sweep.png").exists()
 
 
 def test_the_maps_draw_the_file_s_data(tmp_path):

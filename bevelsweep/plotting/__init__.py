@@ -16,11 +16,12 @@ matplotlib is imported by the submodules only, so importing this package costs n
 """
 
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import BevelsweepError
 from .common import FORMATS  # the --format choices
 DEFAULT_VAR = "x_n"  # state variable of the bifurcation diagram
 
@@ -195,12 +196,42 @@ def plot_plane(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
     from .sweep import write_sweep_plots
 
     g = pf.grid
-    value, one = read_plane_row(path, o.row)
-    if not np.isclose(value, o.row, rtol=1e-9, atol=1e-12):
-        o.warn(f"{path}: no row at {g.outer_parameter} = {o.row:g}; drawing the nearest, {g.outer_parameter} = "
-               f"{value:g}")
+    value = plane_row_value(path, g.outer_parameter, g.outer, o.row)
+    _, one = read_plane_row(path, value)
     one = dataclasses.replace(one, path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
-    return write_sweep_plots(one, out / f"row_{g.outer_parameter}={value:g}", fmt=o.fmt, var=o.var, style=o.style)
+    return write_sweep_plots(one, out / row_folder(g.outer_parameter, value), fmt=o.fmt, var=o.var, style=o.style)
+
+
+ROW_MATCH = 5e-6  # a --row value matches a grid value to this relative precision (six printed digits)
+
+
+def plane_row_value(path: str | Path, name: str, outer: Sequence[float], row: float) -> float:
+    """The outer grid value that ``row`` names; one clean error for a value that is not finite or not on
+    the grid (with the nearest grid values), because drawing another row than the one asked misleads."""
+    import math
+
+    import numpy as np
+
+    outer = np.asarray(outer, dtype=float)
+    if not math.isfinite(row):
+        raise BevelsweepError(f"{path}: --row {row}: must be a finite value of {name}")
+    tol = ROW_MATCH * max(abs(row), float(np.max(np.abs(outer))) if outer.size else 0.0, 1e-300)
+    index = int(np.argmin(np.abs(outer - row)))
+    if abs(outer[index] - row) <= tol:
+        return float(outer[index])
+    nearest = sorted(np.argsort(np.abs(outer - row))[:2])
+    values = " and ".join(f"{outer[i]:.6g}" for i in nearest)
+    raise BevelsweepError(f"{path}: --row {row:g}: no row at {name} = {row:g}; the nearest rows are "
+                          f"{name} = {values} ({outer.size} rows from {outer.min():.6g} to {outer.max():.6g})")
+
+
+def row_folder(name: str, value: float) -> str:
+    """The folder of a plane row's figures, ``row_<parameter>=<value>``, built from a checked name: a name read
+    from a file is data, and must never take the figures out of ``-o``."""
+    from ..config import SWEEP_CHOICES
+
+    safe = name if name in SWEEP_CHOICES else "outer"
+    return f"row_{safe}={value:g}"
 
 
 def plot_mesh(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
