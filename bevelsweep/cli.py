@@ -8,7 +8,7 @@ at the end inherits it:
 * bad input (:class:`~bevelsweep.errors.BevelsweepError`, or a file that cannot be read or written)
   becomes one line ``Error: ...`` on stderr and exit status 2; a lost worker, exit status 1;
 * Ctrl-C and SIGTERM stop the command through its cleanup, then one line and exit status 130 or 143
-  (:mod:`bevelsweep.commands.stopping`); a run or basin map stopped before its own handling (while its options
+  (:mod:`bevelsweep.runtime.signals`); a run or basin map stopped before its own handling (while its options
   are parsed, its configuration read) says that nothing was written;
 * a reader that closes the pipe early (``bevelsweep info f.h5 | head -3``) ends the command quietly,
   exit status 0;
@@ -23,14 +23,13 @@ import traceback
 import click
 
 from bevelsweep import __version__
-from bevelsweep.__main__ import POOLED
 from bevelsweep.commands import basins, continuation, export, info, mesh, orbit, plot, run, units
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.run import NOTHING_YET
-from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
 from bevelsweep.errors import BevelsweepError, WorkerLost
-from bevelsweep.interrupts import checkpoint
+from bevelsweep.runtime.signals import checkpoint, exit_status, stop_line, stop_signals
 
+POOLED = ("run", "basins")  # the commands that run points on workers
 DEBUG = "bevelsweep.debug"  # the key of ctx.meta that --debug sets, wherever it is given
 
 
@@ -56,7 +55,7 @@ class _Group(click.Group):
 
     def invoke(self, ctx):
         try:
-            with stop_signals(echo_err):
+            with stop_signals():
                 result = super().invoke(ctx)
                 checkpoint()  # a stop that some code swallowed: the command ran on, but it was asked to stop
                 return result

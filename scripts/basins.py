@@ -18,7 +18,7 @@ from pathlib import Path
 from bevelsweep.config import load_config
 from bevelsweep.io.basins import read_basins
 from bevelsweep.sweeps.basins import run_basins
-from bevelsweep.sweeps.workers import release
+from bevelsweep.runtime.pool import release
 
 
 def main():

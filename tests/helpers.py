@@ -272,7 +272,7 @@ def frozen_after_warm_up():
     """How many objects a process has frozen out of the garbage collector's reach once its kernels are loaded."""
     import gc
 
-    from bevelsweep.sweeps.workers import warm_up
+    from bevelsweep.runtime.worker import warm_up
 
     warm_up()
     return gc.get_freeze_count()
@@ -280,7 +280,7 @@ def frozen_after_warm_up():
 
 def modules_after_warm_up(names):
     """Which of ``names`` a process has imported once its kernels are loaded (run in a sweep's worker)."""
-    from bevelsweep.sweeps.workers import warm_up
+    from bevelsweep.runtime.worker import warm_up
 
     warm_up()
     return [name for name in names if name in sys.modules]

@@ -129,15 +129,16 @@ def test_ctrl_c_and_sigterm_raise_in_the_main_thread_and_wait_for_a_step_to_end(
     import os
     import signal
 
-    from bevelsweep.commands.stopping import EXIT_INTERRUPTED, EXIT_TERMINATED, exit_status, stop_line, stop_signals
     from bevelsweep.errors import Terminated
-    from bevelsweep.interrupts import uninterrupted
+    from bevelsweep.runtime.signals import (
+        EXIT_INTERRUPTED, EXIT_TERMINATED, deferred, exit_status, stop_line, stop_signals,
+    )
 
     before = signal.getsignal(signal.SIGTERM)
     steps = []
     with pytest.raises(Terminated) as stopped:
-        with stop_signals(steps.append):
-            with uninterrupted():
+        with stop_signals():
+            with deferred():
                 os.kill(os.getpid(), signal.SIGTERM)
                 steps.append("the step ends")  # the signal waits for the end of the step
             steps.append("never")
@@ -146,24 +147,23 @@ def test_ctrl_c_and_sigterm_raise_in_the_main_thread_and_wait_for_a_step_to_end(
     assert stop_line(stopped.value) == "terminated (SIGTERM): the points finished so far are in x.h5"
     assert exit_status(stopped.value) == EXIT_TERMINATED == 143
     with pytest.raises(KeyboardInterrupt) as stopped:
-        with stop_signals(steps.append):
+        with stop_signals():
             os.kill(os.getpid(), signal.SIGINT)
     assert stop_line(stopped.value) == "interrupted" and exit_status(stopped.value) == EXIT_INTERRUPTED == 130
 
 
 @pytest.mark.parametrize("finalizer", ["__del__", "weakref callback"])
 def test_a_signal_that_arrives_in_a_finalizer_still_stops_the_command(finalizer):
-    """The exception of a signal handled while a finalizer runs (an object's ``__del__``, a weakref callback of
-    a WeakValueDictionary entry) would be printed as "Exception ignored" and dropped by the interpreter, and
-    the command would run to its end: it is raised again in the code the finalizer interrupted."""
+    """The exception of a signal handled while a finalizer runs (an object's ``__del__``, a weakref callback) is
+    dropped by the interpreter ("Exception ignored"); the stop stays asked for, and the next checkpoint (the top of
+    a run's loop, the end of the command) raises it."""
     import gc
     import os
     import signal
-    import time
     import weakref
 
-    from bevelsweep.commands.stopping import stop_signals
     from bevelsweep.errors import Terminated
+    from bevelsweep.runtime.signals import checkpoint, stop_requested, stop_signals
 
     ran = []
 
@@ -180,17 +180,15 @@ def test_a_signal_that_arrives_in_a_finalizer_still_stops_the_command(finalizer)
 
     gone = []
     with pytest.raises(Terminated):
-        with stop_signals(gone.append):
+        with stop_signals():
             dying = Dying()
             if finalizer == "weakref callback":
                 keep = weakref.ref(dying, lambda ref: arrive())  # noqa: F841 (the callback needs the ref alive)
             del dying
             gc.collect()
-            assert ran, "the finalizer did not run"
-            deadline = time.monotonic() + 5
-            while time.monotonic() < deadline:  # the command goes on: it must be stopped, at once
-                time.sleep(0.001)
-            gone.append("ran to its end")
+            assert ran and stop_requested(), "the finalizer did not run, or the stop was forgotten"
+            checkpoint()
+            gone.append("ran on past the checkpoint")
     assert gone == []
 
 
@@ -201,12 +199,12 @@ def test_a_stop_that_code_swallows_is_raised_again_where_it_could_not_be_pending
     import os
     import signal
 
-    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.runtime.signals import stop_signals
     from bevelsweep.errors import Terminated
-    from bevelsweep.interrupts import checkpoint
+    from bevelsweep.runtime.signals import checkpoint
 
     with pytest.raises(Terminated):
-        with stop_signals(lambda line: None):
+        with stop_signals():
             try:
                 os.kill(os.getpid(), signal.SIGTERM)
                 for _ in range(1000):
@@ -223,14 +221,14 @@ def test_a_run_whose_stop_is_swallowed_stops_before_its_next_piece(tmp_path, mon
     import os
     import signal
 
-    from bevelsweep.commands.stopping import stop_signals
+    from bevelsweep.runtime.signals import stop_signals
     from bevelsweep.errors import Terminated
-    from bevelsweep.sweeps import workers as workers_module
+    from bevelsweep.runtime import pool as pool_module
     from bevelsweep.sweeps.run import run_sweep
     from helpers import assert_same_file, tiny
 
     waits = []
-    real = workers_module._InProcess.wait
+    real = pool_module.InProcess.wait
 
     def swallowing(self, futures):
         waits.append(len(futures))
@@ -243,80 +241,16 @@ def test_a_run_whose_stop_is_swallowed_stops_before_its_next_piece(tmp_path, mon
                 pass
         return real(self, futures)
 
-    monkeypatch.setattr(workers_module._InProcess, "wait", swallowing)
+    monkeypatch.setattr(pool_module.InProcess, "wait", swallowing)
     cfg = tiny("sweep.chunks=3")
     with pytest.raises(Terminated):
-        with stop_signals(lambda line: None):
+        with stop_signals():
             run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     assert len(waits) == 2  # no piece after the one it was waiting for
     monkeypatch.undo()
     run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     run_sweep(cfg, path=tmp_path / "whole.h5", jobs=1, progress=False)
     assert_same_file(tmp_path / "whole.h5", tmp_path / "cut.h5")
-
-
-@pytest.mark.parametrize("args, pooled", [
-    (["run"], True), (["--debug", "run", "cfg.toml", "--set", "sweep.points=8"], True), (["basins", "-j", "2"], True),
-    (["run", "-j", "1"], False), (["run", "-j1"], False), (["run", "--jobs=1"], False), (["run", "--jobs", "1"], False),
-    (["run", "--backend", "dask"], False), (["run", "--backend=dask"], False), (["run", "--help"], False),
-    (["run", "-h"], False),
-    (["orbit"], False), (["info", "run.h5"], False), ([], False), (["--version"], False),
-])
-def test_the_console_script_starts_the_workers_forkserver_at_once_only_for_a_command_that_may_use_it(args, pooled):
-    from bevelsweep.__main__ import may_use_workers
-
-    assert may_use_workers(args) is pooled
-
-
-HELD = """
-import os, signal, sys
-from bevelsweep.interrupts import STOPS, hold_stops, release_stops, same_mask
-hold_stops()
-with same_mask():  # as multiprocessing starts its resource tracker: it blocks both, spawns, and unblocks both
-    os.kill(os.getpid(), getattr(signal, sys.argv[1]))  # the signal comes while it spawns
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPS)
-print("alive", flush=True)
-signal.signal(getattr(signal, sys.argv[1]), lambda signum, frame: print("handled", signal.Signals(signum).name))
-release_stops()
-"""
-
-
-@pytest.mark.parametrize("name", ["SIGTERM", "SIGINT"])
-def test_a_stop_that_comes_while_the_resource_tracker_starts_is_held_until_the_command_handles_it(name):
-    """The console script holds Ctrl-C and SIGTERM from its first line; multiprocessing unblocks both once its
-    resource tracker has started, and one that came meanwhile ended the process by its default action (exit −15,
-    the battery's 'SIGTERM to the main, starting' once in 4).  It waits, held, for the command's handlers."""
-    out = subprocess.run([sys.executable, "-c", HELD, name], capture_output=True, text=True, timeout=60)
-    assert (out.returncode, out.stdout.split()) == (0, ["alive", "handled", name]), out.stderr
-
-
-LEAVING = """
-import atexit, sys
-atexit.register(lambda: print("exit handler ran"))
-class Late:
-    def __del__(self):
-        print("teardown ran")
-late = Late()
-if sys.argv[1] == "open":
-    import h5py
-    kept = h5py.File(sys.argv[2], "w")
-sys.argv = ["bevelsweep", *sys.argv[3:]]
-from bevelsweep.__main__ import entry
-entry()
-"""
-
-
-@pytest.mark.parametrize("args, status", [(["--version"], 0), (["run", "--set", "sweep.nope=1"], 2)])
-def test_the_console_script_ends_without_the_interpreters_teardown_unless_a_file_is_open(tmp_path, args, status):
-    """The console script's process ends once the command is done (its exit handlers run, its output flushed, its
-    status kept) without the teardown of every module and object (50 ms); with an HDF5 file still open, as usual."""
-    for how, teardown in (("closed", False), ("open", True)):
-        out = subprocess.run([sys.executable, "-c", LEAVING, how, str(tmp_path / "kept.h5"), *args],
-                             capture_output=True, text=True, timeout=120)
-        assert out.returncode == status, out.stderr
-        assert ("teardown ran" in out.stdout) is teardown, out.stdout
-        assert "exit handler ran" in out.stdout and "Traceback" not in out.stderr
-        assert ("version" in out.stdout) is (status == 0) and ("unknown key" in out.stderr) is (status == 2)
 
 
 @pytest.mark.parametrize("command", ["run", "basins"])

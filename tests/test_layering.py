@@ -2,13 +2,13 @@
 
 The layers, bottom to top (docs: README "The model in brief"):
 
-    config, errors, interrupts (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
+    config, errors, runtime/signals (and dynamics/status)  →  gear  →  dynamics  →  analysis  →  io  →  sweeps  →  plotting  →  commands, cli
 
-(cli, the console script in __main__ and preload, the module its workers' forkserver imports, are the top layer.)
+(cli and the console script in __main__ are the top layer; the rest of runtime/, the workers, sits with sweeps.)
 
 A module may import bevelsweep modules of its own layer or below.  numba is for dynamics/ only;
 h5py for io/ only; matplotlib for plotting/ only; click for commands/ and cli.py only; joblib and dask
-for sweeps/workers.py only; tqdm for sweeps/ only.  Imports inside functions count.
+for runtime/pool.py only; tqdm for sweeps/ only.  Imports inside functions count.
 """
 
 import ast
@@ -22,7 +22,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
 
-RANKS = {"config": 0, "errors": 0, "interrupts": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "preload": 8,
+RANKS = {"config": 0, "errors": 0, "runtime.signals": 0, "dynamics.status": 0, "__init__": 0, "__main__": 8, "runtime": 5,
          "gear": 1, "dynamics": 2,
          "analysis": 3, "io": 4, "sweeps": 5, "plotting": 6, "commands": 7, "cli": 8}
 LIBRARIES = {  # third-party module -> the only places that may import it
@@ -30,9 +30,9 @@ LIBRARIES = {  # third-party module -> the only places that may import it
     "h5py": ("io",),
     "matplotlib": ("plotting",),
     "click": ("commands", "cli"),
-    "joblib": ("sweeps.workers",),
-    "dask": ("sweeps.workers",),
-    "distributed": ("sweeps.workers",),
+    "joblib": ("runtime.pool",),
+    "dask": ("runtime.pool",),
+    "distributed": ("runtime.pool",),
     "tqdm": ("sweeps",),
 }
 
@@ -134,7 +134,7 @@ def test_the_console_script_and_the_workers_skip_numbas_blas_probe(tmp_path):
     installed; the processes that run only bevelsweep skip it, a library caller's process keeps it."""
     from helpers import _script, modules_after_warm_up
 
-    from bevelsweep.sweeps.workers import workers
+    from bevelsweep.runtime.pool import workers
 
     orbit = ["orbit", "--set", "integration.transient_periods=1", "--set", "integration.record_periods=1",
              "-o", str(tmp_path / "o.h5"), "--overwrite"]
@@ -151,34 +151,10 @@ def test_the_console_script_and_the_workers_skip_numbas_blas_probe(tmp_path):
     assert found == [["numba.np.arraymath"]] * 2
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the console script forks its workers on Linux")
-def test_the_console_scripts_workers_are_forked_from_one_process_that_loaded_the_kernels(tmp_path):
-    """With two workers the console script imports numba once, in the forkserver that loads the kernels and forks
-    the workers, instead of once per worker (an interpreter, numpy, numba and the kernels: 0.35 s of CPU each);
-    the file equals the one of a single process."""
-    from helpers import _script, assert_same_file
-
-    sets = [arg for s in ("sweep.points=8", "sweep.chunks=2", "integration.transient_periods=4",
-                          "integration.record_periods=4") for arg in ("--set", s)]
-    env = {**os.environ, "PYTHONPROFILEIMPORTTIME": "1"}
-    two = subprocess.run([_script(), "run", *sets, "-o", str(tmp_path / "two.h5"), "-j", "2", "--no-progress"],
-                         capture_output=True, text=True, env=env, timeout=300)
-    one = subprocess.run([_script(), "run", *sets, "-o", str(tmp_path / "one.h5"), "-j", "1", "--no-progress"],
-                         capture_output=True, text=True, timeout=300)
-    assert two.returncode == one.returncode == 0, two.stderr[-3000:] + one.stderr[-3000:]
-    def importers(module):
-        return sum(line.startswith("import time:") and line.rsplit("|", 1)[1].strip() == module
-                   for line in two.stderr.splitlines())
-
-    assert importers("numba") == 1, f"numba imported by {importers('numba')} processes"
-    assert importers("bevelsweep.cli") == 1  # the command's process: a worker runs the console script, which is light
-    assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
-
-
 WARMED = """
 import sys
 from numba.core.registry import CPUDispatcher
-from bevelsweep.sweeps.workers import warm_up
+from bevelsweep.runtime.worker import warm_up
 
 def overloads():
     return {f"{m.__name__}.{k}": len(v.overloads) for m in list(sys.modules.values())
@@ -189,7 +165,7 @@ warm = warm_up()
 before = overloads()
 from bevelsweep.config import load_config
 from bevelsweep.gear.physical import resolve
-from bevelsweep.sweeps.continuation import run_points
+from bevelsweep.sweeps.chains import run_points
 from bevelsweep.sweeps.plan import plan_of
 from bevelsweep.sweeps.run import _tables
 for mode, omega in (("converged", 1.8), ("converged", 1.0), ("fixed", 1.8)):  # settles; chaotic; the fixed mode
@@ -204,9 +180,9 @@ print(warm.transient, warm.final_period, sum(before.values()), {k: (before.get(k
 
 
 def test_the_warm_up_loads_every_kernel_of_a_sweeps_points_in_one_period():
-    """The warm-up (the forkserver's, before it forks the workers, or a spawned worker's first task) loads every
+    """The warm-up (a worker's initializer, before its first task) loads every
     kernel that a sweep's points run, converged or fixed, settled or chaotic, and integrates one period for it: in
-    the converged mode its point would not settle, and ran 1100 periods (50 ms) before the first worker forked."""
+    the converged mode its point would not settle, and ran 1100 periods (50 ms) before the first task."""
     root = Path(__file__).resolve().parents[1]
     out = subprocess.run([sys.executable, "-c", WARMED], capture_output=True, text=True, timeout=300, cwd=root)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -220,7 +196,7 @@ def test_a_workers_garbage_collector_leaves_the_loaded_kernels_alone():
     after a worker's first task, and one every second without psutil (31 ms each, unfrozen)."""
     from helpers import frozen_after_warm_up
 
-    from bevelsweep.sweeps.workers import workers
+    from bevelsweep.runtime.pool import workers
 
     with workers("loky", 2, tasks=2) as pool:
         frozen = [pool.result(f) for f in [pool.submit(frozen_after_warm_up) for _ in range(pool.slots)]]

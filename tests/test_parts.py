@@ -1,5 +1,5 @@
-"""The part files of a running sweep: packed rows read back exactly as written, a part of the earlier layout
-(a dataset per key) still read, and a damaged packed part named as such."""
+"""The part files of a running sweep: packed rows read back exactly as written, and a damaged part (a dataset per
+key instead of packed, packed columns that do not fit, a stray dataset) named as such."""
 
 import h5py
 import numpy as np
@@ -8,7 +8,7 @@ import pytest
 from bevelsweep.errors import BevelsweepError
 from bevelsweep.io.files import STR
 from bevelsweep.io.layout import FIELDS, point_rows
-from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, rows_as_read, write_part
+from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, write_part
 from bevelsweep.sweeps.run import run_chunk
 from helpers import tiny
 
@@ -44,10 +44,7 @@ def test_packed_rows_read_back_as_written(tmp_path, piece):
     for key, data in rows.items():
         _same(np.asarray(data), back[key])
     np.testing.assert_array_equal(back["resume/final_state"], np.asarray(states))
-    held = rows_as_read(rows)  # what the rebuild holds instead of reading the part file back
-    assert held.keys() == read_part(part)[1].keys()
-    for key, data in read_part(part)[1].items():
-        _same(held[key], data)
+    assert read_part(part)[1].keys() == rows.keys()
     assert back["sweep/multiplier_real"].shape == (4, FIELDS["multiplier_real"].width)
     assert back["sections/drive/point"].size and back["lyapunov/history"].size  # impacts and a history to pack
     # a range of points takes its own section and history rows
@@ -57,8 +54,8 @@ def test_packed_rows_read_back_as_written(tmp_path, piece):
     np.testing.assert_array_equal(some["sections/time/state"], rows["sections/time/state"][keep])
 
 
-def test_a_part_of_the_earlier_layout_is_read(tmp_path, piece):
-    """A run stopped by an earlier version left a dataset per key: resuming or reading it loses nothing."""
+def test_a_part_that_is_not_packed_is_damaged(tmp_path, piece):
+    """A part file with a dataset per key (no released version wrote one) is not read as rows."""
     rows, states = piece
     part = part_path(tmp_path / "s.h5", 10, 14)
     part.parent.mkdir()
@@ -67,9 +64,8 @@ def test_a_part_of_the_earlier_layout_is_read(tmp_path, piece):
         for key, data in rows.items():
             g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
         g.create_dataset("resume/final_state", data=np.asarray(states))
-    _, back = load_part(part)
-    for key, data in rows.items():
-        _same(np.asarray(data), back[key])
+    with pytest.raises(BevelsweepError, match=r"is damaged \(its format is None, not 2\): delete it"):
+        load_part(part)
 
 
 def test_a_packed_part_whose_columns_do_not_fit_is_damaged(tmp_path, piece):

@@ -44,7 +44,7 @@ def swept(tmp_path_factory):
 def _write_by_hand(cfg, path, order):
     """Run the chunks of ``cfg`` and write them in the given order, as parallel workers might finish."""
     plan = plan_sweep(cfg.sweep)
-    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))  # chunks written as they are: no repairs
+    prepare_sweep(path, cfg, dataclasses.replace(plan, chained=False))  # chunks written as they are: no repairs
     for i in order:
         c = plan.chunks[i]
         write_chunk(path, c.index, run_chunk(cfg, c.values), c.values)
@@ -83,7 +83,7 @@ def test_layout(swept):
 
 def _expected(cfg, plan):
     """The points of the sweep, done directly: each chunk speculatively, then each repaired in chain order."""
-    from bevelsweep.sweeps.continuation import after, repair, signature
+    from bevelsweep.sweeps.chains import after, repair, signature
 
     final = []
     for c in plan.chunks:
@@ -138,7 +138,7 @@ def test_the_file_does_not_depend_on_the_order_chunks_finish(tmp_path):
 def _streamed(cfg, path, order, rebuild):
     """As :func:`_write_by_hand`, each chunk handed to the run's ``rebuild``; the rows final after each chunk."""
     plan = plan_sweep(cfg.sweep)
-    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))
+    prepare_sweep(path, cfg, dataclasses.replace(plan, chained=False))
     final = []
     for i in order:
         c = plan.chunks[i]
@@ -147,11 +147,8 @@ def _streamed(cfg, path, order, rebuild):
     return plan, final
 
 
-@pytest.mark.parametrize("read_ahead", [True, False])
-def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch, read_ahead):
+def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch):
     monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # the section rows written a part at a time, while the rest runs
-    if not read_ahead:  # every part read when its rows are final, not when it is written
-        monkeypatch.setattr(sweep_io, "PREFETCH_BYTES", 0)
     cfg = tiny("sweep.chunks=4")
     _write_by_hand(cfg, tmp_path / "at_end.h5", [2, 0, 3, 1])
     path = tmp_path / "streamed.h5"
@@ -196,7 +193,7 @@ def test_a_partial_file_reads_in_point_order(tmp_path):
     cfg = tiny("sweep.chunks=4")
     plan = plan_sweep(cfg.sweep)
     path = tmp_path / "partial.h5"
-    prepare_sweep(path, cfg, dataclasses.replace(plan, continuation=False))
+    prepare_sweep(path, cfg, dataclasses.replace(plan, chained=False))
     for i in (3, 1):
         write_chunk(path, i, run_chunk(cfg, plan.chunks[i].values), plan.chunks[i].values)
     f = read_sweep(path)

@@ -17,8 +17,8 @@ from bevelsweep.io.read import read_sweep
 from bevelsweep.analysis.point import simulate_point
 from bevelsweep.sweeps import schedule as sched
 from bevelsweep.sweeps.plan import DOWN, UP, Chunk, plan_sweep
-from bevelsweep.sweeps import workers as workers_module
-from bevelsweep.sweeps.workers import workers
+from bevelsweep.runtime import pool as workers_module
+from bevelsweep.runtime.pool import workers
 from bevelsweep.sweeps.run import run_chunk, run_sweep
 
 from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, kill_after_a_chunk, tiny
@@ -305,112 +305,25 @@ def test_a_chunk_run_in_pieces_and_resumed_between_them_gives_the_same_file(tmp_
 
     # interrupted after three pieces: the chunks are part-way, the rest continues from the stored states
     written = []
-    write_points = sweep_io.write_points
+    write = sweep_io.Rebuild.write
 
     class Stop(Exception):
         pass
 
-    def stop_after_three(*args, **kw):
+    def stop_after_three(self, start, *args, **kw):
         if len(written) == 3:
             raise Stop
-        written.append(args[1])
-        return write_points(*args, **kw)
+        written.append(start)
+        return write(self, start, *args, **kw)
 
-    monkeypatch.setattr(sweep_io, "write_points", stop_after_three)
+    monkeypatch.setattr(sweep_io.Rebuild, "write", stop_after_three)
     with pytest.raises(Stop):
         run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     cut = read_sweep(tmp_path / "cut.h5")
     assert cut.done.sum() == 6 and not cut.chunk_done.any()  # both chunks started, neither finished
-    monkeypatch.setattr(sweep_io, "write_points", write_points)
+    monkeypatch.setattr(sweep_io.Rebuild, "write", write)
     run_sweep(cfg, path=tmp_path / "cut.h5", jobs=1, progress=False)
     assert_same_file(tmp_path / "whole.h5", tmp_path / "cut.h5")
-
-
-# --- the schedule: which piece runs next, and how long it is -----------------------------------
-
-def test_piece_stop_takes_the_fewest_points_that_reach_the_target():
-    w = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
-    assert sched.piece_stop(w, 0, 5, 3.0, 64) == 2   # 1 + 2 reaches 3
-    assert sched.piece_stop(w, 0, 5, 3.5, 64) == 3
-    assert sched.piece_stop(w, 1, 5, 0.0, 64) == 2   # at least one point
-    assert sched.piece_stop(w, 1, 5, 1e9, 64) == 5   # never past the chunk
-    assert sched.piece_stop(w, 0, 5, 1e9, 2) == 2    # never more than the limit
-
-
-class _Done:
-    """What the schedule reads of a finished point."""
-
-    status = Status.OK
-    final_state = np.zeros(14)
-
-    def __init__(self, wall_time):
-        self.wall_time = wall_time
-
-
-def _makespan(weights, chunks, slots, speed=lambda row: 1.0, overhead=0.0):
-    """Run a Schedule on simulated workers: a row takes weights[row] * speed(row) seconds, a task
-    ``overhead`` more; returns (makespan, the pieces run as (chunk, start, stop))."""
-    plan_chunks = []
-    start = 0
-    for i, n in enumerate(chunks):
-        plan_chunks.append(Chunk(index=i, start=start, values=np.zeros(n), direction=UP))
-        start += n
-    cursors = [sched.Cursor(chunk=c, row=c.start, first=True) for c in plan_chunks]
-    schedule = sched.Schedule(cursors, weights, slots)
-    free = [0.0] * slots  # when each worker is free
-    running, pieces = [], []  # (end time, cursor, stop, results)
-    now = 0.0
-    while schedule:
-        while len(running) < slots and (piece := schedule.next()) is not None:
-            cursor, a, b = piece
-            results = [_Done(weights[r] * speed(r)) for r in range(a, b)]
-            k = int(np.argmin(free))
-            free[k] = max(free[k], now) + sum(r.wall_time for r in results) + overhead
-            running.append((free[k], cursor, b, results))
-            pieces.append((cursor.chunk.index, a, b))
-        running.sort(key=lambda item: item[0])
-        now, cursor, b, results = running.pop(0)
-        schedule.finished(cursor, b, results)
-    return max(free), pieces
-
-
-def test_schedule_keeps_two_workers_busy_with_unequal_chunks():
-    # the paper's Fig. 13 grid: the low-omega chunk costs about three times the high-omega one
-    omega = np.linspace(0.5, 3.0, 1000)
-    weights = 800.0 / omega * 1e-4  # seconds per point
-    chunks = [125] * 8
-    total = weights.sum()
-    makespan, pieces = _makespan(weights, chunks, 2, overhead=0.02)
-    assert makespan < 1.03 * total / 2 + 0.02 * len(pieces) / 2
-    # every row once, each chunk's pieces in order and contiguous
-    for i, n in enumerate(chunks):
-        own = [(a, b) for c, a, b in pieces if c == i]
-        assert own[0][0] == 125 * i and own[-1][1] == 125 * (i + 1)
-        assert all(b == a2 for (_, b), (a2, _) in zip(own, own[1:]))
-    # the schedule is not the naive one: whole chunks on two workers take longer
-    naive = max(sum(weights[:500]), sum(weights[500:]))
-    assert makespan < 0.9 * naive
-
-
-def test_schedule_puts_the_critical_chunk_first():
-    # one chunk is as costly as all the others together: it must run from the start without a pause
-    weights = np.concatenate([np.full(40, 1.0), np.full(40, 1.0 / 7)])
-    chunks = [40] + [5] * 8  # chunk 0: 40 s; the eight others 5/7 s each
-    makespan, pieces = _makespan(weights, chunks, 2)
-    assert pieces[0][0] == 0
-    assert makespan < 40.0 * 1.01  # the critical path, and nothing more
-
-
-def test_schedule_keeps_a_chunk_measured_slow_running(monkeypatch):
-    # the weights say every row costs the same, but chunk 5 is eight times slower: once its first piece
-    # is measured it is the critical path, and each of its pieces starts when the one before ends
-    monkeypatch.setattr(sched, "PIECE_POINTS", 4)
-    weights = np.ones(128)
-    slow = lambda row: 8.0 if 80 <= row < 96 else 1.0  # noqa: E731
-    makespan, pieces = _makespan(weights, [16] * 8, 2, speed=slow)
-    assert len([c for c, _, _ in pieces if c == 5]) == 4  # no more pieces than PIECE_POINTS needs
-    # chunk 5 costs 128 s; it cannot start before the ties ahead of it (chunks 0-4) have begun, at 8 s
-    assert makespan <= 8 + 128 + 1e-9
 
 
 def test_more_workers_than_chunks_gets_a_note(tmp_path):
@@ -435,14 +348,12 @@ def test_a_dead_worker_is_a_clean_error():
 
 def test_a_pools_results_and_errors_come_back_as_in_this_process():
     """A loky worker sends its result pickled by the standard pickler (faster than loky's own for a piece's many small
-    arrays): the values arrive bit for bit, an error with its type and message, and a finished task is seen as done
-    without waiting."""
+    arrays): the values arrive bit for bit, an error with its type and message."""
     with workers("loky", jobs=2) as pool:
         values = np.array([np.pi, -0.0, np.nextafter(1.0, 2.0), np.inf, 1e-308])
         future = pool.submit(np.sqrt, values)
         got = pool.result(future)
         assert got.dtype == values.dtype and got.tobytes() == np.sqrt(values).tobytes()
-        assert pool.done([future]) == [future]
         nested = [{"strobe": np.arange(28.0).reshape(2, 14) / 3, "label": "1-1-0", "multipliers": np.exp(1j * values[:3])}]
         back = pool.result(pool.submit(copy.deepcopy, nested))
         assert back[0]["label"] == "1-1-0" and all(back[0][k].tobytes() == nested[0][k].tobytes()
@@ -485,19 +396,19 @@ def test_point_weights_follow_the_periods_integrated():
 
 def test_ctrl_c_waits_for_the_finished_pieces_to_be_on_disk(tmp_path, monkeypatch):
     """A Ctrl-C or SIGTERM that arrives as a finished piece is handled is raised once the piece is on disk."""
-    from bevelsweep.commands.stopping import stop_signals
     from bevelsweep.io import sweep as sweep_io
+    from bevelsweep.runtime.signals import stop_signals
 
-    write_points, seen = sweep_io.write_points, []
+    write, seen = sweep_io.Rebuild.write, []
 
-    def interrupted_while_writing(*args, **kw):
-        seen.append(args[1])
+    def interrupted_while_writing(self, start, *args, **kw):
+        seen.append(start)
         if len(seen) == 1:
             os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C as the first piece is about to be written
-        return write_points(*args, **kw)
+        return write(self, start, *args, **kw)
 
-    monkeypatch.setattr(sweep_io, "write_points", interrupted_while_writing)
-    with pytest.raises(KeyboardInterrupt), stop_signals(lambda line: None):
+    monkeypatch.setattr(sweep_io.Rebuild, "write", interrupted_while_writing)
+    with pytest.raises(KeyboardInterrupt), stop_signals():
         run_sweep(tiny(), path=tmp_path / "c.h5", jobs=1, progress=False)
     assert len(seen) == 1 and read_sweep(tmp_path / "c.h5").done.sum() > 0  # the piece is kept, nothing after it
 
@@ -511,7 +422,7 @@ def test_a_run_stopped_before_its_first_point_leaves_no_file(tmp_path, monkeypat
     run_sweep(tiny(), path=tmp_path / "whole.h5", jobs=1, progress=False)
     with pytest.raises(Stop):
         run_sweep(tiny(), path=tmp_path / "cut.h5", jobs=1, progress=False, on_chunk=lambda index: _stop())
-    monkeypatch.setattr(run_module, "_task", lost)  # every piece fails: no point is ever on disk
+    monkeypatch.setattr(run_module, "_piece_task", lost)  # every piece fails: no point is ever on disk
     with pytest.raises(WorkerLost):
         run_sweep(tiny(), path=tmp_path / "x.h5", jobs=1, progress=False)
     assert not (tmp_path / "x.h5").exists() and not (tmp_path / "x.h5.lock").exists()

@@ -22,18 +22,15 @@ NOTHING_YET = "no point was finished, and no file was written"  # what a run sto
 def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
     """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary, and stop the workers after it.
 
-    ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`, imported once what the workers need is starting
-    (:func:`bevelsweep.sweeps.workers.prepare_workers`: the forkserver, or loky's resource tracker).
+    ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`.
 
     The summary is one line for people, or with ``as_json`` the report as one JSON object on stdout. An
     interruption (Ctrl-C) or a lost worker says where the finished points are and how to resume.
     """
-    from ..sweeps.workers import prepare_workers, release
+    from ..runtime.pool import release
 
     path = Path(output) if output is not None else cfg.output_path()
     try:
-        if kw.get("backend", "loky") == "loky":
-            prepare_workers(kw.get("jobs", -1))  # on another core, while this process imports the runner
         if runner is None:
             from ..sweeps.run import run_sweep as runner
         report = runner(cfg, path=path, note=lambda text: echo_err(f"note: {text}"), **kw)

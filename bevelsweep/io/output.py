@@ -35,7 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import BevelsweepError
-from ..interrupts import uninterrupted
+from ..runtime.signals import deferred
 from .files import cannot_write, file_kind
 
 try:
@@ -241,7 +241,7 @@ def output_lock(path, *, note=None):
             with _held_lock:
                 entry[1] -= 1
         return
-    with uninterrupted():
+    with deferred():
         fd, previous = _take(path, lock)
         with _held_lock:
             _held[key] = entry = [me, 0, fd]
@@ -250,7 +250,7 @@ def output_lock(path, *, note=None):
     try:
         yield
     finally:
-        with uninterrupted():
+        with deferred():
             with _held_lock:
                 del _held[key]
             _give_back(lock, fd)

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..config import STATE_NAMES
 from ..errors import BevelsweepError
-from ..interrupts import uninterrupted
+from ..runtime.signals import deferred
 from .files import STR, new_file
 
 PARTS_SUFFIX = ".parts"  # the folder of the finished chunks of a sweep not yet complete
@@ -64,14 +64,6 @@ def remove_parts(path, *, strict=True):
 
 
 _PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.partial)?")
-
-
-@dataclass(frozen=True)
-class Part:
-    start: int
-    stop: int
-    file: Path
-    kind: str   # "rows" or "repair"
 
 
 def parts(path, kind="rows"):
@@ -141,7 +133,7 @@ def write_part(path, start, rows, states, kind="rows"):
     part = part_path(path, start, stop, kind)
     part.parent.mkdir(exist_ok=True)
     packed = pack(rows)
-    with uninterrupted(), new_file(part) as g:  # Ctrl-C waits for the piece to be on disk: nothing finished is lost
+    with deferred(), new_file(part) as g:  # Ctrl-C waits for the piece to be on disk: nothing finished is lost
         g.attrs["start"] = start
         g.attrs["format"] = PART_FORMAT
         for key, (data, attrs) in packed.items():
@@ -150,7 +142,7 @@ def write_part(path, start, rows, states, kind="rows"):
         g.create_dataset("resume/final_state", data=np.asarray(states, dtype=np.float64).reshape(-1, len(STATE_NAMES)))
 
 
-PART_FORMAT = 2  # a part file's attribute "format": its rows packed (:func:`pack`); without it, a dataset per key
+PART_FORMAT = 2  # a part file's attribute "format": its rows packed (:func:`pack`)
 _SECTION_ROWS = "sections/rows"  # the state and time columns of every section, section after section
 _SECTION_POINT = "sections/point"
 
@@ -199,10 +191,9 @@ def unpack(g):
             raise ValueError(f"{d.name} is not a dataset")
         return d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]
 
+    if g.attrs.get("format") != PART_FORMAT:
+        raise ValueError(f"its format is {g.attrs.get('format')!r}, not {PART_FORMAT}")
     rows = {}
-    if "format" not in g.attrs:  # a part file written before PART_FORMAT: a dataset per key
-        g.visititems(lambda key, obj: rows.__setitem__(key, value(obj)) if isinstance(obj, h5py.Dataset) else None)
-        return rows
     for name, d in g.items():
         if not isinstance(d, h5py.Group):
             raise ValueError(f"it holds the dataset {name} at its root")
@@ -286,12 +277,6 @@ def load_part(part):
     if first != start or n != stop - start:
         raise damaged(part, f"it holds {n} rows from row {first}, its name says {stop - start} from row {start}")
     return start, rows
-
-
-def rows_as_read(rows):
-    """What :func:`read_part` returns for the part file :func:`write_part` makes of ``rows``, without reading it:
-    the same keys, dtypes, shapes and values (packing is lossless: tests/test_parts.py)."""
-    return {key: np.asarray(data) for key, data in rows.items()}
 
 
 def read_part(part, lo=None, hi=None):

@@ -16,10 +16,7 @@ from . import basins, plane
 from .files import new_file
 from .grid import create_grid, fill_grid
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
-from .parts import (
-    KINDS, chunk_chains, chunks_final, part_path, parts, read_part, remove_parts, rows_as_read, rows_between, rows_done,
-    sources, write_part,
-)
+from .parts import KINDS, chunk_chains, chunks_final, parts, read_part, remove_parts, rows_done, sources, write_part
 
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
 KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
@@ -27,7 +24,6 @@ KIND_GROUPS = {"plane": (plane.create_plane, plane.grid_of, plane.fill_plane),
 
 
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
-PREFETCH_BYTES = 64 * 2**20  # the most of this run's rows the rebuild holds before they go into the new file
 
 
 def create_sweep(path, *, kind="sweep", grid=None, **layout):
@@ -72,6 +68,8 @@ def _progress(path, rows, chunk_start, chunk_chain, validate):
 def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
     """Write consecutive points, rows ``start``.., to their part file; complete the file if all are done.
 
+    Which rows are final is read from the part files (a run knows it: :meth:`Rebuild.write`).
+
     Parameters
     ----------
     path : path of a sweep file made by :func:`prepare_sweep`
@@ -80,7 +78,7 @@ def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
     omegas : sequence of float, ω of each point (for the stroboscopic times)
     repair : bool, the points recompute the first rows of a chunk from its predecessor's state and
         validate it (a ``repair`` part file, which replaces the speculative rows it covers)
-    rebuild : Rebuild, optional, the run's rebuild of the file: it is handed the rows that are final now,
+    rebuild : Rebuild, optional, a rebuild of the file: it is handed the rows that are final now,
         and completes the file (without it :func:`finish_sweep` does, at once)
 
     Returns
@@ -98,12 +96,8 @@ def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
         validate = bool(f["chunks"].attrs.get("validate", False))
     if not 0 <= start <= start + len(points) <= rows:
         raise ValueError(f"rows {start}..{start + len(points) - 1} are not rows of {path}")
-    kind = "repair" if repair else "rows"
     if repair or not np.all(rows_done(path, rows, "rows")[start:start + len(points)]):
-        data = point_rows(start, points, omegas, history)
-        write_part(path, start, data, [r.final_state for r in points], kind)
-        if rebuild is not None:
-            rebuild.prefetch(part_path(path, start, start + len(points), kind), start, data)
+        _write(path, start, points, omegas, repair, history)
     _, chunk_ok, complete = _progress(path, rows, chunk_start, chunk_chain, validate)
     if rebuild is None:
         if complete:
@@ -113,6 +107,11 @@ def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
     else:
         rebuild.advance(final_rows(chunk_ok, chunk_start, rows))
     return complete
+
+
+def _write(path, start, points, omegas, repair, history):
+    write_part(path, start, point_rows(start, points, omegas, history), [r.final_state for r in points],
+               "repair" if repair else "rows")
 
 
 def write_chunk(path, index, points, omegas):
@@ -132,6 +131,13 @@ def finish_sweep(path):
     finished in; the part files are removed once the file is complete.  (:class:`Rebuild` does the same
     while the points are being computed.)
     """
+    with h5py.File(path, "r") as f:
+        if not f["chunks"].attrs["complete"]:
+            done, _, complete = _progress(path, value_dataset(f).shape[0], f["chunks/start"][()], chunk_chains(f),
+                                          bool(f["chunks"].attrs.get("validate", False)))
+            if not complete:
+                raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
+                                      f"{path}: not every chunk is validated")
     with Rebuild(path) as rebuild:
         rebuild.finish()
 
@@ -143,12 +149,11 @@ class _Unfinished(Exception):
 class Rebuild:
     """The rebuild of a sweep file done as its rows become final, so that little is left when the last one does.
 
-    A run hands it the rows that are final so far (:meth:`advance`: all the rows before the first chunk not yet
-    final); it reads their sources, in row order, into the new file, ``<path>.partial``, which it keeps open.
-    It also holds the rows of each part file as it is written (:meth:`prefetch`, up to :data:`PREFETCH_BYTES`),
-    so that rows which become final only at the end (the chunks after one that finishes last) need not be read
-    then, and no row this run wrote is read back.  :meth:`finish` reads the rest and puts the file in place of
-    the one the run works on, as :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way
+    A run writes its finished points through it (:meth:`write`: a part file) and hands it the rows that are final
+    so far (:meth:`advance`: all the rows before the first chunk not yet final, which the run knows); it reads
+    their sources, in row order, into the new file, ``<path>.partial``, which it keeps open.  :meth:`finish`, once
+    every row is final, reads the rest and puts the file in place of the one the run works on, as
+    :func:`finish_sweep` does at once.  Leaving the ``with`` block any other way
     (Ctrl-C, an error, or before the file is complete) removes the unfinished file; the part files stay, and the
     next run rebuilds from them.
     """
@@ -160,8 +165,7 @@ class Rebuild:
         self._dst = None
         self._columns, self._pending, self._held = {}, {}, 0  # /sweep columns; appended rows not yet written
         self._appended = None   # the appended datasets the new file has
-        self._read = {}         # part file -> (first row, rows) held, as read
-        self._read_bytes = 0
+        self._history = None    # the file stores the TLE's history (read once)
 
     def __enter__(self):
         return self
@@ -214,6 +218,13 @@ class Rebuild:
         self._appended = {key for key in APPENDED if key in self._dst}
         return True
 
+    def write(self, start, points, omegas, repair=False):
+        """Write consecutive points, rows ``start``.., to their part file (see :func:`write_points`)."""
+        if self._history is None:
+            with h5py.File(self.path, "r") as f:
+                self._history = "lyapunov" in f
+        _write(self.path, start, points, omegas, repair, self._history)
+
     def advance(self, final):
         """Read into the new file the rows before row ``final``, every one of them final (in part files, never
         to be replaced)."""
@@ -225,7 +236,7 @@ class Rebuild:
             lo, hi = max(lo, self.row), min(hi, final)
             if lo >= hi:
                 continue
-            _, data_rows = rows_between(*self._read[part], lo, hi) if part in self._read else read_part(part, lo, hi)
+            _, data_rows = read_part(part, lo, hi)
             for key, data in data_rows.items():
                 if key in APPENDED:
                     if key in self._appended:
@@ -236,16 +247,6 @@ class Rebuild:
             if self._held > FLUSH_BYTES:
                 self._flush()
         self.row = final
-        for part, (start, data) in list(self._read.items()):  # what is written now is no longer needed
-            if start + len(data["sweep/status"]) <= final:
-                del self._read[part]
-                self._read_bytes -= _nbytes(data)
-
-    def prefetch(self, part, start, rows):
-        """Hold the rows of the part file ``part`` just written from ``rows`` (its first row ``start``), as read."""
-        if self._read_bytes < PREFETCH_BYTES:
-            self._read[part] = (start, rows_as_read(rows))
-            self._read_bytes += _nbytes(self._read[part][1])
 
     def _flush(self):
         for key, pieces in self._pending.items():
@@ -254,7 +255,8 @@ class Rebuild:
         self._held = 0
 
     def finish(self):
-        """Read the remaining rows, and put the complete file in place (removing the part files)."""
+        """Read the remaining rows, every one of them final now, and put the complete file in place (removing the
+        part files)."""
         path = self.path
         if self._dst is None:
             if not self._open():  # complete already: only the part files are left to remove
@@ -262,11 +264,6 @@ class Rebuild:
                 return
         layout = self._layout
         rows = layout["values"].size
-        done, chunk_ok, complete = _progress(path, rows, layout["chunk_start"], layout["chunk_chain"],
-                                             layout["validate"])
-        if not complete:
-            raise BevelsweepError(f"{path}: not every point is done" if not np.all(done) else
-                                  f"{path}: not every chunk is validated")
         cover = sources(path)
         if [c[1] for c in cover] != [0] + [c[2] for c in cover[:-1]] or cover[-1][2] != rows:
             raise BevelsweepError(f"{path}: its part files do not tile the rows; run with --overwrite")
@@ -284,10 +281,6 @@ class Rebuild:
         label_axes(dst)
         self._commit()  # the file appears at path, complete
         remove_parts(path, strict=False)
-
-
-def _nbytes(rows):
-    return sum(data.nbytes for data in rows.values())
 
 
 def final_rows(chunk_ok, chunk_start, rows):

@@ -1,11 +1,11 @@
-"""The plan of a run: its rows (the points, one row each), its chains of continuation and its contiguous chunks.
+"""The plan of a run: its rows (the points, one row each), its chains and its contiguous chunks.
 
 Description
 -----------
 *A sweep.*  The grid is ``[sweep] values``, or ``linspace(start, stop, points)``; ``direction = "down"``
 reverses it and ``"both"`` runs the grid up and then down, stored side by side (the down rows follow
 the up rows, ``/sweep/direction`` = +1 / -1), so that coexisting motions show as hysteresis.  The
-rows form one chain of continuation.  Each direction is cut into ``min([sweep] chunks, points)``
+rows form one chain (each point from the one before, :mod:`.chains`).  Each direction is cut into ``min([sweep] chunks, points)``
 contiguous blocks by ``np.array_split``; blocks run in parallel and the cut never depends on the
 number of workers, so the result file is the same for any ``jobs``.
 
@@ -16,7 +16,7 @@ chunk crosses an outer row, and a chain starts from ``[initial]`` in every outer
 
 *A basin map* (``[basins]``) is a grid of starts at one parameter point, the first axis varying
 slowest (row index i·N₂ + j for the i-th value of the first variable and the j-th of the second);
-no continuation: each row starts from its own state.  The rows are cut into ``[basins] chunks``
+no chain: each row starts from its own state.  The rows are cut into ``[basins] chunks``
 contiguous blocks, which never change the results.
 """
 
@@ -31,13 +31,13 @@ DIRECTION_NAMES = {UP: "up", DOWN: "down"}
 
 @dataclass(frozen=True, eq=False)
 class Chunk:
-    """A contiguous block of rows of the sweep, run as one task (continuation inside it)."""
+    """A contiguous block of rows of the sweep, run as consecutive pieces (a chain inside it)."""
 
     index: int            # row of /chunks
     start: int            # first row in /sweep
     values: np.ndarray    # the swept values, in run order
     direction: int        # UP or DOWN
-    chain: int = 0        # the first row of the chain of continuation the chunk belongs to
+    chain: int = 0        # the first row of the chain the chunk belongs to
     outer: float = None   # the outer parameter's value (a plane), else None
 
     @property
@@ -92,7 +92,7 @@ class SweepPlan:
     both: bool                  # both directions are run
     chunks: tuple               # Chunk, in row order
     parameter: str = "omega"    # what ``values`` are: the swept parameter, or START_AXIS
-    continuation: bool = True   # each row of a chain starts from the final state of the row before
+    chained: bool = True        # each row of a chain starts from the final state of the row before
     plane: PlaneGrid = None     # a plane: its grid
     basins: BasinGrid = None    # a basin map: its starts
 
@@ -124,8 +124,8 @@ class SweepPlan:
 
     @property
     def validate(self):
-        """Chunks start speculatively and need a repair (continuation across chunks of one chain)."""
-        return self.continuation and not all(c.opens_chain for c in self.chunks)
+        """Chunks start speculatively and need a repair (chains across chunks)."""
+        return self.chained and not all(c.opens_chain for c in self.chunks)
 
 
 def _chains(grid, runs, n_chunks, start, index, outer=None):
@@ -173,7 +173,7 @@ def plan_sweep(sweep, plane=None):
         direction += d
         chunks += c
     common = dict(values=np.concatenate(values), direction=np.concatenate(direction), both=len(runs) == 2,
-                  chunks=tuple(chunks), parameter=sweep.parameter, continuation=sweep.continuation)
+                  chunks=tuple(chunks), parameter=sweep.parameter, chained=sweep.continuation)
     if outer is None:
         return SweepPlan(**common)
     size, dirs = grid.size, len(runs)
@@ -201,7 +201,7 @@ def plan_basins(cfg):
         chunks.append(Chunk(index=len(chunks), start=start, values=block, direction=UP, chain=start))
         start += block.size
     return SweepPlan(values=index, direction=np.full(b.size, UP, dtype=np.int8), both=False, chunks=tuple(chunks),
-                     parameter=START_AXIS, continuation=False, basins=grid)
+                     parameter=START_AXIS, chained=False, basins=grid)
 
 
 def plan_of(cfg):

@@ -1,16 +1,30 @@
-"""How a sweep's chunks are cut into pieces and which piece runs next (no numerics, no I/O).
+"""The state of a run, and what runs next: chunks, their pieces, their repairs, and which rows are final.
 
-A chunk runs as consecutive pieces, each continuing from the final state of the one before (the
-same results as the whole chunk, wherever the cuts fall).  A piece starts as soon as a worker is
-free, taken from the chunk with the most estimated work left and sized by guided self-scheduling
-(:class:`Schedule`); the estimate of a point's cost is :func:`point_weights`.
+:class:`Schedule` is the one place that knows where every chunk stands (no numerics, no process, no I/O):
+
+* a chunk's *speculative* run goes in consecutive pieces, each continuing from the final state of the one
+  before (:func:`bevelsweep.sweeps.chains.after`; the same results wherever the cuts fall); a chunk that does
+  not open its chain starts from ``[initial]``;
+* once the chunk before it is final and its own speculative run complete, such a chunk is *repaired*: re-run
+  from the final rows of the chain before it until it rejoins its speculative run
+  (:func:`bevelsweep.sweeps.chains.repair_chain`, which repairs the chunks after it that are ready in the same
+  task, each from the one before, with the results of one task per chunk);
+* a chunk is *final* when its speculative run is complete and it opens its chain or is repaired; its final rows
+  are the repaired ones, then the speculative ones that stand.  The rows before the first chunk that is not final
+  (:attr:`Schedule.final_row`) never change again.
+
+Every start state comes from final rows only (the chain's last successful row before), so the results do not
+depend on the order in which tasks finish, the number of workers or an interruption.  Repairs go first: they are
+on the critical path.  Pieces are taken from the chunk with the most estimated work left and sized by guided
+self-scheduling; the estimate of a point's cost is :func:`point_weights`.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import after
+from ..analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
+from ..errors import Status
 from .plan import Chunk, plan_omegas
 
 PIECE_POINTS = 64  # most points in one task (a chunk runs as consecutive pieces; never changes the results)
@@ -21,11 +35,11 @@ def point_weights(cfg, plan):
 
     The step size is bounded by the system's own, ω-independent, time scales, so the steps of a
     point grow with the time it integrates (a chunk's first point has ``chunk_transient_periods``
-    of transient when continuation is on).  Only the schedule uses this, never the results.
+    of transient when chains are on).  Only the schedule uses this, never the results.
     """
     it, sw = cfg.integration, cfg.sweep
     periods = np.full(plan.rows, float(it.transient_periods + it.record_periods))
-    if plan.continuation:
+    if plan.chained:
         periods[plan.chunk_start] = sw.chunk_transient_periods + it.record_periods
     return periods / np.abs(plan_omegas(cfg, plan))
 
@@ -37,86 +51,201 @@ def piece_stop(weights, row, stop, target, limit):
     return row + min(int(np.searchsorted(cum, target)) + 1, cum.size)
 
 
+def last_good(status, states, stop, floor=0):
+    """(state, code) after rows ``floor`` .. ``stop − 1`` of a chain: the last successful row's final state."""
+    for row in range(stop - 1, floor - 1, -1):
+        if status[row] == Status.OK:
+            return states[row], START_PREDECESSOR if row == stop - 1 else START_RESTART
+    return None, START_INITIAL
+
+
 @dataclass(eq=False)
-class Cursor:
-    """Where a chunk is: its next row, and the state that row continues from."""
+class Piece:
+    """A task: rows ``start`` .. ``stop − 1`` of ``chunk``'s speculative run, from (``state``, ``code``)."""
 
     chunk: Chunk
-    row: int
-    first: bool               # the next row starts from [initial] (no row of the chunk has succeeded yet)
-    state: np.ndarray = None  # final state of the last successful row before (None: start afresh)
-    code: int = 0             # where that state came from (START_* of bevelsweep.analysis.classify)
-    rate: float = None        # seconds per unit of weight, measured on the chunk's last piece
-    busy: bool = False        # a piece of it is running
+    start: int
+    stop: int
+    state: np.ndarray
+    code: int
+
+
+@dataclass(eq=False)
+class Repair:
+    """A task: re-run ``chunks`` (consecutive, of one chain) from (``state``, ``code``), the final rows before."""
+
+    chunks: list
+    state: np.ndarray
+    code: int
+
+
+@dataclass(frozen=True)
+class Rows:
+    """Where each row's results go: ``start`` and the results of a piece, or of a repaired chunk (``repair``)."""
+
+    start: int
+    results: list
+    repair: bool
 
 
 class Schedule:
-    """Which piece runs next: the chunk with the most estimated work left, cut by guided self-scheduling.
-
-    A chunk's pieces run one after another (each continues from the one before), so the chunk
-    with the most work left is on the critical path and goes first.  A piece is the fraction
-    ``1 / (GUIDE * slots)`` of the work not yet started, so pieces shrink as the sweep nears its end
-    and the workers finish together; a piece is never estimated at less than ``MIN_TASK_S`` (a task
-    and its part file cost some milliseconds) nor longer than ``PIECE_POINTS`` points (the memory of
-    a piece), and once no more chunks are left than workers, each takes the rest of its chunk.  Where
-    the pieces are cut never changes the results.
+    """Where every chunk of a run stands, and what runs next.
 
     Parameters
     ----------
-    cursors : list of Cursor, the chunks still to run
+    plan : SweepPlan
     weights : ndarray (rows,), :func:`point_weights`
-    slots : int, how many pieces run at once
+    slots : int, how many tasks run at once
+    sign : callable, the :class:`~bevelsweep.analysis.attractors.Signature` of a result (what a repair rejoins)
+    spec : (status, final state) of every row of the speculative runs so far (status < 0: not run)
+    repaired : (status, final state) of every repaired row so far (status < 0: not repaired)
+    valid : bool per chunk, repaired already (a chunk that opens its chain needs none)
+    signatures : {row: Signature} of the speculative rows of the chunks not yet valid
+
+    A resumed run passes what its part files hold; a new one, rows not run.
     """
 
     GUIDE = 2
     MIN_TASK_S = 0.25
 
-    def __init__(self, cursors, weights, slots):
-        self.cursors = {c.chunk.index: c for c in cursors}
+    def __init__(self, plan, weights, slots, sign, spec, repaired, valid, signatures):
+        self.plan, self.slots, self.sign = plan, slots, sign
         self.weights = np.asarray(weights, dtype=np.float64)
-        self.slots = slots
+        self.chunks = plan.chunks
+        self.spec_status, self.spec_state = np.array(spec[0], dtype=np.int64), np.array(spec[1], dtype=np.float64)
+        self.valid = np.array(valid, dtype=bool) | [c.opens_chain or not plan.validate for c in self.chunks]
+        self.signatures = dict(signatures)
+        self.final_status = np.where(self.valid[self._chunk_of_rows()], self.spec_status, -1)
+        self.final_state = self.spec_state.copy()
+        rep_status, rep_state = np.asarray(repaired[0]), np.asarray(repaired[1])
+        redone = (rep_status >= 0) & self.valid[self._chunk_of_rows()]
+        self.final_status[redone], self.final_state[redone] = rep_status[redone], rep_state[redone]
+        self.next_row = {}  # chunk index -> its next speculative row (chunks whose speculative run is incomplete)
+        self.rate = {}      # chunk index -> seconds per unit of weight, measured on its last piece
+        for c in self.chunks:
+            left = np.flatnonzero(self.spec_status[c.start:c.stop] < 0)
+            if left.size:
+                self.next_row[c.index] = c.start + int(left[0])
+        self.busy = set()   # chunks with a task running
         self._seconds = self._weight = 0.0  # over every finished piece
+        self._reported = {c.index for c in self.chunks if self.is_final(c)}
 
-    def _left(self, cursor):
-        return float(self.weights[cursor.row:cursor.chunk.stop].sum())
+    def _chunk_of_rows(self):
+        return np.repeat(np.arange(len(self.chunks)), [c.values.size for c in self.chunks])
 
-    def _cost_left(self, cursor):
-        rate = cursor.rate if cursor.rate is not None else (
-            self._seconds / self._weight if self._seconds > 0 else 1.0)
-        return rate * self._left(cursor)
+    # --- what the run knows ---
 
-    def next(self):
-        """(chunk, start row, stop row) of the next piece to start; None when every chunk is busy or done."""
-        idle = [c for c in self.cursors.values() if not c.busy]
+    def is_final(self, chunk):
+        return bool(self.valid[chunk.index]) and chunk.index not in self.next_row
+
+    @property
+    def done(self):
+        return all(self.is_final(c) for c in self.chunks)
+
+    @property
+    def final_row(self):
+        """The rows before it are final: every chunk up to it is."""
+        for c in self.chunks:
+            if not self.is_final(c):
+                return c.start
+        return self.plan.rows
+
+    def newly_final(self):
+        """The indices of the chunks that became final since the last call."""
+        new = [c.index for c in self.chunks if c.index not in self._reported and self.is_final(c)]
+        self._reported.update(new)
+        return new
+
+    # --- what runs next ---
+
+    def _repairable(self, c):
+        return not self.valid[c.index] and c.index not in self.next_row and c.index not in self.busy
+
+    def next_task(self):
+        """The next task to start (a :class:`Repair` first, else a :class:`Piece`); None when none can start."""
+        for c in self.chunks:
+            if self._repairable(c) and self.is_final(self.chunks[c.index - 1]):
+                batch = [c]
+                while (batch[-1].index + 1 < len(self.chunks) and self.chunks[batch[-1].index + 1].chain == c.chain
+                       and self._repairable(self.chunks[batch[-1].index + 1])):
+                    batch.append(self.chunks[batch[-1].index + 1])
+                self.busy.update(b.index for b in batch)
+                return Repair(batch, *last_good(self.final_status, self.final_state, c.start, c.chain))
+        return self._next_piece()
+
+    def _left(self, index):
+        return float(self.weights[self.next_row[index]:self.chunks[index].stop].sum())
+
+    def _cost_left(self, index):
+        rate = self.rate.get(index) or (self._seconds / self._weight if self._seconds > 0 else 1.0)
+        return rate * self._left(index)
+
+    def _next_piece(self):
+        """A piece is the fraction ``1 / (GUIDE * slots)`` of the work not yet started, so pieces shrink as the run
+        nears its end and the workers finish together; never estimated at less than ``MIN_TASK_S`` (a task and its
+        part file cost some milliseconds) nor longer than ``PIECE_POINTS`` points (the memory of a piece); once no
+        more chunks are left than workers, each takes the rest of its chunk."""
+        idle = [i for i in self.next_row if i not in self.busy]
         if not idle:
             return None
-        cursor = max(idle, key=lambda c: (self._cost_left(c), -c.chunk.index))
-        if len(self.cursors) <= self.slots:
-            target = np.inf  # a chunk per worker at most: cutting the rest would only add tasks
+        index = max(idle, key=lambda i: (self._cost_left(i), -i))
+        if len(self.next_row) <= self.slots:
+            target = np.inf
         else:
-            target = sum(self._left(c) for c in idle) / (self.GUIDE * self.slots)
+            target = sum(self._left(i) for i in idle) / (self.GUIDE * self.slots)
         if self._seconds > 0:
             target = max(target, self.MIN_TASK_S * self._weight / self._seconds)
-        stop = piece_stop(self.weights, cursor.row, cursor.chunk.stop, target, PIECE_POINTS)
-        cursor.busy = True
-        return cursor, cursor.row, stop
+        c, row = self.chunks[index], self.next_row[index]
+        self.busy.add(index)
+        return Piece(c, row, piece_stop(self.weights, row, c.stop, target, PIECE_POINTS),
+                     *last_good(self.spec_status, self.spec_state, row, c.start))
 
-    def finished(self, cursor, stop, results):
-        """Record the piece of ``cursor`` that ends at ``stop``; True when it was its chunk's last."""
+    # --- what finished ---
+
+    def record(self, task, results):
+        """Take the results of a finished task; returns the :class:`Rows` to write, in order.
+
+        ``results``: a piece's list of PointResult, or a repair's list of them per chunk repaired (the first
+        chunks of the task; the others are repaired again by a later task).
+        """
+        if isinstance(task, Piece):
+            return [self._piece(task, results)]
+        self.busy.difference_update(c.index for c in task.chunks)
+        out = []
+        for c, redone in zip(task.chunks, results):
+            rows = slice(c.start, c.stop)
+            self.final_status[rows], self.final_state[rows] = self.spec_status[rows], self.spec_state[rows]
+            for row, r in enumerate(redone, c.start):
+                self.final_status[row], self.final_state[row] = r.status, r.final_state
+            self.valid[c.index] = True
+            out.append(Rows(c.start, redone, repair=True))
+        return out
+
+    def _piece(self, piece, results):
+        c = piece.chunk
         seconds = float(sum(r.wall_time for r in results))
-        weight = float(self.weights[cursor.row:stop].sum())
+        weight = float(self.weights[piece.start:piece.stop].sum())
         self._seconds += seconds
         self._weight += weight
-        cursor.rate = seconds / weight if seconds > 0 else None
-        cursor.state, cursor.code = after(results, cursor.state, cursor.code)
-        cursor.row, cursor.first, cursor.busy = stop, cursor.state is None, False
-        if stop == cursor.chunk.stop:
-            del self.cursors[cursor.chunk.index]
-            return True
-        return False
+        self.rate[c.index] = seconds / weight if seconds > 0 else None
+        for row, r in enumerate(results, piece.start):
+            self.spec_status[row], self.spec_state[row] = r.status, r.final_state
+            if self.valid[c.index]:
+                self.final_status[row], self.final_state[row] = r.status, r.final_state
+            else:
+                self.signatures[row] = self.sign(r)
+        self.busy.discard(c.index)
+        if piece.stop == c.stop:
+            del self.next_row[c.index]
+        else:
+            self.next_row[c.index] = piece.stop
+        return Rows(piece.start, results, repair=False)
 
-    def __bool__(self):
-        return bool(self.cursors)
+    def repair_inputs(self, task):
+        """What :func:`~bevelsweep.sweeps.chains.repair_chain` needs of a repair's chunks besides their values:
+        the signatures of their speculative rows, and (status, final states) of those rows."""
+        return ([[self.signatures[r] for r in range(c.start, c.stop)] for c in task.chunks],
+                [(self.spec_status[c.start:c.stop], self.spec_state[c.start:c.stop]) for c in task.chunks])
 
 
-__all__ = ["Cursor", "Schedule", "point_weights", "piece_stop", "PIECE_POINTS"]
+__all__ = ["Schedule", "Piece", "Repair", "Rows", "point_weights", "piece_stop", "last_good", "PIECE_POINTS"]

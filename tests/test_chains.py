@@ -1,4 +1,4 @@
-"""Continuation that means what it says: every point starts from its predecessor, whatever the chunks.
+"""Chains that mean what they say: every point starts from its predecessor, whatever the chunks.
 
 The reproductions of the labels-and-continuation issue, each against a reference that does not use
 the chunked machinery: a one-chunk run, and for the single-DOF backlash oscillator its fold, located
@@ -14,7 +14,7 @@ from bevelsweep.analysis import point as point_module
 from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
 from bevelsweep.errors import Status
 from bevelsweep.io.read import read_sweep
-from bevelsweep.sweeps import continuation
+from bevelsweep.sweeps import chains
 from bevelsweep.sweeps import run as run_module
 from bevelsweep.sweeps.run import run_sweep
 
@@ -96,49 +96,49 @@ def test_a_chain_of_repairs_in_one_task_is_the_repairs_one_at_a_time():
                  "integration.transient_periods=100", "sweep.chunk_transient_periods=100")
     plan = plan_sweep(cfg.sweep)
     spec = [run_chunk(cfg, c.values) for c in plan.chunks]
-    sigs = [[continuation.signature(r, cfg) for r in s] for s in spec]
+    sigs = [[chains.signature(r, cfg) for r in s] for s in spec]
     final, by_one = list(spec[0]), []
     for c, s, g in zip(plan.chunks[1:], spec[1:], sigs[1:]):
-        state, code = continuation.after(final, None, START_INITIAL)
-        repaired = continuation.repair(cfg, c.values, state, code, g)
+        state, code = chains.after(final, None, START_INITIAL)
+        repaired = chains.repair(cfg, c.values, state, code, g)
         by_one.append(repaired)
         final += repaired + s[len(repaired):]
     assert any(len(r) > 1 for r in by_one)  # a repair that re-runs more than one point: the chaining is tested
-    state, code = continuation.after(spec[0], None, START_INITIAL)
+    state, code = chains.after(spec[0], None, START_INITIAL)
     rest = plan.chunks[1:]
     args = ([cfg] * len(rest), [c.values for c in rest], state, code, sigs[1:],
             [([r.status for r in s], [r.final_state for r in s]) for s in spec[1:]])
-    chained = continuation.repair_chain(*args)
+    chained = chains.repair_chain(*args)
     assert [len(r) for r in chained] == [len(r) for r in by_one]
     for a, b in zip(sum(chained, []), sum(by_one, [])):
         assert a.label == b.label and a.start == b.start
         np.testing.assert_array_equal(a.final_state, b.final_state)
         np.testing.assert_array_equal(a.strobe, b.strobe)
-    assert len(continuation.repair_chain(*args, points=1)) == 1
+    assert len(chains.repair_chain(*args, points=1)) == 1
 
 
-def test_a_repair_started_from_a_guess_is_kept_only_if_the_guess_was_right(tmp_path, monkeypatch, down_sweeps):
-    """A chunk's repair starts as soon as the chunk before it has run, from that chunk's speculative rows,
-    before that chunk is itself repaired; where its repair re-ran every point (the speculative start was on
-    the other branch of the resonance) the guess was wrong, and the repair after it is run again from the
-    validated rows.  The labels are those of the one-chunk sweep, and every kept repair started from the
-    final state of the rows before it."""
+def test_every_repair_starts_once_from_the_final_rows_before_it(tmp_path, monkeypatch, down_sweeps):
+    """A chunk is repaired only once the chunk before it is final, from the final state of the row before it
+    (never from a guess), once per chunk (a chain of repairs in one task counts its chunks); the labels are those
+    of the one-chunk sweep."""
     starts = {}
     real = run_module._repair_task
 
     def recording(cfgs, values, state, code, *rest):
-        starts.setdefault(float(values[0][0]), []).append(None if state is None else state.copy())
-        return real(cfgs, values, state, code, *rest)
+        out = real(cfgs, values, state, code, *rest)
+        for vals, redone in zip(values, out[0]):
+            starts.setdefault(float(vals[0]), []).append(redone[0].start)
+        starts[float(values[0][0])][-1] = None if state is None else state.copy()
+        return out
 
     monkeypatch.setattr(run_module, "_repair_task", recording)
     path = tmp_path / "c16.h5"
     run_sweep(cfg_of(DOWN, "sweep.chunks=16"), path=path, jobs=1, progress=False)
     f = read_sweep(path)
     assert np.array_equal(f.label, down_sweeps[1].label)
-    again = [v for v, s in starts.items() if len(s) > 1]
-    assert again, "no repair was run again: the sweep does not exercise a wrong guess"
+    assert len(starts) == 15 and all(len(s) == 1 for s in starts.values()), starts
     rows = {float(v): i for i, v in enumerate(f.value)}
-    for value, tried in starts.items():  # the run kept started from the last state of the row before it
-        before, _ = f.sections["time"].of(rows[value] - 1)
-        assert np.array_equal(tried[-1], before[-1]), value
-        assert all(not np.array_equal(t, before[-1]) for t in tried[:-1]), value  # run again only after a wrong guess
+    for value, (tried,) in starts.items():
+        if isinstance(tried, np.ndarray):  # the first chunk of a task: its start state is the task's
+            before, _ = f.sections["time"].of(rows[value] - 1)
+            assert np.array_equal(tried, before[-1]), value

@@ -1,8 +1,11 @@
-"""Continuation along a sweep: chains of points, each from its predecessor, and the repair that joins chunks.
+"""Chains of points along a sweep, each from its predecessor, and the repair that joins a chain's chunks.
+
+(Pseudo-arclength continuation, which follows a branch of periodic orbits through its folds, is
+:mod:`bevelsweep.analysis.branch`; a chain only starts each point where the one before it ended.)
 
 Description
 -----------
-A sweep with ``continuation = true`` is one chain in run order (the up rows, then the down rows for
+A sweep with ``[sweep] continuation = true`` is one chain in run order (the up rows, then the down rows for
 ``direction = "both"``): every point starts from the final state of the last point before it whose
 run succeeded (:data:`START_PREDECESSOR`, or :data:`START_RESTART` after a failed point); only the
 first point of the chain starts from ``[initial]`` (:data:`START_INITIAL`).
@@ -99,7 +102,7 @@ def _point(cfg, value, state, code, tables):
 
 
 def run_points(cfg, values, state=None, code=START_INITIAL, *, tables=None):
-    """Consecutive points of the sweep of ``cfg``, each from its predecessor (``[sweep] continuation``).
+    """Consecutive points of the sweep of ``cfg``, a chain: each from its predecessor (``[sweep] continuation``).
 
     Parameters
     ----------

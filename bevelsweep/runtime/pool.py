@@ -1,0 +1,245 @@
+"""The workers of a run behind one small interface: this process, a loky process pool, or a dask cluster.
+
+:func:`workers` yields a pool with ``slots`` (how many tasks run at once), ``asked`` (how many the caller asked
+for), ``submit(fn, *args)`` (a future), ``wait(futures)`` (those done, at least one) and ``result(future)``
+(raising :class:`~bevelsweep.errors.WorkerLost` for a worker that died).  Leaving the block by an exception
+(Ctrl-C included) kills the workers, and the tasks in flight with them.
+
+loky's workers are set up by :func:`bevelsweep.runtime.worker.worker_setup` (its initializer) and kept for the
+next run of the process; :func:`release` stops them (a command ends there).  ``jobs`` counts as joblib does
+(:func:`count_jobs`), with at most :data:`PER_CORE` loky workers per core and never more workers than tasks that
+can run together (``tasks``: a sweep's chunks).
+"""
+
+import logging
+import os
+import pickle
+from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, wait
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+from ..errors import BevelsweepError, WorkerLost
+from .signals import deferred
+from .worker import ONE_THREAD, worker_setup
+
+BACKENDS = ("loky", "dask")
+CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
+CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
+WORKER_IDLE_S = 300  # an idle loky worker exits after this
+PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
+
+
+class InProcess:
+    """jobs = 1: the tasks run in this process, one at a time, each when it is waited for."""
+
+    slots = asked = 1
+
+    def submit(self, fn, *args):
+        return _Task(fn, args)
+
+    def wait(self, futures):
+        task = futures[0]
+        if not hasattr(task, "value"):
+            task.value = task.fn(*task.args)
+        return {task}
+
+    def result(self, future):
+        return future.value
+
+    def shutdown(self, abort):
+        pass
+
+
+@dataclass(eq=False)
+class _Task:
+    fn: object
+    args: tuple
+
+
+def _packed(fn, *args):
+    """``fn(*args)`` pickled by the standard pickler, in a loky worker: a piece's results (some 1000 small arrays
+    and objects) reach this process twice as fast as through loky's own pickler, which calls back into Python
+    for every object."""
+    return pickle.dumps(fn(*args), protocol=pickle.HIGHEST_PROTOCOL)
+
+
+_EXECUTORS = []  # the loky executor this process started, for release()
+
+
+class Loky(InProcess):
+    """A pool of worker processes: joblib's reusable loky executor, kept for the next run of this process."""
+
+    def __init__(self, n):
+        from joblib.externals.loky import get_reusable_executor
+
+        self.slots = n
+        with deferred():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
+            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, initializer=worker_setup,
+                                                   initargs=(os.getpid(),), env=ONE_THREAD)
+            if self._executor not in _EXECUTORS:
+                _EXECUTORS.append(self._executor)
+            self._executor.submit(os.getpid)  # the workers start now, loading the kernels, while the run prepares
+
+    def submit(self, fn, *args):
+        with deferred():
+            return self._executor.submit(_packed, fn, *args)
+
+    def wait(self, futures):
+        return wait(futures, return_when=FIRST_COMPLETED).done
+
+    def result(self, future):
+        try:
+            return pickle.loads(future.result())
+        except BrokenExecutor as exc:  # a worker was killed or crashed
+            codes = [line.strip().rstrip(".") for line in str(exc).splitlines() if "exit code" in line]
+            detail = codes[-1] if codes else type(exc).__name__
+            raise WorkerLost(f"a worker process died ({detail}): killed, out of memory, or a crash") from exc
+
+    def shutdown(self, abort):
+        if abort:
+            _stop(self._executor)
+
+
+def _stop(executor):
+    with deferred():
+        executor.shutdown(wait=True, kill_workers=True)
+        if executor in _EXECUTORS:
+            _EXECUTORS.remove(executor)
+
+
+def release():
+    """Stop the loky workers this process started (a command ends here; a library caller keeps them)."""
+    for executor in list(_EXECUTORS):
+        _stop(executor)
+
+
+class Dask:
+    """The workers of a dask.distributed cluster (``jobs`` < 0: counted back from its worker threads)."""
+
+    def __init__(self, client, jobs, tasks=None):
+        self._client, self._jobs, self._tasks = client, jobs, tasks
+        self._futures = []
+        if jobs < 0:
+            count_jobs(jobs, self._threads(), "worker threads of the dask cluster")  # refuses a count of none
+
+    def _threads(self):
+        return sum(self._client.nthreads().values())
+
+    @property
+    def asked(self):
+        """The tasks ``jobs`` asks to run at once (read again as workers join or leave)."""
+        return self._jobs if self._jobs > 0 else max(1, self._threads() + 1 + self._jobs)
+
+    @property
+    def slots(self):
+        return self.asked if self._tasks is None else max(1, min(self.asked, self._tasks))
+
+    def submit(self, fn, *args):
+        future = self._client.submit(fn, *args, pure=False)
+        self._futures.append(future)
+        return future
+
+    def wait(self, futures):
+        from dask.distributed import wait as dask_wait
+
+        return set(dask_wait(futures, return_when="FIRST_COMPLETED").done)
+
+    def result(self, future):
+        from distributed.scheduler import KilledWorker
+
+        try:
+            return future.result()
+        except KilledWorker as exc:
+            raise WorkerLost(f"a dask worker died running a piece ({exc})") from exc
+
+    def shutdown(self, abort):
+        if abort:
+            self._client.cancel(self._futures)
+        self._client.close()
+
+
+def count_jobs(jobs, available, what="cores"):
+    """The number of workers ``jobs`` asks for, out of ``available``: joblib's rule for every backend.
+
+    ``jobs`` >= 1 is that many; -1 is all ``available``, -2 all but one, and so on (``available + 1 + jobs``).
+
+    Raises
+    ------
+    BevelsweepError
+        For 0, or a negative count that leaves no worker.
+    """
+    if jobs == 0:
+        raise BevelsweepError("jobs = 0: must be a number of workers >= 1, or negative (-1: all cores)")
+    if jobs > 0:
+        return jobs
+    n = available + 1 + jobs
+    if n < 1:
+        raise BevelsweepError(f"--jobs {jobs}: a negative count is counted back from all {available} {what} "
+                              f"(-1: all, -2: all but one, as joblib counts), and {jobs} leaves none: use -1 to "
+                              f"-{available}, or a number of workers")
+    return n
+
+
+def _loky_workers(jobs, note):
+    """How many loky workers ``jobs`` asks for, at most PER_CORE per core."""
+    from joblib import cpu_count
+
+    cores = cpu_count()
+    n = count_jobs(jobs, cores)
+    if n > PER_CORE * cores:
+        if note is not None:
+            note(f"--jobs {jobs}: starting at most {PER_CORE * cores} workers, {PER_CORE} per core on these "
+                 f"{cores} cores (more would only compete for them)")
+        n = PER_CORE * cores
+    return n
+
+
+def _dask(scheduler, jobs, tasks):
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise BevelsweepError(f"the dask backend needs dask.distributed: {CLUSTER_HINT}") from None
+    try:
+        # a local cluster's workers log only errors: a run stopped by Ctrl-C or SIGTERM is then one line
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client(silence_logs=logging.ERROR)
+    except (OSError, TimeoutError) as exc:
+        raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
+    try:
+        return Dask(client, jobs, tasks)
+    except BaseException:
+        client.close()
+        raise
+
+
+@contextmanager
+def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
+    """The workers of a run: this process (jobs = 1), a loky process pool, or a dask.distributed cluster.
+
+    ``backend = "dask"`` connects a ``dask.distributed.Client`` to ``scheduler`` (an address such as
+    ``tcp://scheduler-host:8786``; None starts a local cluster).  ``jobs`` counts as joblib does
+    (:func:`count_jobs`); loky starts at most :data:`PER_CORE` workers per core (with a ``note``), and neither
+    backend runs more than ``tasks`` at once.  An exception inside the block (Ctrl-C included) stops the tasks
+    in flight.
+    """
+    if backend not in BACKENDS:
+        raise BevelsweepError(f"unknown backend {backend!r}: must be one of {', '.join(BACKENDS)}")
+    if jobs == 0:
+        count_jobs(jobs, 1)
+    if backend == "dask":
+        pool = _dask(scheduler, jobs, tasks)
+    elif scheduler is not None:
+        raise BevelsweepError("--scheduler needs --backend dask")
+    else:
+        asked = _loky_workers(jobs, note)
+        n = asked if tasks is None else max(1, min(asked, tasks))
+        pool = InProcess() if n == 1 else Loky(n)
+        pool.asked = asked
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(abort=True)
+        raise
+    pool.shutdown(abort=False)
+
+
+__all__ = ["workers", "release", "count_jobs", "InProcess", "Loky", "Dask", "BACKENDS", "CLUSTER_HINT", "PER_CORE"]

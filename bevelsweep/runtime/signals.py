@@ -1,0 +1,126 @@
+"""Ctrl-C and SIGTERM: one way out for every command, through its cleanup, never in the middle of a step.
+
+While a command runs (:func:`stop_signals`, entered by the group in ``bevelsweep/cli.py``) a handler installed
+with :func:`signal.signal` records the request; Ctrl-C is a :class:`KeyboardInterrupt`, SIGTERM a
+:class:`~bevelsweep.errors.Terminated` (a KeyboardInterrupt, so that every cleanup written for Ctrl-C runs for
+it too).  Outside a step the handler raises it at once in the main thread; inside a step that must not be cut
+(:func:`deferred`: a part file being written, the lock being taken, the workers starting) it is raised when the
+step ends.  Wherever it was lost (swallowed by a library's ``except BaseException``, dropped by the interpreter
+because it landed in a finalizer), the next :func:`checkpoint` raises it again: the top of a run's loop (after
+each finished task) and the end of the command are checkpoints.  A second signal while the first one's cleanup
+runs is recorded only: the cleanup is short, and ends the command.
+
+The group then prints :func:`stop_line` and exits with :func:`exit_status`: 130 for Ctrl-C, 143 for SIGTERM.
+Only the main thread, where Python runs signal handlers, defers; elsewhere every function here is a no-op.
+"""
+
+import signal
+import sys
+import threading
+from contextlib import contextmanager
+
+from ..errors import Terminated
+
+EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
+EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
+STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+class _Request:
+    """The stop asked for while a command runs: its exception, and how deep the steps in progress nest."""
+
+    exc = None     # KeyboardInterrupt or Terminated, once a signal came
+    raised = False  # it has reached the code once (raised, not pending)
+    depth = 0       # deferred() blocks in progress
+
+
+_request = _Request()
+
+
+def _main_thread():
+    return threading.current_thread() is threading.main_thread()
+
+
+def _raise():
+    _request.raised = True
+    raise _request.exc
+
+
+def _handler(signum, frame):
+    if _request.exc is None:
+        _request.exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+    elif _request.raised:
+        return  # a second signal while the first one's cleanup runs
+    if not _request.depth:
+        _raise()
+
+
+@contextmanager
+def deferred():
+    """Run the block to its end; a Ctrl-C or SIGTERM that arrives meanwhile is raised when it ends."""
+    if not _main_thread():
+        yield
+        return
+    _request.depth += 1
+    try:
+        yield
+    finally:
+        _request.depth -= 1
+        if not _request.depth and _request.exc is not None and not _request.raised:
+            _raise()
+
+
+def checkpoint():
+    """Raise the stop asked for, if any, where its exception cannot be on its way already: the top of a loop it
+    would have left, the end of the command.  Reaching a checkpoint after a stop means the stop was lost."""
+    if _request.exc is not None and not _request.depth and _main_thread():
+        _raise()
+
+
+def stop_requested():
+    """Whether Ctrl-C or SIGTERM asked the command to stop."""
+    return _request.exc is not None
+
+
+def exit_status(exc):
+    """The exit status of a command stopped by ``exc`` (a KeyboardInterrupt or a Terminated)."""
+    return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
+
+
+def stop_line(exc):
+    """The one line that says what stopped the command, and what the command's notes say it left."""
+    what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+    notes = "; ".join(getattr(exc, "__notes__", ()))
+    return f"{what}: {notes}" if notes else what
+
+
+@contextmanager
+def stop_signals():
+    """Ctrl-C and SIGTERM stop the command while the block runs; the handlers before are restored after.
+
+    A signal whose disposition is "ignore" when the block starts (``nohup``, a background job of a script) stays
+    ignored.  Outside the main thread nothing changes.
+    """
+    if not _main_thread():
+        yield
+        return
+    hook = sys.unraisablehook
+
+    def unraisable(info):  # the stop, dropped in a finalizer: no "Exception ignored" on stderr; a checkpoint raises it
+        if info.exc_value is None or info.exc_value is not _request.exc:
+            hook(info)
+
+    _request.exc, _request.raised, _request.depth = None, False, 0
+    previous = {s: signal.signal(s, _handler) for s in STOPS if signal.getsignal(s) is not signal.SIG_IGN}
+    sys.unraisablehook = unraisable
+    try:
+        yield
+    finally:
+        sys.unraisablehook = hook
+        for signum, old in previous.items():
+            signal.signal(signum, old)
+        _request.exc, _request.raised = None, False
+
+
+__all__ = ["deferred", "checkpoint", "stop_requested", "stop_signals", "exit_status", "stop_line",
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED", "STOPS"]
