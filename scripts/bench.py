@@ -23,6 +23,13 @@ configs/plane_omega_F.toml (full model) and (g) a 100 x 100 basin map of the §4
 
     python scripts/bench.py            # (a)-(g) at full size
     python scripts/bench.py --quick
+
+``--against CHECKOUT`` compares this checkout with another one side by side instead: the converged sweep of (a),
+the plane of (f) and the basin map of (g), each run by this checkout's console script and by the other's
+(``CHECKOUT/.venv/bin/bevelsweep``, or ``CHECKOUT/.venv/bin/python -m bevelsweep``) alternately, ``--repeats``
+times each, the faster run of each kept; it prints the wall times and their ratio (this / other).
+
+    python scripts/bench.py --against /path/to/other/checkout [--only sweep,plane,basins] [--repeats 2]
 """
 
 import argparse
@@ -64,15 +71,17 @@ def sweep_command(out, jobs, points, transient, record, mode="fixed"):
             "--overwrite", *sweep_sets(points, transient, record, mode)]
 
 
-def run_measured(args, cpu=False):
+def run_measured(args, cpu=False, exe=None):
     """Wall time of a bevelsweep command and the peak RSS of its process tree (largest process, MB); with ``cpu``
-    also the CPU time of the whole tree (user + system, the workers included: they are waited for)."""
+    also the CPU time of the whole tree (user + system, the workers included: they are waited for).  ``exe``: the
+    command that runs bevelsweep (default: this interpreter's ``-m bevelsweep``)."""
     code = ("import resource, subprocess, sys, time\n"
             "t0 = time.perf_counter()\n"
             "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)\n"
             "r = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
             "print(time.perf_counter() - t0, r.ru_maxrss / 1024.0, r.ru_utime + r.ru_stime)\n")
-    out = subprocess.run([sys.executable, "-c", code, sys.executable, "-m", "bevelsweep", *args],
+    exe = [sys.executable, "-m", "bevelsweep"] if exe is None else exe
+    out = subprocess.run([sys.executable, "-c", code, *exe, *args],
                          check=True, capture_output=True, text=True)
     wall, rss, seconds = (float(x) for x in out.stdout.split())
     return (wall, rss, seconds) if cpu else (wall, rss)
@@ -127,7 +136,7 @@ def sweep_jobs_1(tmp, points, transient, record, jobs, mode, repeats=1):
     print(f"(c) the {mode} sweep of (a) with --jobs 1: {wall1:.1f} s against {wall_jobs:.1f} s with --jobs {jobs}"
           f"{best}: parallel efficiency {100 * eff:.0f} % (start-up and file included{short})")
     print(f"(c)   CPU time of the whole process tree: {cpu1:.1f} s with --jobs 1, {cpu_jobs:.1f} s with --jobs {jobs} "
-          f"(the workers' forkserver loads the kernels once; the main process writes the file): even with every core "
+          f"(the main process writes the file): even with every core "
           f"busy from start to end the efficiency could be at most {100 * cpu1 / cpu_jobs:.0f} %")
     return eff
 
@@ -321,7 +330,7 @@ def part_g(tmp, quick, jobs):
 def compile_bytecode():
     """Compile the package's modules to bytecode first, as installing it does: where none is written at import
     (an editable install run with PYTHONDONTWRITEBYTECODE, as on the machine of the README's table), every
-    process of every run would compile each module it imports (0.05 s in the workers' forkserver alone)."""
+    process of every run would compile each module it imports (0.05 s in each worker alone)."""
     import compileall
 
     import bevelsweep
@@ -329,11 +338,53 @@ def compile_bytecode():
     compileall.compile_dir(Path(bevelsweep.__file__).parent, quiet=1)
 
 
+def bevelsweep_of(checkout):
+    """The command that runs the bevelsweep installed in ``checkout``'s virtual environment."""
+    bin_dir = Path(checkout) / ".venv" / "bin"
+    if (bin_dir / "bevelsweep").exists():
+        return [str(bin_dir / "bevelsweep")]
+    if (bin_dir / "python").exists():
+        return [str(bin_dir / "python"), "-m", "bevelsweep"]
+    raise SystemExit(f"{checkout}: no .venv/bin/bevelsweep nor .venv/bin/python")
+
+
+AGAINST = {  # name -> the arguments of its command (its output file appended)
+    "sweep": lambda quick, jobs: ["run", str(ROOT / "configs/omega.toml"), "--jobs", str(jobs), "--no-progress",
+                                  "--overwrite", *sweep_sets(*((50, 100, 60) if quick else (1000, 500, 300)),
+                                                             mode="converged")],
+    "plane": lambda quick, jobs: ["run", str(ROOT / "configs/plane_omega_F.toml"), "--jobs", str(jobs), "--no-progress",
+                                  "--overwrite", *(["--set", "sweep.points=10", "--set", "plane.points=10"]
+                                                   if quick else [])],
+    "basins": lambda quick, jobs: ["basins", str(ROOT / "configs/basins_backside.toml"), "--jobs", str(jobs),
+                                   "--no-progress", "--overwrite", "--set",
+                                   f"basins.points=[{20 if quick else 100}, {20 if quick else 100}]"],
+}
+
+
+def against(other, names, quick, jobs, repeats):
+    """The workloads ``names`` run by this checkout and by ``other`` alternately; prints wall times and ratios."""
+    mine = bevelsweep_of(ROOT) if (ROOT / ".venv").exists() else [sys.executable, "-m", "bevelsweep"]
+    theirs = bevelsweep_of(other)
+    with tempfile.TemporaryDirectory() as d:
+        for name in names:
+            args = AGAINST[name](quick, jobs)
+            this, that = faster_alternately(
+                lambda exe: run_measured([*args, "-o", str(Path(d) / f"{name}.h5")], exe=exe)[0],
+                (tuple(mine), tuple(theirs)), repeats)
+            print(f"against {name}: {this:.2f} s here, {that:.2f} s in {other} (the faster of {repeats} each, run "
+                  f"alternately): ratio {this / that:.3f}", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a smaller version, about a minute")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--against", metavar="CHECKOUT", help="compare with another checkout, side by side")
+    ap.add_argument("--only", default="sweep,plane,basins", help="with --against: the workloads, comma-separated")
+    ap.add_argument("--repeats", type=int, default=2, help="with --against: runs of each workload per checkout")
     args = ap.parse_args()
+    if args.against:
+        return against(args.against, args.only.split(","), args.quick, args.jobs, args.repeats)
     repeats = 1 if args.quick else 2
     compile_bytecode()
     with tempfile.TemporaryDirectory() as d:

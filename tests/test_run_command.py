@@ -175,3 +175,26 @@ def test_console_script_errors_and_quiet_run(tmp_path):
     assert done.returncode == 0 and done.stderr == ""
     assert done.stdout.startswith(f"{out}: 8/8 points: ") and done.stdout.count("\n") == 1
 
+
+
+def test_the_workers_run_the_package_the_command_imported(tmp_path):
+    """Run from a folder that holds another ``bevelsweep/`` (a source tree, changed since it was installed), the
+    command and its workers import the installed package: the file is the one a run from elsewhere writes.  The
+    other package's points would all be labelled "wrong"."""
+    import shutil
+
+    import bevelsweep as installed
+
+    other = tmp_path / "tree"
+    shutil.copytree(os.path.dirname(installed.__file__), other / "bevelsweep",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    chains = other / "bevelsweep" / "sweeps" / "chains.py"
+    source = chains.read_text()
+    assert "    r.start = code\n" in source
+    chains.write_text(source.replace("    r.start = code\n", "    r.start = code\n    r.label = 'wrong'\n"))
+    sets = [*SETS, "--set", "sweep.chunks=2", "--no-progress"]
+    inside = bevelsweep("run", *sets, "-j", "2", "-o", tmp_path / "inside.h5", cwd=other)
+    outside = bevelsweep("run", *sets, "-j", "2", "-o", tmp_path / "outside.h5", cwd=tmp_path)
+    assert inside.returncode == outside.returncode == 0, inside.stderr + outside.stderr
+    assert "wrong" not in set(read_sweep(tmp_path / "inside.h5").label)
+    assert_same_file(tmp_path / "outside.h5", tmp_path / "inside.h5")
