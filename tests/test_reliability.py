@@ -2,7 +2,7 @@
 
 The main process of ``bevelsweep run -j 2`` is killed (SIGKILL) or terminated (SIGTERM) while its workers
 start, after its first piece is on disk, and half-way; its whole process group gets SIGTERM or SIGINT after
-the first piece and while the workers' forkserver loads the kernels; then, after a short grace period, no
+the first piece and while the workers load the kernels; then, after a short grace period, no
 process of its process group may be alive and none of its semaphores left, and the same sweep resumed gives
 the file of an uninterrupted run.
 """
@@ -15,7 +15,6 @@ import sys
 
 import pytest
 
-from bevelsweep.commands.stopping import BEFORE
 from bevelsweep.config import load_config
 from bevelsweep.io.parts import parts_dir
 from bevelsweep.sweeps.run import run_sweep
@@ -40,11 +39,10 @@ def _rows_on_disk(path):
     return done
 
 
-def _loading(pid):
-    """The forkserver of the workers is loading the kernels (numpy is in), and has forked none yet: the group is
-    the command, the resource tracker and the forkserver."""
+def _loading(pid, path):
+    """A worker is loading the kernels (numpy is in) and no piece is on disk yet."""
     others = [p for p in group_processes(pid) if p != pid]
-    return len(others) == 2 and any(_maps(p, "numpy") for p in others)
+    return _rows_on_disk(path) == 0 and any(_maps(p, "numpy") for p in others)
 
 
 def _maps(pid, name):
@@ -57,7 +55,7 @@ def _maps(pid, name):
 
 MOMENTS = {
     "starting": lambda pid, path: len(group_processes(pid)) > 1,  # the workers are being started
-    "loading": lambda pid, path: _loading(pid),
+    "loading": _loading,
     "first piece": lambda pid, path: _rows_on_disk(path) > 0,
     "half-way": lambda pid, path: _rows_on_disk(path) >= ROWS // 2,
 }
@@ -78,37 +76,20 @@ MAIN_MOMENTS = ("starting", "first piece", "half-way")
 STOPS = [(signal.SIGKILL, "main", m) for m in MAIN_MOMENTS] + [(signal.SIGTERM, "main", m) for m in MAIN_MOMENTS] + [
     (signal.SIGTERM, "group", "first piece"),  # systemd, a batch system: every process of the job
     (signal.SIGINT, "group", "first piece"),   # Ctrl-C in a terminal: the whole foreground group
-    (signal.SIGTERM, "group", "loading"),      # ... while the forkserver loads the kernels
+    (signal.SIGTERM, "group", "loading"),      # ... while the workers load the kernels
     (signal.SIGINT, "group", "loading"),
 ]
 
 
 def test_a_run_that_ends_in_bad_input_leaves_no_process(tmp_path):
-    """The console script starts the workers' forkserver before it reads the configuration (bevelsweep.__main__);
-    a run that then stops on bad input stops it too, at once (left alone, it would load the kernels first)."""
     child = start_bevelsweep("run", "--set", "sweep.points=abc", "-o", tmp_path / "x.h5", logs=tmp_path / "run")
     child.wait(timeout=120)
     _, err = output_of(tmp_path / "run")
     assert child.returncode == 2 and err.startswith("Error: ") and len(err.splitlines()) == 1, err
-    server = wait_until(lambda: not _forkservers(child.pid), 0.3) or _forkservers(child.pid)  # stopped, not left
-    left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)  # the tracker
+    left = wait_until(lambda: not group_processes(child.pid), GRACE_S) or group_processes(child.pid)
     if left is not True:
         os.killpg(child.pid, signal.SIGKILL)
-    assert server is True, f"the forkserver outlived the command: {server}"
     assert left is True, f"processes left behind: {left}"
-
-
-def _forkservers(pid):
-    """The processes of the group ``pid`` that run multiprocessing's forkserver."""
-    found = []
-    for p in group_processes(pid):
-        try:
-            with open(f"/proc/{p}/cmdline", "rb") as f:
-                if b"multiprocessing.forkserver" in f.read():
-                    found.append(p)
-        except OSError:  # ended meanwhile
-            pass
-    return found
 
 
 @pytest.mark.slow
@@ -145,8 +126,7 @@ def test_a_stopped_run_leaves_no_process_and_resumes_to_the_same_file(tmp_path, 
         assert "Traceback" not in err and len(err.splitlines()) == 1, err
         assert err.startswith("terminated (SIGTERM): " if sig == signal.SIGTERM else "interrupted: ")
         kept = ([f"the points finished so far are in {path}; run the same command again to resume"] if path.exists()
-                else ["no point was finished, and no file was written",  # stopped before its first piece
-                      BEFORE])  # as the command started (the signal held until it can be handled)
+                else ["no point was finished, and no file was written"])  # stopped before its first piece
         assert err.rstrip("\n").endswith(tuple(kept)), err
         assert out == ""
     assert (tmp_path / "cut.h5.lock").exists() == (sig == signal.SIGKILL and locked)  # released, but by a killed run

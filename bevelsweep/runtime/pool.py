@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from ..errors import BevelsweepError, WorkerLost
-from .signals import deferred
+from .signals import blocked, deferred
 from .worker import ONE_THREAD, worker_setup
 
 BACKENDS = ("loky", "dask")
@@ -70,15 +70,24 @@ class Loky(InProcess):
     """A pool of worker processes: joblib's reusable loky executor, kept for the next run of this process."""
 
     def __init__(self, n):
+        from multiprocessing import resource_tracker
+
         from joblib.externals.loky import get_reusable_executor
 
         self.slots = n
-        with deferred():  # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm
-            self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S, initializer=worker_setup,
-                                                   initargs=(os.getpid(),), env=ONE_THREAD)
+        # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm; the workers and the threads
+        # that start them (at the first submit, which starts them now, while the run prepares) inherit the stops
+        # blocked until worker_setup ignores them.  multiprocessing's resource tracker, which loky starts with the
+        # first worker, unblocks them as it starts: it is started first.
+        with deferred():
+            resource_tracker.ensure_running()
+            with blocked():
+                self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S,
+                                                       initializer=worker_setup, initargs=(os.getpid(),),
+                                                       env=ONE_THREAD)
+                self._executor.submit(os.getpid)
             if self._executor not in _EXECUTORS:
                 _EXECUTORS.append(self._executor)
-            self._executor.submit(os.getpid)  # the workers start now, loading the kernels, while the run prepares
 
     def submit(self, fn, *args):
         with deferred():

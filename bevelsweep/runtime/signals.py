@@ -70,6 +70,22 @@ def deferred():
             _raise()
 
 
+@contextmanager
+def blocked():
+    """Ctrl-C and SIGTERM blocked in this thread while the block runs: the threads and processes it starts inherit
+    the blocked set (through fork and exec), so that a stop sent to the whole process group as the workers start
+    reaches this process only, not a worker that has not yet set itself up to ignore it.  One that arrives meanwhile
+    is handled as the block ends."""
+    if not hasattr(signal, "pthread_sigmask") or not _main_thread():
+        yield
+        return
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOPS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
 def checkpoint():
     """Raise the stop asked for, if any, where its exception cannot be on its way already: the top of a loop it
     would have left, the end of the command.  Reaching a checkpoint after a stop means the stop was lost."""
@@ -122,5 +138,5 @@ def stop_signals():
         _request.exc, _request.raised = None, False
 
 
-__all__ = ["deferred", "checkpoint", "stop_requested", "stop_signals", "exit_status", "stop_line",
+__all__ = ["deferred", "blocked", "checkpoint", "stop_requested", "stop_signals", "exit_status", "stop_line",
            "EXIT_INTERRUPTED", "EXIT_TERMINATED", "STOPS"]
