@@ -77,12 +77,13 @@ def run_measured(args, cpu=False, exe=None):
     command that runs bevelsweep (default: this interpreter's ``-m bevelsweep``)."""
     code = ("import resource, subprocess, sys, time\n"
             "t0 = time.perf_counter()\n"
-            "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)\n"
+            "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n"
             "r = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
             "print(time.perf_counter() - t0, r.ru_maxrss / 1024.0, r.ru_utime + r.ru_stime)\n")
     exe = [sys.executable, "-m", "bevelsweep"] if exe is None else exe
-    out = subprocess.run([sys.executable, "-c", code, *exe, *args],
-                         check=True, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-c", code, *exe, *args], capture_output=True, text=True)
+    if out.returncode:
+        raise SystemExit(f"{' '.join(exe)} {' '.join(args)} failed:\n{out.stderr}")
     wall, rss, seconds = (float(x) for x in out.stdout.split())
     return (wall, rss, seconds) if cpu else (wall, rss)
 
@@ -366,10 +367,11 @@ def against(other, names, quick, jobs, repeats):
     mine = bevelsweep_of(ROOT) if (ROOT / ".venv").exists() else [sys.executable, "-m", "bevelsweep"]
     theirs = bevelsweep_of(other)
     with tempfile.TemporaryDirectory() as d:
+        os.chdir(d)  # neither checkout's source tree in the working directory (a forkserver would import it)
         for name in names:
             args = AGAINST[name](quick, jobs)
             this, that = faster_alternately(
-                lambda exe: run_measured([*args, "-o", str(Path(d) / f"{name}.h5")], exe=exe)[0],
+                lambda exe: run_measured([*args, "-o", str(Path(d) / f"{name}_{exe == tuple(mine)}.h5")], exe=exe)[0],
                 (tuple(mine), tuple(theirs)), repeats)
             print(f"against {name}: {this:.2f} s here, {that:.2f} s in {other} (the faster of {repeats} each, run "
                   f"alternately): ratio {this / that:.3f}", flush=True)
