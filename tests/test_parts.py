@@ -64,7 +64,7 @@ def test_a_part_that_is_not_packed_is_damaged(tmp_path, piece):
         for key, data in rows.items():
             g.create_dataset(key, data=data, dtype=STR if data.dtype == object else data.dtype)
         g.create_dataset("resume/final_state", data=np.asarray(states))
-    with pytest.raises(BevelsweepError, match=r"is damaged \(its format is None, not 2\): delete it"):
+    with pytest.raises(BevelsweepError, match=r"is damaged \(sweep/status, .* missing\): delete it"):
         load_part(part)
 
 

@@ -191,9 +191,9 @@ def unpack(g):
             raise ValueError(f"{d.name} is not a dataset")
         return d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]
 
-    if g.attrs.get("format") != PART_FORMAT:
-        raise ValueError(f"its format is {g.attrs.get('format')!r}, not {PART_FORMAT}")
     rows = {}
+    if g.attrs.get("format") != PART_FORMAT:  # no rows that this version writes (load_part: what is missing)
+        return rows
     for name, d in g.items():
         if not isinstance(d, h5py.Group):
             raise ValueError(f"it holds the dataset {name} at its root")
