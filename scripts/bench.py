@@ -349,27 +349,28 @@ def bevelsweep_of(checkout):
     raise SystemExit(f"{checkout}: no .venv/bin/bevelsweep nor .venv/bin/python")
 
 
-AGAINST = {  # name -> the arguments of its command (its output file appended)
-    "sweep": lambda quick, jobs: ["run", str(ROOT / "configs/omega.toml"), "--jobs", str(jobs), "--no-progress",
-                                  "--overwrite", *sweep_sets(*((50, 100, 60) if quick else (1000, 500, 300)),
-                                                             mode="converged")],
-    "plane": lambda quick, jobs: ["run", str(ROOT / "configs/plane_omega_F.toml"), "--jobs", str(jobs), "--no-progress",
-                                  "--overwrite", *(["--set", "sweep.points=10", "--set", "plane.points=10"]
-                                                   if quick else [])],
-    "basins": lambda quick, jobs: ["basins", str(ROOT / "configs/basins_backside.toml"), "--jobs", str(jobs),
-                                   "--no-progress", "--overwrite", "--set",
-                                   f"basins.points=[{20 if quick else 100}, {20 if quick else 100}]"],
+AGAINST = {  # name -> the arguments of its command (its output file appended) for a grid of n x n (None: the bench's)
+    "sweep": lambda quick, jobs, n: ["run", str(ROOT / "configs/omega.toml"), "--jobs", str(jobs), "--no-progress",
+                                     "--overwrite", *sweep_sets(*((50, 100, 60) if quick else (1000, 500, 300)),
+                                                                mode="converged")],
+    "plane": lambda quick, jobs, n: ["run", str(ROOT / "configs/plane_omega_F.toml"), "--jobs", str(jobs),
+                                     "--no-progress", "--overwrite",
+                                     *(["--set", f"sweep.points={n or 10}", "--set", f"plane.points={n or 10}"]
+                                       if quick or n else [])],
+    "basins": lambda quick, jobs, n: ["basins", str(ROOT / "configs/basins_backside.toml"), "--jobs", str(jobs),
+                                      "--no-progress", "--overwrite", "--set",
+                                      f"basins.points=[{n or (20 if quick else 100)}, {n or (20 if quick else 100)}]"],
 }
 
 
-def against(other, names, quick, jobs, repeats):
+def against(other, names, quick, jobs, repeats, grid=None):
     """The workloads ``names`` run by this checkout and by ``other`` alternately; prints wall times and ratios."""
     mine = bevelsweep_of(ROOT) if (ROOT / ".venv").exists() else [sys.executable, "-m", "bevelsweep"]
     theirs = bevelsweep_of(other)
     with tempfile.TemporaryDirectory() as d:
         os.chdir(d)  # neither checkout's source tree in the working directory (a forkserver would import it)
         for name in names:
-            args = AGAINST[name](quick, jobs)
+            args = AGAINST[name](quick, jobs, grid)
             this, that = faster_alternately(
                 lambda exe: run_measured([*args, "-o", str(Path(d) / f"{name}_{exe == tuple(mine)}.h5")], exe=exe)[0],
                 (tuple(mine), tuple(theirs)), repeats)
@@ -384,9 +385,10 @@ def main():
     ap.add_argument("--against", metavar="CHECKOUT", help="compare with another checkout, side by side")
     ap.add_argument("--only", default="sweep,plane,basins", help="with --against: the workloads, comma-separated")
     ap.add_argument("--repeats", type=int, default=2, help="with --against: runs of each workload per checkout")
+    ap.add_argument("--grid", type=int, help="with --against: the plane and the basin map on an N x N grid")
     args = ap.parse_args()
     if args.against:
-        return against(args.against, args.only.split(","), args.quick, args.jobs, args.repeats)
+        return against(args.against, args.only.split(","), args.quick, args.jobs, args.repeats, args.grid)
     repeats = 1 if args.quick else 2
     compile_bytecode()
     with tempfile.TemporaryDirectory() as d:
