@@ -1,8 +1,9 @@
 """The workers of a run behind one small interface: this process, a loky process pool, or a dask cluster.
 
 :func:`workers` yields a pool with ``slots`` (how many tasks run at once), ``asked`` (how many the caller asked
-for), ``submit(fn, *args)`` (a future), ``wait(futures)`` (those done, at least one) and ``result(future)``
-(raising :class:`~bevelsweep.errors.WorkerLost` for a worker that died).  Leaving the block by an exception
+for), ``submit(fn, *args)`` (a future), ``wait(futures)`` (those done, at least one), ``done(futures)`` (those
+done now, without waiting) and ``result(future)`` (raising :class:`~bevelsweep.errors.WorkerLost` for a worker
+that died).  Leaving the block by an exception
 (Ctrl-C included) kills the workers, and the tasks in flight with them.
 
 loky's workers are set up by :func:`bevelsweep.runtime.worker.worker_setup` (its initializer) and kept for the
@@ -45,6 +46,10 @@ class InProcess:
 
     def result(self, future):
         return future.value
+
+    def done(self, futures):
+        """Those of ``futures`` that are done now, without waiting."""
+        return [f for f in futures if hasattr(f, "value")]
 
     def shutdown(self, abort):
         pass
@@ -95,6 +100,9 @@ class Loky(InProcess):
 
     def wait(self, futures):
         return wait(futures, return_when=FIRST_COMPLETED).done
+
+    def done(self, futures):
+        return [f for f in futures if f.done()]
 
     def result(self, future):
         try:
@@ -152,6 +160,8 @@ class Dask:
         from dask.distributed import wait as dask_wait
 
         return set(dask_wait(futures, return_when="FIRST_COMPLETED").done)
+
+    done = Loky.done
 
     def result(self, future):
         from distributed.scheduler import KilledWorker

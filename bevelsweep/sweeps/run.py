@@ -221,17 +221,18 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
             finish_sweep(path)  # a run stopped between its last chunk and the final sort
             return _report(path, plan, 0, skipped)
         _note_idle_workers(note, plan, schedule, pool, skipped)
-        tables, running = _tables(cfg, plan), {}
+        tables, running, unwritten, lost = _tables(cfg, plan), {}, [], None
         bar = tqdm(total=plan.rows, initial=int((schedule.spec_status >= 0).sum()), unit="pt", desc=path.name,
                    file=sys.stderr, disable=not progress, dynamic_ncols=True, smoothing=0.1)
         with bar, Rebuild(path) as writer:  # the file is rebuilt as its rows become final
-            while not schedule.done:
+            while not schedule.done or unwritten:
                 checkpoint()  # a Ctrl-C or SIGTERM that some code swallowed: it would have left this loop
-                while len(running) < pool.slots and (task := schedule.next_task()) is not None:
+                while lost is None and len(running) < pool.slots and (task := schedule.next_task()) is not None:
                     running[_submit(pool, cfg, plan, schedule, task, tables)] = task
-                if not running:
-                    raise RuntimeError("the sweep has chunks to repair but nothing can run")  # a bug, not bad input
-                done, lost, written = pool.wait(list(running)), None, []
+                if not running and not unwritten:
+                    raise lost or RuntimeError("the sweep has chunks to repair but nothing can run")  # lost: a bug
+                # a task that finished goes on at once; the results wait, written one task's at a time meanwhile
+                done = pool.done(list(running)) if unwritten or lost else pool.wait(list(running))
                 with deferred():  # Ctrl-C or SIGTERM waits until what finished is on disk
                     for future in done:
                         task = running.pop(future)
@@ -240,19 +241,20 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                         except WorkerLost as exc:
                             lost = exc
                             continue
-                        written += zip(schedule.record(task, results), omegas)
+                        unwritten += zip(schedule.record(task, results), omegas)
                     while lost is None and len(running) < pool.slots and (task := schedule.next_task()) is not None:
                         running[_submit(pool, cfg, plan, schedule, task, tables)] = task  # on, while this writes
-                    for rows, omegas in written:
+                    if unwritten:
+                        rows, omegas = unwritten.pop(0)
                         writer.write(rows.start, rows.results, omegas, repair=rows.repair)
                         bar.update(0 if rows.repair else len(rows.results))
-                    if schedule.done:
+                    if schedule.done and not unwritten:
                         writer.finish()
-                    else:
-                        writer.advance(schedule.final_row)
-                    for index in schedule.newly_final() if on_chunk is not None else ():
+                    else:  # the final rows whose sources are all on disk
+                        writer.advance(min([schedule.final_row] + [rows.start for rows, _ in unwritten]))
+                    for index in schedule.newly_final() if on_chunk is not None and not unwritten else ():
                         on_chunk(index)
-                if lost is not None:
+                if lost is not None and not unwritten:
                     raise lost
     return _report(path, plan, len(plan.chunks) - skipped, skipped)
 
