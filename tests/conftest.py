@@ -19,14 +19,14 @@ def pytest_configure(config):
     """
     if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
         return  # a worker, or a serial run: the first test compiles, in the process that runs the tests
-    subprocess.run([sys.executable, "-c", "from bevelsweep.sweeps.workers import warm_up; warm_up()"], check=True)
+    subprocess.run([sys.executable, "-c", "from bevelsweep.runtime.worker import warm_up; warm_up()"], check=True)
 
 
 # modules whose tests share a module-scoped fixture that writes files (a sweep, a basin map, a branch, ...): under
 # pytest-xdist each worker that runs one of their tests would compute the fixture again, so each module's tests
 # go to one worker (--dist loadgroup, in the addopts of pyproject.toml)
 SHARED_FIXTURES = {
-    "test_bad_input.py", "test_basins.py", "test_branch.py", "test_branch_fig13.py", "test_continuation.py",
+    "test_bad_input.py", "test_basins.py", "test_branch.py", "test_branch_fig13.py", "test_chains.py",
     "test_continue_command.py", "test_export.py", "test_hdf5_doc.py", "test_netcdf.py", "test_parts.py",
     "test_plotting.py", "test_reliability.py", "test_results_h5.py", "test_scripting.py", "test_tables.py",
 }
