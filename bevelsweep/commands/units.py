@@ -60,6 +60,24 @@ def text_lines(report, source):
                      f"{_num(m['te_amplitude_um'])} um, fit residual {_num(m['te_fit_residual_rms_um'], 3)} um RMS")
     else:
         lines.append("  transmission error: epsilon cos(omega t)")
+    if "iso6336" in report:
+        lines += iso_lines(report["iso6336"])
+    return lines
+
+
+def iso_lines(iso):
+    """The ISO 6336-1 resonance ranges of :func:`bevelsweep.gear.iso6336.regimes_report` (docs/model.md)."""
+    load = iso["load_per_width_N_per_mm"]
+    lines = [f"  ISO 6336-1 resonance ranges (Method B): c_gamma_alpha = {_num(iso['c_gamma_alpha_N_per_mm_um'])} "
+             f"N/(mm um), m_red = {_num(iso['m_red_kg_per_mm'])} kg/mm, n_E1 = {_num(iso['n_E1_rpm'])} rpm, N_S = "
+             f"{iso['N_S']:.4f} ({'F_t/b = ' + _num(load, 4) + ' N/mm' if load is not None else 'load not known'})"]
+    for r in iso["ranges"]:
+        hi_n, hi_rpm, hi_w = (("inf",) * 3 if r["N"][1] is None else
+                              (f"{r['N'][1]:.4g}", _num(r["rpm"][1]), f"{r['omega'][1]:.4g}"))
+        lines.append(f"    {r['range']:<16}N {r['N'][0]:>6.4g} to {hi_n:<8}{_num(r['rpm'][0]):>8} to {hi_rpm:<8} rpm"
+                     f"  (omega {r['omega'][0]:.4g} to {hi_w})")
+    if iso["operating_N"] is not None:
+        lines.append(f"    operating speed: N = {iso['operating_N']:.4f}, {iso['operating_range']} range")
     return lines
 
 
@@ -70,9 +88,11 @@ def units(cfg, *, as_json=False, echo=print):
     -------
     dict, the report
     """
+    from ..gear.iso6336 import regimes_report
     from ..gear.physical import units_report
 
     report = units_report(cfg)
+    report["iso6336"] = regimes_report(cfg)
     if as_json:
         echo(json.dumps(report))
     else:
