@@ -147,16 +147,11 @@ def add_secondary(ax, v):
 
 # --- the engineering outputs ----------------------------------------------------------------------------------
 
-def _rows(f):
-    rows = np.flatnonzero(f.done)
-    return rows[np.argsort(f.value[rows], kind="stable")]
-
-
 def output_values(f, name, physical):
     """(values, unit label) of output ``name`` per row; physical: µm, N, 1/s where the output has a unit."""
     data = np.asarray(getattr(f, name), dtype=float)
     if not physical:
-        units = {"dte_rms": "b", "dte_pp": "b", "force_rms": "m_e b ω_n²", "force_mean": "m_e b ω_n²",
+        units = {"dte_rms": "$b$", "dte_pp": "$b$", "force_rms": r"$m_e b\,\omega_n^2$", "force_mean": r"$m_e b\,\omega_n^2$",
                  "impacts_per_period": "per mesh period"}
         return data, units.get(name, "")
     if name in ("dte_rms", "dte_pp"):
@@ -174,52 +169,172 @@ def output_values(f, name, physical):
 
 
 OUTPUT_LABELS = {
-    "load_factor": "load factor K_v = max F_m / F", "dte_rms": "DTE, RMS", "dte_pp": "DTE, peak to peak",
-    "force_rms": "mesh force F_m, RMS", "force_mean": "mean mesh force", "drive_fraction": "drive contact",
+    "load_factor": r"load factor $K_v = \max F_m / F$", "dte_rms": "DTE, RMS", "dte_pp": "DTE, peak to peak",
+    "force_rms": r"mesh force $F_m$, RMS", "force_mean": "mean mesh force", "drive_fraction": "drive contact",
     "free_fraction": "disengaged", "back_fraction": "back contact", "impacts_per_period": "impacts",
 }
 
 
-SHORT_LABELS = {"load_factor": "K_v = max F_m / F", "dte_rms": "DTE RMS", "dte_pp": "DTE p-p", "force_rms": "F_m RMS",
-                "force_mean": "mean F_m", "impacts_per_period": "impacts"}
+SHORT_LABELS = {"load_factor": r"$K_v = \max F_m / F$", "dte_rms": "DTE RMS", "dte_pp": "DTE p-p",
+                "force_rms": r"$F_m$ RMS", "force_mean": r"mean $F_m$", "impacts_per_period": "impacts"}
 
 
-def plot_output(f, name, *, physical=False, ax=None):
-    """One engineering output against the swept parameter (the contact fractions: stacked)."""
-    rows = _rows(f)
+DIRECTION_STYLE = {  # sweep direction: (colour, line style, marker, legend text)
+    None: ("0.15", "-", "o", ""), 1: ("0.15", "-", "o", "up"), -1: ("tab:orange", "--", "s", "down")}
+JUMP_FACTOR = 6.0    # a step between neighbouring points of one direction larger than this many median steps ...
+JUMP_SHARE = 0.08    # ... and than this share of the curve's range is drawn as a jump (an arrow along the sweep)
+
+
+def _legend(ax, **kw):
+    """A legend to the right of the axes, off the data."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0, fontsize=7, frameon=False,
+                     **kw)
+
+
+def _directions(f):
+    """[None] for a one-direction sweep, else the directions with rows, up (+1) first."""
+    if f.direction is None:
+        return [None]
+    return [s for s in (1, -1) if np.any(f.direction == s)]
+
+
+def _in_xlim(x, xlim):
+    if xlim is None:
+        return np.ones(x.shape, dtype=bool)
+    lo, hi = min(xlim), max(xlim)
+    return (x >= lo) & (x <= hi)
+
+
+def _rows(f, sign=None, xlim=None):
+    """The done rows of one direction (None: every row), in increasing swept value, within ``xlim``."""
+    done = f.done if sign is None else f.done & (f.direction == sign)
+    rows = np.flatnonzero(done & _in_xlim(f.value, xlim))
+    return rows[np.argsort(f.value[rows], kind="stable")]
+
+
+def _sweep_order(f, rows, sign):
+    """``rows`` in the order the sweep ran them: increasing value up (or one direction), decreasing down."""
+    return rows[::-1] if sign == -1 else rows
+
+
+def jumps(x, y):
+    """Indices i of the steps (x[i], y[i]) → (x[i+1], y[i+1]) that are jumps of a curve in sweep order.
+
+    A jump is a step larger than :data:`JUMP_FACTOR` times the median step and than :data:`JUMP_SHARE` of the
+    range of the curve: where a sweep leaves one attractor for another (the ends of a hysteresis loop).
+    """
+    ok = np.isfinite(y)
+    dy = np.abs(np.diff(y))
+    valid = ok[1:] & ok[:-1]
+    if valid.sum() < 3:
+        return np.zeros(0, dtype=int)
+    span = np.nanmax(y[ok]) - np.nanmin(y[ok])
+    median = np.median(dy[valid])
+    big = valid & (dy > JUMP_FACTOR * median) & (dy > JUMP_SHARE * span)
+    return np.flatnonzero(big)
+
+
+def _curve(ax, f, values, sign, xlim, label, colour=None):
+    """One direction of an output as a line, its jumps as arrows in the direction of the sweep."""
+    base, ls, marker, tag = DIRECTION_STYLE[sign]
+    colour = colour or base
+    rows = _sweep_order(f, _rows(f, sign, xlim), sign)
+    x, y = f.value[rows], values[rows]
+    text = label if not tag else (f"{label}, {tag}" if label else f"sweep {tag}")
+    (line,) = ax.plot(x, y, ls=ls, lw=0.9, marker=marker if rows.size <= 200 else "", ms=2.5,
+                      mew=0 if sign != -1 else 0.6, mfc=colour if sign != -1 else "none", color=colour, label=text)
+    arrows = []
+    if sign is not None:
+        for i in jumps(x, y):
+            arrows.append(ax.annotate("", xy=(x[i + 1], y[i + 1]), xytext=(x[i], y[i]),
+                                      arrowprops=dict(arrowstyle="-|>", color=colour, lw=1.1, shrinkA=0, shrinkB=0,
+                                                      mutation_scale=9)))
+    return [line, *arrows]
+
+
+def _fractions(ax, f, xlim):
+    """The contact fractions stacked (the up sweep, or the only one); the down sweep's stack edges as dashed lines."""
+    signs = _directions(f)
+    rows = _rows(f, signs[0], xlim)
     x = f.value[rows]
+    stack = [np.asarray(getattr(f, n), float)[rows] for n in FRACTION_COLOURS]
+    labels = [OUTPUT_LABELS[n] + ("" if signs[0] is None else ", up") for n in FRACTION_COLOURS]
+    arts = list(ax.stackplot(x, *stack, colors=list(FRACTION_COLOURS.values()), labels=labels, lw=0))
+    if -1 in signs:
+        down = _rows(f, -1, xlim)
+        drive = np.asarray(f.drive_fraction, float)[down]
+        free = np.asarray(f.free_fraction, float)[down]
+        xd = f.value[down]
+        arts += ax.plot(xd, drive, "--", color="k", lw=0.9, label="down: drive | disengaged")
+        arts += ax.plot(xd, drive + free, ":", color="k", lw=0.9, label="down: disengaged | back")
+    ax.set_ylim(0.0, 1.0)
+    ax.set_ylabel("fraction of time", fontsize=9)
+    _legend(ax)
+    return arts
+
+
+def plot_output(f, name, *, physical=False, ax=None, xlim=None):
+    """One engineering output against the swept parameter (the contact fractions: stacked).
+
+    A sweep in both directions is drawn as two curves, up solid and down dashed, each in the order it ran,
+    with its jumps (the ends of a hysteresis loop) as arrows along the sweep.  ``xlim`` keeps the rows within
+    it, so that the value axis fits what is shown.
+    """
     if name in FRACTION_COLOURS:
-        stack = [np.asarray(getattr(f, n), float)[rows] for n in FRACTION_COLOURS]
-        arts = ax.stackplot(x, *stack, colors=list(FRACTION_COLOURS.values()),
-                            labels=[OUTPUT_LABELS[n] for n in FRACTION_COLOURS], lw=0)
-        ax.set_ylim(0.0, 1.0)
-        ax.set_ylabel("fraction of time")
-        ax.legend(loc="upper right", fontsize=7, ncol=3)
-        return arts
+        return _fractions(ax, f, xlim)
     values, unit = output_values(f, name, physical)
-    (line,) = ax.plot(x, values[rows], "-", lw=0.9, marker="o" if rows.size <= 200 else "", ms=2.5, mew=0,
-                      color="0.15", label=OUTPUT_LABELS[name])
+    arts = []
+    for sign in _directions(f):
+        arts += _curve(ax, f, values, sign, xlim, OUTPUT_LABELS[name] if sign is None else "")
     ax.set_ylabel(SHORT_LABELS.get(name, OUTPUT_LABELS[name]) + (f" [{unit}]" if unit else ""), fontsize=9)
-    return [line]
+    if len(_directions(f)) > 1:
+        _legend(ax)
+    return arts
 
 
-def outputs_figure(f, *, physical=False, secondary=None, title=""):
-    """The engineering outputs of a sweep: load factor, DTE (RMS and peak to peak), RMS mesh force, contact
-    fractions and impact rate, one panel each on the swept axis."""
-    fig = Figure(figsize=(10.0, 10.0), layout="constrained")
-    axes = fig.subplots(5, 1, sharex=True)
-    plot_output(f, "load_factor", physical=physical, ax=axes[0])
-    axes[0].axhline(1.0, color="0.6", lw=0.6)
-    rms = plot_output(f, "dte_rms", physical=physical, ax=axes[1])
-    rows = _rows(f)
-    pp, unit = output_values(f, "dte_pp", physical)
-    axes[1].plot(f.value[rows], pp[rows], "-", lw=0.9, color="tab:orange", label="peak to peak")
-    rms[0].set_label("RMS")
-    axes[1].set_ylabel("DTE" + (f" [{unit}]" if unit else ""), fontsize=9)
-    axes[1].legend(loc="upper left", fontsize=7)
-    plot_output(f, "force_rms", physical=physical, ax=axes[2])
-    plot_output(f, "drive_fraction", physical=physical, ax=axes[3])
-    plot_output(f, "impacts_per_period", physical=physical, ax=axes[4])
+def regime_spans(f, physical):
+    """[(name, low, high)] of the ISO 6336-1 resonance ranges on the swept axis of ``f``, or [] when they have
+    no place there (not a sweep of the speed or of ω, or no configuration)."""
+    if f.config is None or not has_physical(f):
+        return []
+    from ..gear.iso6336 import resonance_regimes
+
+    r = resonance_regimes(f.config)
+    if f.parameter == "physical.speed_rpm" and physical:
+        return r.ranges_rpm()
+    if f.parameter in ("omega", "physical.speed_rpm"):  # the dimensionless axis of a speed sweep is ω
+        return r.ranges_omega()
+    return []
+
+
+REGIME_SHADE = {"main resonance": ("tab:red", 0.10), "intermediate": ("tab:orange", 0.07)}
+
+
+def shade_regimes(axes, spans, *, label_ax=None, inside=False):
+    """Shade the main resonance and intermediate ranges in every axes; name them above ``label_ax`` (``inside``:
+    at the top inside it).
+
+    Call it once the x limits are set: a range is named where it is in view.
+    """
+    arts = []
+    for name, lo, hi in spans:
+        if name not in REGIME_SHADE:
+            continue
+        colour, alpha = REGIME_SHADE[name]
+        arts += [ax.axvspan(lo, hi, color=colour, alpha=alpha, lw=0, zorder=0) for ax in axes]
+        if label_ax is not None:
+            x0, x1 = sorted(label_ax.get_xlim())
+            a, b = max(lo, x0), min(hi, x1)
+            if b > a:
+                arts.append(label_ax.text(0.5 * (a + b), 0.99 if inside else 1.01, f"ISO 6336 {name}", ha="center",
+                                          va="top" if inside else "bottom",
+                                          transform=label_ax.get_xaxis_transform(), fontsize=7, color=colour,
+                                          clip_on=False))
+    return arts
+
+
+def _finish(axes, f, *, physical, secondary, xlim):
+    """Grid, x label, secondary axis, limits and the ISO ranges of the output panels."""
     for ax in axes:
         ax.grid(alpha=0.25, lw=0.5)
     axes[-1].set_xlabel(parameter_label(f.parameter))
@@ -227,24 +342,45 @@ def outputs_figure(f, *, physical=False, secondary=None, title=""):
         fwd, inv, label = secondary
         sec = axes[-1].secondary_xaxis(-0.42, functions=(fwd, inv))
         sec.set_xlabel(label, fontsize=9)
+    spans = regime_spans(f, physical)
+    if xlim is not None:
+        axes[0].set_xlim(*xlim)
+    elif spans:  # the shading must not widen the axis
+        axes[0].set_xlim(np.nanmin(f.value), np.nanmax(f.value))
+    shade_regimes(axes, spans, label_ax=axes[0])
+
+
+def outputs_figure(f, *, physical=False, secondary=None, title="", xlim=None):
+    """The engineering outputs of a sweep: load factor, DTE (RMS and peak to peak), RMS mesh force, contact
+    fractions and impact rate, one panel each on the swept axis (``xlim``: its limits)."""
+    fig = Figure(figsize=(10.0, 10.0), layout="constrained")
+    axes = fig.subplots(5, 1, sharex=True)
+    plot_output(f, "load_factor", physical=physical, ax=axes[0], xlim=xlim)
+    axes[0].axhline(1.0, color="0.6", lw=0.6)
+    pp, unit = output_values(f, "dte_pp", physical)
+    rms, _ = output_values(f, "dte_rms", physical)
+    for sign in _directions(f):
+        _curve(axes[1], f, rms, sign, xlim, "RMS")
+        _curve(axes[1], f, pp, sign, xlim, "peak to peak", colour="tab:blue" if sign != -1 else "tab:purple")
+    axes[1].set_ylabel("DTE" + (f" [{unit}]" if unit else ""), fontsize=9)
+    _legend(axes[1])
+    plot_output(f, "force_rms", physical=physical, ax=axes[2], xlim=xlim)
+    plot_output(f, "drive_fraction", physical=physical, ax=axes[3], xlim=xlim)
+    plot_output(f, "impacts_per_period", physical=physical, ax=axes[4], xlim=xlim)
+    _finish(axes, f, physical=physical, secondary=secondary, xlim=xlim)
     fig.suptitle(title or "engineering outputs", fontsize=11)
     return fig
 
 
-def output_figure(f, name, *, physical=False, secondary=None, title=""):
-    """One engineering output on its own (``bevelsweep plot --var NAME``)."""
+def output_figure(f, name, *, physical=False, secondary=None, title="", xlim=None):
+    """One engineering output on its own (``bevelsweep plot --var NAME``), on ``xlim`` when given."""
     fig = Figure(figsize=(10.0, 3.6), layout="constrained")
     ax = fig.subplots()
-    plot_output(f, name, physical=physical, ax=ax)
-    ax.grid(alpha=0.25, lw=0.5)
-    ax.set_xlabel(parameter_label(f.parameter))
-    if secondary is not None:
-        fwd, inv, label = secondary
-        sec = ax.secondary_xaxis(-0.42, functions=(fwd, inv))
-        sec.set_xlabel(label, fontsize=9)
+    plot_output(f, name, physical=physical, ax=ax, xlim=xlim)
+    _finish([ax], f, physical=physical, secondary=secondary, xlim=xlim)
     fig.suptitle(title, fontsize=11)
     return fig
 
 
 __all__ = ["UNITS", "OUTPUTS", "View", "view", "has_physical", "state_unit", "add_secondary", "plot_output",
-           "outputs_figure", "output_figure", "output_values"]
+           "outputs_figure", "output_figure", "output_values", "jumps", "regime_spans", "shade_regimes"]

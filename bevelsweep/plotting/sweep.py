@@ -33,7 +33,7 @@ from ..sweeps.plan import DIRECTION_NAMES
 from .common import (  # noqa: F401
     DEFAULT_STYLE, DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label,
 )
-from .outputs import OUTPUTS, add_secondary, output_figure, outputs_figure, state_unit, view
+from .outputs import OUTPUTS, add_secondary, output_figure, outputs_figure, regime_spans, shade_regimes, state_unit, view
 
 
 # --- how things look ---------------------------------------------------------------------------------------------
@@ -519,6 +519,7 @@ def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), units=None, style=DEFAUL
     axes[-1].set_xlabel(parameter_label(f.parameter))
     add_secondary(axes[-1], v)
     axes[0].set_xlim(*(style.xlim or _x_limits(f)))
+    shade_regimes(axes[1:], regime_spans(f, v.physical), label_ax=axes[1], inside=True)
     if style.ylim:
         axes[1].set_ylim(*style.ylim)
     _titles(fig, f, style)
@@ -606,11 +607,11 @@ def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n", units=None, style=DEF
         raise BevelsweepError(f"{f.path}: --var {output}: the file holds no engineering outputs (written before "
                               "them, or with [output] engineering_samples_per_period = 0)")
     if computed:  # a file from before the outputs, or written without them, has none to draw
-        paths.append(save(outputs_figure(v.file, physical=v.physical, secondary=v.secondary,
+        paths.append(save(outputs_figure(v.file, physical=v.physical, secondary=v.secondary, xlim=style.xlim,
                                          title=f"{head}: engineering outputs"), out / f"outputs.{fmt}", style))
     if output is not None:
-        paths.append(save(output_figure(v.file, output, physical=v.physical, secondary=v.secondary, title=head),
-                          out / f"{output}.{fmt}", style))
+        paths.append(save(output_figure(v.file, output, physical=v.physical, secondary=v.secondary, title=head,
+                                        xlim=style.xlim), out / f"{output}.{fmt}", style))
     return paths
 
 
