@@ -9,6 +9,7 @@ of a point is then its ω).  Where a point has no spectrum the figure says so in
 """
 
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from matplotlib.colors import LogNorm
@@ -41,8 +42,8 @@ def _edges(v):
     return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
 
 
-def _scales(f, rows):
-    """(frequency unit in Hz per ω_n-unit, amplitude factor, amplitude unit) of each row; None for dimensionless."""
+def _hz(f, rows):
+    """ω_n/2π in Hz of each row (the frequency unit of the physical axis); None for dimensionless inputs."""
     from .outputs import has_physical
 
     if not has_physical(f):
@@ -50,28 +51,14 @@ def _scales(f, rows):
     return f.scale_frequency_Hz[rows]
 
 
-class WaterfallArtists(tuple):
-    """(mesh, order lines, mode lines, colourbar, caption text or None) of :func:`waterfall`."""
+class WaterfallArtists(NamedTuple):
+    """What :func:`waterfall` drew."""
 
-    @property
-    def mesh(self):
-        return self[0]
-
-    @property
-    def order_lines(self):
-        return self[1]
-
-    @property
-    def mode_lines(self):
-        return self[2]
-
-    @property
-    def colorbar(self):
-        return self[3]
-
-    @property
-    def caption(self):
-        return self[4]
+    mesh: object        # the QuadMesh of the spectra
+    order_lines: list   # one Line2D per mesh order of ORDERS
+    mode_lines: list    # the natural frequencies (and the mesh mode's label)
+    colorbar: object
+    caption: object     # the Text naming the points without a spectrum, or None
 
 
 def waterfall(path_or_data, var="dte", ax=None, *, spectra=None, periods=64, samples_per_period=32, modes=True):
@@ -94,7 +81,7 @@ def waterfall(path_or_data, var="dte", ax=None, *, spectra=None, periods=64, sam
         order = order[f.direction[rows[order]] == 1]
     rows, amp, omega = rows[order], spectra.amplitude[order], spectra.omega[order]
     x = f.value[rows]
-    hz = _scales(f, rows)
+    hz = _hz(f, rows)
     unit_f = hz if hz is not None else np.ones(rows.size)  # frequency of 1 (in ω_n units) in the unit shown
     if var == "dte":
         factor = f.scale_length_um[rows] if hz is not None else np.ones(rows.size)
@@ -134,7 +121,7 @@ def waterfall(path_or_data, var="dte", ax=None, *, spectra=None, periods=64, sam
     ax.set_ylabel("response frequency [Hz]" if hz is not None else r"response frequency [$\omega_n$]")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=7, frameon=False, borderaxespad=0.0)
     caption = _caption(ax, f, spectra)
-    return WaterfallArtists((mesh, lines, mode_lines, cbar, caption))
+    return WaterfallArtists(mesh, lines, mode_lines, cbar, caption)
 
 
 def _mode_lines(ax, f, hz):
