@@ -80,3 +80,11 @@ def test_xlim_applies_to_every_output_panel_and_to_one_output(both, tmp_path):
 
 def test_iso_ranges_only_for_physical_inputs(both):
     assert regime_spans(both, physical=False) == []
+
+
+def test_a_chaotic_band_has_no_jumps_but_a_change_of_motion_has():
+    x = np.arange(25.0)
+    y = np.r_[1.0 + 0.01 * np.arange(20), [5.0, 2.0, 6.0, 2.5, 5.5]]
+    labels = ["1-0-0"] * 20 + ["chaotic"] * 5
+    assert list(jumps(x, y)) == [19, 20, 21, 22, 23]  # by size alone the scatter counts too
+    assert list(jumps(x, y, labels)) == [19]

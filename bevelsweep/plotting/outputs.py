@@ -48,9 +48,9 @@ def _monotone(x, y):
     x, y = x[ok], y[ok]
     if x.size < 2:
         return None
-    order = np.argsort(x)
-    x, y = x[order], y[order]
-    if np.all(np.diff(y) > 0):
+    x, first = np.unique(x, return_index=True)  # a sweep in both directions holds every value twice
+    y = y[first]
+    if x.size >= 2 and np.all(np.diff(y) > 0):
         return x, y
     return None
 
@@ -217,11 +217,12 @@ def _sweep_order(f, rows, sign):
     return rows[::-1] if sign == -1 else rows
 
 
-def jumps(x, y):
+def jumps(x, y, labels=None):
     """Indices i of the steps (x[i], y[i]) → (x[i+1], y[i+1]) that are jumps of a curve in sweep order.
 
     A jump is a step larger than :data:`JUMP_FACTOR` times the median step and than :data:`JUMP_SHARE` of the
-    range of the curve: where a sweep leaves one attractor for another (the ends of a hysteresis loop).
+    range of the curve, between two motions of different ``labels`` when they are given: where a sweep leaves
+    one attractor for another (the ends of a hysteresis loop), not the scatter of a chaotic band.
     """
     ok = np.isfinite(y)
     dy = np.abs(np.diff(y))
@@ -231,6 +232,9 @@ def jumps(x, y):
     span = np.nanmax(y[ok]) - np.nanmin(y[ok])
     median = np.median(dy[valid])
     big = valid & (dy > JUMP_FACTOR * median) & (dy > JUMP_SHARE * span)
+    if labels is not None:
+        lab = np.asarray(labels, dtype=object)
+        big &= lab[1:] != lab[:-1]
     return np.flatnonzero(big)
 
 
@@ -245,7 +249,7 @@ def _curve(ax, f, values, sign, xlim, label, colour=None):
                       mew=0 if sign != -1 else 0.6, mfc=colour if sign != -1 else "none", color=colour, label=text)
     arrows = []
     if sign is not None:
-        for i in jumps(x, y):
+        for i in jumps(x, y, f.label[rows]):
             arrows.append(ax.annotate("", xy=(x[i + 1], y[i + 1]), xytext=(x[i], y[i]),
                                       arrowprops=dict(arrowstyle="-|>", color=colour, lw=1.1, shrinkA=0, shrinkB=0,
                                                       mutation_scale=9)))
@@ -310,26 +314,17 @@ def regime_spans(f, physical):
 REGIME_SHADE = {"main resonance": ("tab:red", 0.10), "intermediate": ("tab:orange", 0.07)}
 
 
-def shade_regimes(axes, spans, *, label_ax=None, inside=False):
-    """Shade the main resonance and intermediate ranges in every axes; name them above ``label_ax`` (``inside``:
-    at the top inside it).
-
-    Call it once the x limits are set: a range is named where it is in view.
-    """
+def shade_regimes(axes, spans, *, legend_ax=None):
+    """Shade the main resonance and intermediate ranges in every axes; the spans of ``legend_ax`` carry the names
+    of the ranges for its legend (which the caller draws, off the data)."""
     arts = []
     for name, lo, hi in spans:
         if name not in REGIME_SHADE:
             continue
         colour, alpha = REGIME_SHADE[name]
-        arts += [ax.axvspan(lo, hi, color=colour, alpha=alpha, lw=0, zorder=0) for ax in axes]
-        if label_ax is not None:
-            x0, x1 = sorted(label_ax.get_xlim())
-            a, b = max(lo, x0), min(hi, x1)
-            if b > a:
-                arts.append(label_ax.text(0.5 * (a + b), 0.99 if inside else 1.01, f"ISO 6336 {name}", ha="center",
-                                          va="top" if inside else "bottom",
-                                          transform=label_ax.get_xaxis_transform(), fontsize=7, color=colour,
-                                          clip_on=False))
+        for ax in axes:
+            label = f"ISO 6336-1 {name}" if ax is legend_ax else None
+            arts.append(ax.axvspan(lo, hi, color=colour, alpha=alpha, lw=0, zorder=0, label=label))
     return arts
 
 
@@ -347,7 +342,9 @@ def _finish(axes, f, *, physical, secondary, xlim):
         axes[0].set_xlim(*xlim)
     elif spans:  # the shading must not widen the axis
         axes[0].set_xlim(np.nanmin(f.value), np.nanmax(f.value))
-    shade_regimes(axes, spans, label_ax=axes[0])
+    if spans:
+        shade_regimes(axes, spans, legend_ax=axes[0])
+        _legend(axes[0])
 
 
 def outputs_figure(f, *, physical=False, secondary=None, title="", xlim=None):

@@ -519,7 +519,10 @@ def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), units=None, style=DEFAUL
     axes[-1].set_xlabel(parameter_label(f.parameter))
     add_secondary(axes[-1], v)
     axes[0].set_xlim(*(style.xlim or _x_limits(f)))
-    shade_regimes(axes[1:], regime_spans(f, v.physical), label_ax=axes[1], inside=True)
+    spans = regime_spans(f, v.physical)
+    if spans:
+        shade_regimes(axes[1:], spans, legend_ax=axes[1])
+        _outside_legend(axes[1], markerscale=4 / marker_size(f.sections["time"].point.size))
     if style.ylim:
         axes[1].set_ylim(*style.ylim)
     _titles(fig, f, style)

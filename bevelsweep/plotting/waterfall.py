@@ -179,7 +179,8 @@ def write_waterfall(path_or_data, out_dir, *, var="dte", fmt="png", style=DEFAUL
     ``style.xlim`` limits the swept axis, ``style.ylim`` the frequency axis; ``warn`` receives the caption line
     when some points have no spectrum.
     """
-    fig, art = waterfall_figure(path_or_data, var, title=None if style.title else "", **kw)
+    title = kw.pop("title", None) if style.title else ""
+    fig, art = waterfall_figure(path_or_data, var, title=title, **kw)
     if style.xlim:
         art.mesh.axes.set_xlim(*style.xlim)
     if style.ylim:
