@@ -142,8 +142,9 @@ def test_undamped_full_model_has_zero_damping_ratios():
     cfg = cfg_of(UNDAMPED, path="configs/paper.toml")
     modes = linear_modes(cfg).modes
     assert len(modes) == 7
-    # friction makes the mean field non-symmetric; it may not add damping of its own beyond rounding
-    assert max(abs(m.zeta) for m in modes) < 1e-6
+    # friction makes the mean stiffness non-symmetric, but without velocity terms λ² are the eigenvalues of −K:
+    # real and negative here, so every λ is imaginary
+    assert max(abs(m.zeta) for m in modes) < 1e-12
 
 
 def test_torsional_lumped_contact_has_omega_one_exactly():
