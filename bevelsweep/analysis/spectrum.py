@@ -109,6 +109,8 @@ def file_spectra(f, *, signal="dte", periods=64, samples_per_period=32):
     """
     if f.config is None:
         raise ValueError(f"{f.path}: its configuration does not load ({f.config_error}); no point can be re-run")
+    if "time" not in f.sections:
+        raise ValueError(f"{f.path}: read without its sections; the start states are in /sections/time")
     rows, states, missing = start_states(f)
     out = sweep_spectra(f.config, f.parameter, f.value[rows], states, rows=rows, signal=signal, periods=periods,
                         samples_per_period=samples_per_period)

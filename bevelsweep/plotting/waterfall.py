@@ -64,7 +64,9 @@ class WaterfallArtists(NamedTuple):
 def waterfall(path_or_data, var="dte", ax=None, *, spectra=None, periods=64, samples_per_period=32, modes=True):
     """Draw the waterfall of a sweep file (a path or a SweepFile read with sections) on ``ax``.
 
-    ``var``: "dte" (x_n, the dynamic transmission error) or "F_m".  ``spectra``: a precomputed
+    ``var``: "dte" (x_n, the dynamic transmission error) or "F_m".  A sweep in both directions is drawn from its
+    up rows (the down rows repeat the values; their spectra differ only where the two sweeps found different
+    attractors, which the frequency response shows).  ``spectra``: a precomputed
     :class:`~bevelsweep.analysis.spectrum.Spectra` of the file (else computed here, which re-runs every point for
     ``periods`` mesh periods).  Returns :class:`WaterfallArtists`.
     """
