@@ -35,7 +35,7 @@ def test_reduced_mass_and_resonance_speed_of_a_spur_pair_by_hand():
     inertia = (_disc_inertia_kg_m2(100.0, b), _disc_inertia_kg_m2(200.0, b))
     m_red = reduced_mass(inertia, (50.0 * math.cos(alpha), 100.0 * math.cos(alpha)), b)
     assert m_red == pytest.approx(0.02792852, rel=1e-6)
-    # the general form (Eq. 7) equals ISO's solid-disc form (Eq. 30) exactly
+    # the general form of the inertias equals ISO's solid-disc form (Eq. 30) exactly
     eq30 = math.pi / 8 * (1 / math.cos(alpha)) ** 2 * 100.0 ** 2 / (1 / RHO + 1 / (RHO * 4))
     assert m_red == pytest.approx(eq30, rel=1e-13)
     assert resonance_speed_rpm(20, 20.0, m_red) == pytest.approx(12777.10, rel=1e-6)

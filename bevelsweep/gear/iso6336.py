@@ -1,11 +1,11 @@
 """ISO 6336-1 Method B resonance regimes of the pair from its own mesh stiffness and reduced mass (numpy).
 
-ISO 6336-1 (Method B of the dynamic factor, clause 6.5; equation numbers of the 2006 edition) places the
-operating speed against the main resonance of the mesh, a single mass–spring system of the reduced mass
-and the mean mesh stiffness:
+ISO 6336-1 (Method B of the dynamic factor: clause 6.4 of the 2006 edition, whose equation numbers are quoted,
+clause 6.5 of the 2019 edition) places the operating speed against the main resonance of the mesh, a single
+mass–spring system of the reduced mass and the mean mesh stiffness:
 
     n_E1  = 30000 / (π z_1) · sqrt(c_γα / m_red)          [min⁻¹]      (Eq. 6)
-    m_red = J*_1 J*_2 / (J*_1 r_b2² + J*_2 r_b1²)         [kg/mm]      (Eq. 7; J* per unit face width)
+    m_red = J*_1 J*_2 / (J*_1 r_b2² + J*_2 r_b1²)         [kg/mm]      (J* per unit face width; Eq. 30 solid)
     N     = n_1 / n_E1                                                  (Eq. 9)
     N_S   = 0.5 + 0.35 sqrt(F_t K_A / (100 b))  for F_t K_A / b < 100 N/mm, else 0.85   (Eqs. 11, 12)
 
@@ -38,7 +38,7 @@ def resonance_speed_rpm(z1, c_gamma_alpha, m_red):
 
 
 def reduced_mass(inertia_kg_m2, base_radius_mm, face_width_mm):
-    """m_red in kg/mm (Eq. 7) of inertias about the gear axes and base radii, per unit face width."""
+    """m_red in kg/mm of inertias about the gear axes and base radii, per unit face width."""
     j1, j2 = (i * 1e6 / face_width_mm for i in inertia_kg_m2)  # kg mm² per mm of face width
     r1, r2 = base_radius_mm
     return j1 * j2 / (j1 * r2 ** 2 + j2 * r1 ** 2)
@@ -129,7 +129,7 @@ def regimes_report(cfg):
     ranges = [{"range": name, "N": [lo_n, finite(hi_n)], "rpm": [lo, finite(hi)], "omega": [lo_w, finite(hi_w)]}
               for (name, lo, hi), (_, lo_w, hi_w), lo_n, hi_n in zip(r.ranges_rpm(), r.ranges_omega(), lows_n, highs_n)]
     return {
-        "method": "ISO 6336-1 Method B (Eqs. 6, 7, 9, 11, 12), c_gamma_alpha = k_av / b, K_A = 1",
+        "method": "ISO 6336-1 Method B (Eqs. 6, 9, 11, 12, 30), c_gamma_alpha = k_av / b, K_A = 1",
         "c_gamma_alpha_N_per_mm_um": r.c_gamma_alpha, "m_red_kg_per_mm": r.m_red, "n_E1_rpm": r.n_E1_rpm,
         "load_per_width_N_per_mm": r.load_per_width, "N_S": r.N_S, "ranges": ranges,
         "operating_N": r.operating_N, "operating_range": r.operating_regime,
