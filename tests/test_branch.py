@@ -202,3 +202,123 @@ def test_the_extrema_and_crossings_behind_the_surface_distances():
     assert _crossings(x, where, values, 1.0) == 2 and _crossings(x, where, values, -1.0) == 2
     assert np.max(x) < 1.199 and _crossings(x, where, values, 1.199) == 2  # between samples only
     assert _crossings(x, where, values, 1.21) == 0
+
+
+# --- branches that never double back ------------------------------------------------------------------------------
+
+MATHIEU = ["model.dofs=torsional", "lyapunov.enabled=false", "parameters.F=0.14", "parameters.epsilon=0.05",
+           "parameters.zeta=0.05", "continuation.period=1", "continuation.direction=up"]
+
+
+@pytest.fixture(scope="module")
+def flip():
+    """The torsional model with its mesh stiffness: the period-1 branch loses stability by a flip near ω = 2.125
+    (the principal parametric resonance of the varying stiffness), and the period-2 branch born there."""
+    cfg = cfg_of(*MATHIEU, "parameters.omega=2.1", "continuation.min=2.0", "continuation.max=2.2")
+    (main,) = continue_from(cfg)
+    (pd,) = _kinds(main, "period-doubling")
+    doubled = doubled_branch(_problem(cfg), main, pd, cfg.continuation)
+    return cfg, main, pd, doubled
+
+
+def test_a_doubled_branch_that_meets_a_flip_of_its_parent_ends_there_as_a_period_halving(flip):
+    """Followed back toward the flip it was born at, the period-2 branch passes through the period-1 orbit written
+    twice: before, it went on through it, called the pitchfork a fold, and retraced its own orbits relabelled."""
+    import copy
+
+    from bevelsweep.analysis.branch import HALVING_REASON, antisymmetric, follow
+
+    cfg, _, pd, doubled = flip
+    double = _problem(cfg, 2)
+    back = copy.copy(doubled.points[3])
+    back.tangent = -back.tangent
+    points, special, stop = follow(double, back, np.vstack([pd.point.sections] * 2), cfg.continuation)
+    assert stop.startswith(HALVING_REASON)
+    halving = special[-1]
+    assert halving.kind == "period-halving" and halving.located and halving.on_point
+    assert points[-1] is halving.point
+    # the end is the parent's orbit written twice, at the parent's flip (whose λ is flat on the doubled branch)
+    assert np.max(np.abs(antisymmetric(double, halving.point.u))) < 1e-8
+    assert halving.parameter == pytest.approx(pd.parameter, abs=1e-6)
+    assert np.max(np.abs(halving.point.sections[0] - pd.point.sections[0])) < 1e-6
+    assert not [s for s in special if s.kind == "fold" and abs(s.parameter - pd.parameter) < 1e-9]
+
+
+def test_a_branch_that_runs_along_one_already_followed_ends_where_it_joins_it(flip):
+    """Started again from its own start (its sections relabelled), a branch stops at once: it is a branch followed
+    already. A branch of another period near the same values is not taken for it."""
+    from bevelsweep.analysis.branch import JOINED_REASON, _roll, follow, known_branches
+
+    cfg, main, pd, doubled = flip
+    double = _problem(cfg, 2)
+    again = copy_point(doubled.points[0])
+    again.u = _roll(double, again.u, 1)  # the same orbit, from its other section
+    again.tangent = _roll(double, again.tangent, 1)
+    template = np.vstack([pd.point.sections] * 2)
+    points, _, stop = follow(double, again, template, cfg.continuation, known=known_branches(double, [main, doubled]))
+    assert stop.startswith(JOINED_REASON + " (branch 1)") and len(points) == 0
+    _, _, alone = follow(double, copy_point(doubled.points[0]), template, cfg.continuation,
+                         known=known_branches(double, [main]))
+    assert alone == doubled.stops["away"]
+
+
+def copy_point(p):
+    import copy
+
+    return copy.copy(p)
+
+
+def test_a_flip_where_a_followed_branch_halved_starts_no_branch_again(flip):
+    from bevelsweep.analysis.branch import Branch, SpecialPoint, _halved_at
+
+    _, main, pd, doubled = flip
+    end = copy_point(doubled.points[0])
+    end.sections = np.vstack([pd.point.sections] * 2)
+    ended = Branch(parameter="omega", period=2, points=[end],
+                   special=[SpecialPoint("period-halving", pd.parameter + 1e-9, 0, end)])
+    assert _halved_at([main, ended], pd) == 1
+    moved = SpecialPoint("period-halving", pd.parameter + 1e-3, 0, end)
+    assert _halved_at([main, Branch(parameter="omega", period=2, points=[end], special=[moved])], pd) is None
+
+
+def _stub(lam_tangent, multipliers):
+    from bevelsweep.analysis.branch import BranchPoint
+
+    return BranchPoint(u=np.zeros(3), sections=np.zeros((1, 14)), multipliers=np.asarray(multipliers, complex),
+                       tangent=np.array([0.0, 0.0, lam_tangent]), residual=0.0, iterations=1,
+                       signature=(1, 1, 0, 0), surfaces=None)
+
+
+def test_every_kind_that_changes_sign_in_one_step_is_detected():
+    """A fold and a flip inside one step: detection returned the fold alone and dropped the flip."""
+    from bevelsweep.analysis.branch import crossing_kind, detect_all
+
+    a = _stub(0.3, [0.9, -0.95])
+    b = _stub(-0.3, [1.1, -1.05])
+    assert detect_all(a, b) == ["fold", "period-doubling"]
+    inside = _stub(0.3, [0.9, 0.2 + 0.9j, 0.2 - 0.9j])
+    assert detect_all(inside, _stub(0.3, [0.9, 0.2 + 1.1j, 0.2 - 1.1j])) == ["neimark-sacker"]
+    # the kind of a crossing that no test function brackets, from the multiplier outside the circle
+    assert crossing_kind(a, _stub(0.3, [0.9, -1.2]))[0] == "period-doubling"
+    assert crossing_kind(_stub(0.3, [0.3 + 1.01j, 0.3 - 1.01j]), a)[0] == "neimark-sacker"
+    assert crossing_kind(a, _stub(0.3, [1.3, -0.95]))[0] == "branch-point"
+
+
+def test_a_point_is_called_located_only_to_the_tolerance_asked(monkeypatch):
+    """With too few location steps for locate_tolerance the folds are detected, kept, and marked as not located
+    (before, a point 'located to 2.5e-02' was reported as located)."""
+    from bevelsweep.analysis import branch
+
+    cfg = cfg_of(OSCILLATOR, "parameters.omega=0.7", "continuation.min=0.5", "continuation.max=0.9")
+    x = cfg.initial.state(cfg.parameters)
+    x[12:14] = oracle.find_periodic_orbit(np.array([0.62, 0.095]), EXACT.with_omega(0.7))[0]
+    monkeypatch.setattr(branch, "LOCATE_ITERATIONS", 2)
+    br = continue_branch(_problem(cfg), x, 0.7, cfg.continuation)
+    folds = _kinds(br, "fold")
+    assert len(folds) == 2
+    for sp in folds:
+        assert not sp.located and sp.bracket > cfg.continuation.locate_tolerance
+        assert sp.note.startswith("not located to 1e-08: no bracket below 1e-08 in 2 steps")
+    monkeypatch.setattr(branch, "LOCATE_ITERATIONS", 60)
+    br = continue_branch(_problem(cfg), x, 0.7, cfg.continuation)
+    assert all(sp.located and sp.bracket <= 1e-8 for sp in _kinds(br, "fold"))

@@ -17,16 +17,19 @@ correction, a corrected point farther than 2Δs from u_j, or a tangent turning b
 :data:`MAX_TURN` halves it; below ``min_step`` the branch ends (Newton failure, with the reason).
 
 **Stability and bifurcations.**  At every point the Floquet multipliers μ_i are the eigenvalues of
-M = M_{n−1} ⋯ M_0.  Between two points of the same impact signature a bifurcation is *detected*
-when the number of multipliers outside the unit circle changes, or when the λ-component of the
-tangent changes sign (a fold), and then *located* on the branch by the Illinois (regula falsi)
-method in the arclength σ from the earlier point, each trial point corrected onto the branch, on
-the test function of its kind, until the bracket in σ is below ``locate_tolerance`` (so |Δλ| is
-too, |dλ/dσ| ≤ 1):
+M = M_{n−1} ⋯ M_0.  Between two points of the same impact signature *every* bifurcation whose test
+function changes sign is detected (a fold when the λ-component of the tangent does; the multiplier
+kinds where the number of multipliers outside the unit circle changes) and *located* on the branch
+by the Illinois (regula falsi) method in the arclength σ from the earlier point, each trial point
+corrected onto the branch, until the bracket in σ is below ``locate_tolerance`` (so |Δλ| is too,
+|dλ/dσ| ≤ 1).  A change of that number which no test function accounts for is located by bisection
+on the number itself, and one across a grazing is recorded at the grazing (the map's Jacobian
+jumps there).  A point whose bracket stops above ``locate_tolerance`` is kept, ``located = False``,
+with the reason in its note.  The test functions:
 
 * fold (saddle-node): τ_λ, the λ-component of the tangent (a real multiplier through +1, λ turns);
 * branch point: μ_c − 1, μ_c the real multiplier nearest +1 (it crosses +1 while λ does not turn);
-* period doubling (flip): |μ_c| − 1, μ_c the multiplier nearest −1;
+* period doubling (flip): |μ_c| − 1, μ_c the real multiplier nearest −1;
 * Neimark–Sacker (torus): |μ_c| − 1, μ_c the complex multiplier nearest the unit circle.
 
 **Grazing.**  The impact signature (p, q) is part of the orbit (COCO's hybrid segments): where it
@@ -43,6 +46,13 @@ doubled orbit starts, on the 2n-section system, from the duplicated period-n orb
 τ₂ = (v_0, …, v_{n−1}, −v_0, …, −v_{n−1}, 0)/‖·‖, v_{i+1} = M_i v_i, by one step Δs with the
 constraint τ₂ᵀ(u − u_PD) = Δs, which the duplicated period-n branch cannot meet (its displacement is
 orthogonal to τ₂).
+
+**Never doubling back.**  A period-2m branch ends where it passes through a period-m orbit (its
+antisymmetric part x_{0..m−1} − x_{m..2m−1} changes sign, located by the Illinois method): a *period
+halving*, where it meets a period doubling of its parent; beyond it, it would retrace its own
+orbits relabelled.  A flip where a followed branch ended in a halving starts no branch again (that
+branch is its doubled branch), and a branch ends where it runs along a branch followed already
+(within :data:`JOINS` of one of its segments, in any cyclic relabelling, tangents parallel).
 
 References
 ----------
@@ -72,9 +82,15 @@ UNIT = 1e-9             # |μ| within this of 1 counts as on the unit circle (no
 CLOSED = 0.05           # a chord passing within this many steps of the start closes the branch
 CLOSED_REASON = "the branch closed on itself (back at its start orbit)"
 
+JOINS = 0.1            # a point within this fraction of a followed branch's segment (tangents parallel) joins it
+PARALLEL = 0.9          # |cos| between tangents above which a branch runs along a followed one
+HALVING_REASON = "period halving"
+JOINED_REASON = "the branch joins one already followed"
+
 KINDS = ("start", "end", "fold", "branch-point", "period-doubling", "neimark-sacker", "grazing",
-         "clearance-grazing")  # the special points, in the order of their codes in files
+         "clearance-grazing", "period-halving")  # the special points, in the order of their codes in files
 BIFURCATIONS = ("fold", "branch-point", "period-doubling", "neimark-sacker")
+WEIGHT = {"fold": 1, "branch-point": 1, "period-doubling": 1, "neimark-sacker": 2}  # multipliers crossing the circle
 
 
 # --- what a branch holds ------------------------------------------------------------------------------------
@@ -130,6 +146,7 @@ class SpecialPoint:
     multiplier: complex = complex(math.nan, math.nan)  # the critical multiplier
     note: str = ""            # e.g. the stop reason of an end, the signatures of a grazing
     on_point: bool = False    # the special point is the branch point ``index`` itself (an end, a grazing end)
+    located: bool = True      # False: detected between two points but not located to ``locate_tolerance`` (see note)
 
 
 @dataclass
@@ -246,19 +263,29 @@ def _arc_point(problem, a, sigma, template, settings):
 
 
 def _nearest(mu, kind):
-    """The critical multiplier of a kind of bifurcation, and the test function there."""
+    """The critical multiplier of a kind of bifurcation, and the test function there.
+
+    A flip and a branch point look at the real multipliers only (a complex pair nearer −1 crossing the
+    circle is a Neimark–Sacker point, not a flip); NaN where the kind has no candidate.
+    """
     mu = np.asarray(mu)
     complex_ = np.abs(mu.imag) > COMPLEX * np.maximum(np.abs(mu), 1e-300)
-    if kind == "period-doubling":
-        c = mu[np.argmin(np.abs(mu + 1.0))]
-        return c, abs(c) - 1.0
     if kind == "neimark-sacker":
         if not complex_.any():
             return complex(math.nan, math.nan), math.nan
         cand = mu[complex_]
         c = cand[np.argmin(np.abs(np.abs(cand) - 1.0))]
         return c, abs(c) - 1.0
-    c = mu[np.argmin(np.abs(mu - 1.0))]  # fold, branch point
+    real = mu[~complex_]  # a flip, a fold or a branch point is a real multiplier through -1 or +1
+    if kind == "period-doubling":
+        if not real.size:
+            return complex(math.nan, math.nan), math.nan
+        c = real[np.argmin(np.abs(real + 1.0))]
+        return c, abs(c) - 1.0
+    if kind == "branch-point" and not real.size:
+        return complex(math.nan, math.nan), math.nan
+    cand = real if real.size else mu
+    c = cand[np.argmin(np.abs(cand - 1.0))]  # fold, branch point
     return c, c.real - 1.0
 
 
@@ -269,20 +296,78 @@ def indicator(point, kind):
     return _nearest(point.multipliers, kind)[1]
 
 
-def detect(a, b):
-    """The kind of bifurcation between two points of the same impact signature, or None."""
+def detect_all(a, b):
+    """Every kind of bifurcation whose test function changes sign between two points of the same signature.
+
+    A fold is a sign change of τ_λ; the multiplier kinds are tested only where the number of multipliers
+    outside the unit circle changes (their test functions, the multiplier *nearest* a value, may
+    change sign by switching multipliers elsewhere), and a branch point only without a fold (both are a
+    real multiplier through +1).
+    """
+    kinds = []
     if np.sign(a.tangent[-1]) != np.sign(b.tangent[-1]) and a.tangent[-1] != 0.0:
-        return "fold"
+        kinds.append("fold")
     if a.unstable_count == b.unstable_count:
-        return None
-    best, kind = math.inf, None
+        return kinds
     for name in ("period-doubling", "neimark-sacker", "branch-point"):
+        if name == "branch-point" and kinds:
+            continue
         fa, fb = indicator(a, name), indicator(b, name)
         if math.isfinite(fa) and math.isfinite(fb) and fa * fb <= 0.0:
-            d = min(abs(fa), abs(fb))
-            if d < best:
-                best, kind = d, name
-    return kind
+            kinds.append(name)
+    return kinds
+
+
+def detect(a, b):
+    """The first kind of :func:`detect_all` between ``a`` and ``b``, or None."""
+    kinds = detect_all(a, b)
+    return kinds[0] if kinds else None
+
+
+def _illinois(problem, a, b, f, template, settings):
+    """A zero of ``f(point)`` between ``a`` and ``b`` by the Illinois method in arclength from ``a``.
+
+    Returns
+    -------
+    (the last point tried, its bracket width in σ, why the bracket stopped above ``locate_tolerance`` or "")
+    """
+    lo, hi = 0.0, float(a.tangent @ (b.u - a.u))
+    flo, fhi = f(a), f(b)
+    best, side, why = (b if abs(fhi) < abs(flo) else a), 0, ""
+    for _ in range(LOCATE_ITERATIONS):
+        if hi - lo <= settings.locate_tolerance:
+            break
+        s = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+        if not lo < s < hi:
+            s = 0.5 * (lo + hi)
+        try:
+            pt = _arc_point(problem, a, s, template, settings)
+        except Failure as exc:
+            why = f"the correction failed inside the bracket ({exc.reason})"
+            break
+        value = f(pt)
+        if not math.isfinite(value):
+            why = "the test function is not defined inside the bracket"
+            break
+        best = pt
+        if value == 0.0:
+            lo = hi = s
+            break
+        if (value > 0) == (fhi > 0):
+            hi, fhi = s, value
+            if side == 1:
+                flo *= 0.5  # Illinois: halve the stale end
+            side = 1
+        else:
+            lo, flo = s, value
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+    else:
+        why = f"no bracket below {settings.locate_tolerance:g} in {LOCATE_ITERATIONS} steps"
+    if hi - lo > settings.locate_tolerance and not why:
+        why = "the bracket stopped shrinking"
+    return best, hi - lo, why
 
 
 def locate_bifurcation(problem, a, b, kind, template, settings):
@@ -292,35 +377,8 @@ def locate_bifurcation(problem, a, b, kind, template, settings):
     -------
     (BranchPoint at the located value, bracket width in σ)
     """
-    lo, hi = 0.0, float(a.tangent @ (b.u - a.u))
-    flo, fhi = indicator(a, kind), indicator(b, kind)
-    best, side = (b if abs(fhi) < abs(flo) else a), 0
-    for _ in range(LOCATE_ITERATIONS):
-        if hi - lo <= settings.locate_tolerance:
-            break
-        s = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-        if not lo < s < hi:
-            s = 0.5 * (lo + hi)
-        try:
-            pt = _arc_point(problem, a, s, template, settings)
-        except Failure:
-            break
-        f = indicator(pt, kind)
-        best = pt
-        if f == 0.0:
-            lo = hi = s
-            break
-        if (f > 0) == (fhi > 0):
-            hi, fhi = s, f
-            if side == 1:
-                flo *= 0.5  # Illinois: halve the stale end
-            side = 1
-        else:
-            lo, flo = s, f
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-    return best, hi - lo
+    best, width, _ = _illinois(problem, a, b, lambda p: indicator(p, kind), template, settings)
+    return best, width
 
 
 def locate_change(problem, a, b, key, template, settings):
@@ -330,21 +388,140 @@ def locate_change(problem, a, b, key, template, settings):
     -------
     (last point with a's key, first point with b's key, bracket width in σ)
     """
+    before, after, width, _ = _bisect(problem, a, b, key, template, settings)
+    return before, after, width
+
+
+def _bisect(problem, a, b, key, template, settings):
+    """:func:`locate_change`, and why the bracket stopped above ``locate_tolerance`` ("" when it did not)."""
     lo, hi = 0.0, float(a.tangent @ (b.u - a.u))
-    before, after, old = a, b, key(a)
+    before, after, old, why = a, b, key(a), ""
     for _ in range(LOCATE_ITERATIONS):
         if hi - lo <= settings.locate_tolerance:
             break
         s = 0.5 * (lo + hi)
         try:
             pt = _arc_point(problem, a, s, template, settings)
-        except Failure:
+        except Failure as exc:
+            why = f"the correction failed inside the bracket ({exc.reason})"
             break
         if key(pt) == old:
             lo, before = s, pt
         else:
             hi, after = s, pt
-    return before, after, hi - lo
+    return before, after, hi - lo, why
+
+
+def _unlocated(sp, why, settings):
+    """Mark ``sp`` as detected but not located to ``locate_tolerance``, with the reason in its note."""
+    sp.located = False
+    text = f"not located to {settings.locate_tolerance:g}: {why}"
+    sp.note = f"{sp.note}; {text}" if sp.note else text
+    return sp
+
+
+def crossing_kind(before, after):
+    """The kind of the multiplier that crosses the unit circle between two points (by its value outside)."""
+    outside = before if before.unstable_count > after.unstable_count else after
+    mu = np.asarray(outside.multipliers)
+    out = mu[np.abs(mu) > 1.0 + UNIT]
+    c = out[np.argmin(np.abs(out)) if out.size else 0] if out.size else complex(math.nan, math.nan)
+    if abs(c.imag) > COMPLEX * abs(c):
+        return "neimark-sacker", c
+    return ("period-doubling" if c.real < 0 else "branch-point"), c
+
+
+def bifurcations(problem, a, b, index, template, settings):
+    """Every bifurcation between two consecutive points of the same signature, each located or marked as not.
+
+    Each kind whose test function changes sign is located by :func:`_illinois`; a change of the
+    number of multipliers outside the unit circle larger than these account for (with the weights of
+    :data:`WEIGHT`) is located by bisection on that number itself.
+    A point is *located* only when its bracket reached ``locate_tolerance``.
+    """
+    out = []
+    kinds = detect_all(a, b)
+    for kind in kinds:
+        pt, width, why = _illinois(problem, a, b, lambda p, k=kind: indicator(p, k), template, settings)
+        mu = _nearest(pt.multipliers, kind)[0]
+        sp = SpecialPoint(kind, pt.parameter, index, pt, width, complex(mu))
+        out.append(_unlocated(sp, why, settings) if width > settings.locate_tolerance else sp)
+    delta = abs(b.unstable_count - a.unstable_count)
+    if delta > sum(WEIGHT[k] for k in kinds):  # a crossing that no test function brackets
+        before, after, width, why = _bisect(problem, a, b, lambda p: p.unstable_count, template, settings)
+        if before.unstable_count == after.unstable_count:
+            before, after, width, why = a, b, float(a.tangent @ (b.u - a.u)), ("the number of unstable multipliers "
+                                                                               "is not monotone inside the step")
+        kind, mu = crossing_kind(before, after)
+        sp = SpecialPoint(kind, 0.5 * (before.parameter + after.parameter), index, before, width, complex(mu),
+                          note=f"unstable multipliers {before.unstable_count} -> {after.unstable_count}, no test "
+                               "function changes sign")
+        out.append(_unlocated(sp, why or "the bracket stopped shrinking", settings)
+                   if width > settings.locate_tolerance else sp)
+    return sorted(out, key=lambda sp: float(a.tangent @ (sp.point.u - a.u)))
+
+
+def antisymmetric(problem, u):
+    """x_{0..m−1} − x_{m..2m−1} of a period-2m orbit u: zero where it is a period-m orbit written twice."""
+    m = problem.period // 2
+    x = np.asarray(u[:-1]).reshape(problem.period, problem.k)
+    return (x[:m] - x[m:]).ravel()
+
+
+def _halving(problem, a, b):
+    """Whether a period-2m branch passes through a period-m orbit between ``a`` and ``b`` (its antisymmetric part
+    changes sign): it meets a period doubling of its period-m parent there."""
+    if problem.period % 2:
+        return False
+    da, db = antisymmetric(problem, a.u), antisymmetric(problem, b.u)
+    return float(da @ db) < 0.0
+
+
+def locate_halving(problem, a, b, template, settings):
+    """The period-m orbit where a period-2m branch meets its parent between ``a`` and ``b``.
+
+    Returns
+    -------
+    (SpecialPoint of kind "period-halving", index unset)
+    """
+    w = antisymmetric(problem, a.u)
+    w = w / max(float(np.linalg.norm(w)), 1e-300)
+    pt, width, why = _illinois(problem, a, b, lambda p: float(antisymmetric(problem, p.u) @ w), template, settings)
+    mu = _nearest(pt.multipliers, "fold")[0]  # the parent's −1 is the doubled map's +1
+    sp = SpecialPoint("period-halving", pt.parameter, 0, pt, width, complex(mu),
+                      note=f"meets the period doubling of the period-{problem.period // 2} branch")
+    return _unlocated(sp, why, settings) if width > settings.locate_tolerance else sp
+
+
+def _along(u, tangent, known):
+    """The index of a followed branch that u lies on, its tangent parallel (None: on none).
+
+    ``known`` is a list of (branch index, (m, nk + 1) points in arclength order, (m, nk + 1) tangents).
+    """
+    for index, points, tangents in known:
+        if points.shape[0] < 2 or points.shape[1] != u.size:
+            continue
+        a, d = points[:-1], np.diff(points, axis=0)
+        length = np.linalg.norm(d, axis=1)
+        t = np.clip(np.einsum("ij,ij->i", u - a, d) / np.maximum(length**2, 1e-300), 0.0, 1.0)
+        dist = np.linalg.norm(a + t[:, None] * d - u, axis=1)
+        near = np.flatnonzero(dist < JOINS * np.maximum(length, 1e-12))
+        if any(abs(float(tangents[j] @ tangent)) > PARALLEL for j in near):
+            return index
+    return None
+
+
+def known_branches(problem, branches):
+    """The followed branches of ``problem``'s period as :func:`_along` reads them, every cyclic relabelling."""
+    out = []
+    for i, br in enumerate(branches):
+        if br.period != problem.period or len(br.points) < 2:
+            continue
+        for m in range(problem.period):
+            u = np.array([_roll(problem, p.u, m) for p in br.points])
+            t = np.array([_roll(problem, p.tangent, m) for p in br.points])
+            out.append((i, u, t))
+    return out
 
 
 # --- following a branch in one direction -------------------------------------------------------------------
@@ -357,19 +534,34 @@ def _passes(target, a, b, ds):
     return float(np.linalg.norm(a + t * d - target)) < CLOSED * ds
 
 
+def _roll(problem, v, m):
+    """The vector v = (x_0, …, x_{n−1}, λ) with its sections relabelled x_m, …, x_{m−1}."""
+    x = np.asarray(v[:-1]).reshape(problem.period, problem.k)
+    return np.concatenate([np.roll(x, -m, axis=0).ravel(), np.asarray(v[-1:])])
+
+
 def _shifts(problem, point):
     """u of ``point`` with its sections relabelled x_m, …, x_{m−1}: the same orbit, for every m."""
-    n, k = problem.period, problem.k
-    x = point.u[:-1].reshape(n, k)
-    return [np.concatenate([np.roll(x, -m, axis=0).ravel(), point.u[-1:]]) for m in range(n)]
+    return [_roll(problem, point.u, m) for m in range(problem.period)]
 
 
 def _impacts(point):
     return point.signature[:3]
 
 
-def follow(problem, start, template, settings, note=None):
+def _announce(found, problem, note):
+    for sp in found if note else ():
+        note(f"{sp.kind} at {problem.parameter} = {sp.parameter:.10g} (multiplier {sp.multiplier:.6g})"
+             + ("" if sp.located else f" ({sp.note})"))
+
+
+def follow(problem, start, template, settings, note=None, known=()):
     """Continue from ``start`` along its tangent until a stop condition.
+
+    Besides the range, the steps, a Newton failure, a grazing (``grazing = "stop"``) and a closed branch,
+    a period-2m branch ends where it passes through a period-m orbit (a *period halving*: it meets a
+    period doubling of its parent, beyond which it would retrace its own orbits relabelled), and any
+    branch ends where it runs along one of ``known`` (:func:`known_branches`), which was followed already.
 
     Returns
     -------
@@ -397,6 +589,10 @@ def follow(problem, start, template, settings, note=None):
                 return points, special, f"Newton failure: {reason}"
         if len(points) >= 3 and any(_passes(t, cur.u, new.u, ds) for t in _shifts(problem, start)):
             return points, special, CLOSED_REASON
+        joined = _along(new.u, new.tangent, known)
+        if joined is not None:
+            return points, special, (f"{JOINED_REASON} (branch {joined}) at {problem.parameter} = "
+                                     f"{new.parameter:.10g}")
         lam = new.parameter
         if not lo <= lam <= hi:  # the end of the range: the orbit at the bound itself
             bound = hi if lam > hi else lo
@@ -412,33 +608,53 @@ def follow(problem, start, template, settings, note=None):
                 points.append(last)
             return points, special, f"parameter range: {problem.parameter} = {bound:g} reached"
         index = len(points)  # the index of cur, counted from start = 0
+        if _halving(problem, cur, new):
+            h = locate_halving(problem, cur, new, template, settings)
+            h.index, h.on_point = index + 1, True
+            points.append(h.point)
+            special.append(h)
+            if note:
+                note(f"period halving at {problem.parameter} = {h.parameter:.10g} ({h.note})")
+            return points, special, (f"{HALVING_REASON}: the orbit becomes one of period {problem.period // 2} at "
+                                     f"{problem.parameter} = {h.parameter:.10g} ({h.note})")
         if _impacts(new) != _impacts(cur):
-            before, after, width = locate_change(problem, cur, new, _impacts, template, settings)
+            before, after, width, why = _bisect(problem, cur, new, _impacts, template, settings)
             g = SpecialPoint("grazing", 0.5 * (before.parameter + after.parameter), index, before, width,
                              note=f"{before.label} -> {after.label}")
+            if width > settings.locate_tolerance:
+                _unlocated(g, why or "the bracket stopped shrinking", settings)
+            found = bifurcations(problem, cur, before, index, template, settings) if before is not cur else []
             if note:
                 note(f"grazing at {problem.parameter} = {g.parameter:.10g} ({g.note})")
-            if settings.grazing == "stop":
+            if settings.grazing == "stop":  # the other side is not followed
+                _announce(found, problem, note)
+                special += found
                 if before is not cur:
                     points.append(before)
                     g.index = index + 1
                 g.on_point = True
                 special.append(g)
                 return points, special, f"grazing: the impact signature changes ({g.note})"
-            special.append(g)
-        elif new.signature[3] != cur.signature[3]:
-            before, after, width = locate_change(problem, cur, new, lambda p: p.signature[3], template, settings)
-            special.append(SpecialPoint("clearance-grazing", 0.5 * (before.parameter + after.parameter), index,
-                                        before, width, note=f"c = {before.signature[3]} -> {after.signature[3]}"))
+            if before.unstable_count != after.unstable_count:  # the Jacobian of the map jumps at the grazing
+                kind, mu = crossing_kind(before, after)
+                found.append(SpecialPoint(kind, g.parameter, index, before, width, complex(mu),
+                                          note=f"unstable multipliers {before.unstable_count} -> "
+                                               f"{after.unstable_count} across the grazing ({g.note}), where the "
+                                               "map's Jacobian jumps", located=g.located))
+            if after is not new:
+                found += bifurcations(problem, after, new, index, template, settings)
+            _announce(found, problem, note)
+            special += [g] + found
         else:
-            kind = detect(cur, new)
-            if kind is not None:
-                pt, width = locate_bifurcation(problem, cur, new, kind, template, settings)
-                mu = _nearest(pt.multipliers, "fold" if kind == "fold" else kind)[0]
-                sp = SpecialPoint(kind, pt.parameter, index, pt, width, complex(mu))
-                special.append(sp)
-                if note:
-                    note(f"{kind} at {problem.parameter} = {sp.parameter:.10g} (multiplier {mu:.6g})")
+            if new.signature[3] != cur.signature[3]:  # the map is C¹ there: its multipliers change continuously
+                before, after, width, why = _bisect(problem, cur, new, lambda p: p.signature[3], template, settings)
+                c = SpecialPoint("clearance-grazing", 0.5 * (before.parameter + after.parameter), index, before,
+                                 width, note=f"c = {before.signature[3]} -> {after.signature[3]}")
+                special.append(_unlocated(c, why or "the bracket stopped shrinking", settings)
+                               if width > settings.locate_tolerance else c)
+            found = bifurcations(problem, cur, new, index, template, settings)
+            _announce(found, problem, note)
+            special += found
         points.append(new)
         cur = new
         if new.iterations <= 2:
@@ -539,8 +755,11 @@ def _oriented(point, sign):
     return p
 
 
-def doubled_branch(problem, branch, special, settings, note=None):
+def doubled_branch(problem, branch, special, settings, note=None, followed=()):
     """The period-2n branch born at the period doubling ``special`` of ``branch`` (one direction, away from it).
+
+    It ends, besides the stops of :func:`follow`, where it meets another period doubling of its parent
+    (a period halving), or where it runs along one of the branches ``followed`` already.
 
     Raises
     ------
@@ -566,7 +785,7 @@ def doubled_branch(problem, branch, special, settings, note=None):
     first = make_point(double, u, ev, template, tau, its, a)
     if first is None:
         raise Failure("the doubled orbit next to the flip cannot be integrated")
-    run = follow(double, first, template, settings, note)
+    run = follow(double, first, template, settings, note, known=known_branches(double, followed))
     origin = f"period doubling of the period-{n} branch at {problem.parameter} = {pd.parameter:.10g}"
     br = _assemble(double, first, None, run, origin)
     br.stops = {"away": br.stops.pop("up")}
@@ -632,15 +851,43 @@ def continue_from(cfg, state=None, *, period=0, note=None):
     branches = [main]
     if settings.switch_period_doubling:
         for sp in [s for s in main.special if s.kind == "period-doubling"]:
+            if not sp.located:
+                if note:
+                    note(f"no doubled branch at {settings.parameter} = {sp.parameter:.10g}: the flip is not located")
+                continue
+            reached = _halved_at(branches, sp)
+            if reached is not None:  # its doubled branch is followed already: it ended at this flip
+                if note:
+                    note(f"no doubled branch at {settings.parameter} = {sp.parameter:.10g}: branch {reached} ends "
+                         "there (period halving), so its doubled branch is that one")
+                continue
             try:
-                branches.append(doubled_branch(problem, main, sp, settings, note))
+                branches.append(doubled_branch(problem, main, sp, settings, note, followed=branches))
             except Failure as exc:
                 if note:
                     note(f"no doubled branch at {settings.parameter} = {sp.parameter:.10g}: {exc.reason}")
     return branches
 
 
+def _halved_at(branches, flip):
+    """The index of a branch that ends in a period halving at the period doubling ``flip``, or None.
+
+    The same flip: λ within 1e-6 (1 + |λ|) and the halving orbit's first section within 1e-5 (1 + |x|)
+    of one of the flip orbit's sections.
+    """
+    lam, x = flip.parameter, flip.point.sections
+    for i, br in enumerate(branches):
+        for sp in br.special:
+            if sp.kind != "period-halving" or sp.point is None or abs(sp.parameter - lam) > 1e-6 * (1 + abs(lam)):
+                continue
+            d = np.min(np.max(np.abs(x - sp.point.sections[0][None, :]), axis=1))
+            if d <= 1e-5 * (1.0 + float(np.max(np.abs(x)))):
+                return i
+    return None
+
+
 __all__ = ["Branch", "BranchPoint", "SpecialPoint", "Failure", "KINDS", "BIFURCATIONS", "continue_branch", "continue_from",
-           "start_value",
+           "start_value", "bifurcations", "crossing_kind", "detect_all", "antisymmetric", "locate_halving",
+           "known_branches",
            "doubled_branch", "follow", "start_point", "correct", "detect", "locate_bifurcation", "locate_change",
            "indicator", "ShootingProblem"]
