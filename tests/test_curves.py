@@ -1,0 +1,168 @@
+"""Curves of special points in two parameters (bevelsweep.analysis.curves) against independent computations.
+
+The single-DOF backlash oscillator (torsional, constant stiffness, F = 0.1, ε = 0.06, ζ = 0.05, D = 1):
+
+- its grazing curve in (ω, F), where the period-1 orbit's free flight just touches x = D, against a shooting
+  solver written here on scipy's solve_ivp (DOP853, events at the contact switches) and scipy.optimize.root on
+  the periodic-orbit condition together with min x = D: it shares no code with bevelsweep;
+- its fold curves: at fixed values of F along a fold curve, the one-parameter branch in ω has its fold on the
+  curve (the tool's own continuation), and so does the exact piecewise-linear solution of
+  ``tests/oracles/pwl_oscillator.py`` (its augmented Newton, det(M − I) = 0).
+"""
+
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import root
+
+from bevelsweep.analysis.branch import ShootingProblem, continue_branch
+from bevelsweep.analysis.curves import CurveConfig, curve_from, grazing_surface
+
+from helpers import cfg_of
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "oracles"))
+import pwl_oscillator as oracle  # noqa: E402  (the independent exact solution)
+
+F0, EPS, ZETA, D = 0.1, 0.06, 0.05, 1.0
+OSCILLATOR = ["model.dofs=torsional", "model.stiffness=constant", "model.friction=false", f"parameters.F={F0}",
+              f"parameters.epsilon={EPS}", f"parameters.zeta={ZETA}", f"parameters.D={D}", "lyapunov.enabled=false",
+              "integration.rtol=1e-10", "integration.atol=1e-12"]
+EXACT = oracle.Params(F=F0, eps=EPS, zeta=ZETA, D=D)
+
+
+@pytest.fixture(scope="module")
+def branch():
+    """The oscillator's period-1 branch through both grazings and both folds (0.3 .. 2)."""
+    cfg = cfg_of(*OSCILLATOR, "parameters.omega=0.5", "continuation.min=0.3", "continuation.max=2.0",
+                 "continuation.grazing=continue")
+    br = continue_branch(ShootingProblem(cfg, "omega", 1), cfg.initial.state(cfg.parameters), 0.5, cfg.continuation)
+    return cfg, br
+
+
+def _special(br, kind, near):
+    return min((s for s in br.special if s.kind == kind), key=lambda s: abs(s.parameter - near))
+
+
+def _curve(cfg, sp, points, **keys):
+    cs = CurveConfig(parameter="F", min=0.02, max=0.3, max_points=points, **keys)
+    surface = grazing_surface(sp.note) if sp.kind == "grazing" else 0
+    return curve_from(cfg, sp.kind, sp.point.sections, sp.point.parameter, cfg.continuation, cs, surface=surface)
+
+
+# --- an independent shooting solver for the grazing orbit ------------------------------------------------------
+
+
+def _field(contact, omega, F):
+    def f(t, y):
+        x, v = y
+        e = F + EPS * omega**2 * math.cos(omega * t)
+        force = (x - D) + 2 * ZETA * v if contact else 0.0
+        return [v, e - force]
+    return f
+
+
+def _period(y0, omega, F, record=False):
+    """One forcing period of the drive-side oscillator from y0 at t = 0 (contact: x > D and (x − D) + 2ζv > 0):
+    the end state, and the values of x at the minima of the free flights."""
+    T = 2 * math.pi / omega
+    t, y = 0.0, np.asarray(y0, float)
+    contact = y[0] > D and (y[0] - D) + 2 * ZETA * y[1] > 0
+    minima = []
+    while t < T - 1e-14:
+        if contact:
+            release = lambda s, z: (z[0] - D) + 2 * ZETA * z[1]  # noqa: E731
+            release.terminal, release.direction = True, -1
+            events = [release]
+        else:
+            recontact = lambda s, z: min(z[0] - D, (z[0] - D) + 2 * ZETA * z[1])  # noqa: E731
+            recontact.terminal, recontact.direction = True, 1
+            lowest = lambda s, z: z[1]  # noqa: E731
+            lowest.terminal, lowest.direction = False, 1
+            events = [recontact, lowest]
+        sol = solve_ivp(_field(contact, omega, F), (t, T), y, method="DOP853", rtol=1e-12, atol=1e-13,
+                        events=events)
+        if not contact:
+            minima += [float(z[0]) for z in sol.y_events[1]]
+        y, t = sol.y[:, -1], sol.t[-1]
+        if sol.status == 1:  # a switch: the other regime, nudged off the surface
+            contact = not contact
+    return y, minima
+
+
+def _grazing_orbit(omega, guess):
+    """(x0, v0, F) of the period-1 orbit whose free flight touches x = D, by root on P(y) − y = 0, min x − D = 0."""
+    def residual(z):
+        y, minima = _period(z[:2], omega, z[2])
+        low = min(minima) if minima else min(z[0], y[0])  # no free flight: the contact orbit's start
+        return [y[0] - z[0], y[1] - z[1], low - D]
+    sol = root(residual, guess, method="hybr", options={"xtol": 1e-12})
+    assert sol.success, sol.message
+    return sol.x
+
+
+def test_the_grazing_curve_is_that_of_an_independent_shooting_solver(branch):
+    cfg, br = branch
+    sp = _special(br, "grazing", 0.79)
+    curve = _curve(cfg, sp, 4)
+    assert {e.code for e in curve.ends.values()} == {"points"}
+    assert len(curve.points) == 9
+    values = curve.values()
+    assert np.ptp(values[:, 1]) > 0.02  # the curve spans a range of F, not a point
+    worst = 0.0
+    for p in curve.points[::2]:
+        x0, v0, F = _grazing_orbit(p.p1, [p.sections[0, 12], p.sections[0, 13], p.p2])
+        worst = max(worst, abs(F - p.p2), abs(x0 - p.sections[0, 12]), abs(v0 - p.sections[0, 13]))
+        assert abs(p.condition) <= 1e-8
+    print(f"grazing curve: {len(curve.points)} points, worst difference {worst:.2e}")
+    assert worst < 1e-7, worst
+
+
+def _branch_near(p):
+    """The one-parameter branch in ω at the F of curve point p, from its orbit on the side of the fold where
+    the orbits exist (Newton at fixed ω 0.003 to one side or the other)."""
+    from bevelsweep.analysis.branch import Failure
+
+    for side in (0.003, -0.003):
+        w = p.p1 + side
+        at = cfg_of(*OSCILLATOR, f"parameters.F={p.p2!r}", f"parameters.omega={w!r}",
+                    f"continuation.min={p.p1 - 0.05!r}", f"continuation.max={p.p1 + 0.05!r}")
+        try:
+            return continue_branch(ShootingProblem(at, "omega", 1), p.sections[0], w, at.continuation)
+        except Failure:
+            continue
+    raise AssertionError(f"no orbit next to the fold at omega = {p.p1}, F = {p.p2}")
+
+
+def test_the_fold_curves_pass_through_the_folds_of_the_one_parameter_branches(branch):
+    """At fixed F along each fold curve, the branch in ω has its fold on the curve: the tool's continuation
+    and the exact solution's augmented Newton (the curve point is its start only)."""
+    cfg, br = branch
+    worst_tool = worst_exact = 0.0
+    for near in (0.537, 0.804):
+        curve = _curve(cfg, _special(br, "fold", near), 3)
+        for p in curve.points[::3]:
+            assert abs(p.critical - 1.0) < 1e-7
+            one = _branch_near(p)
+            folds = [s.parameter for s in one.special if s.kind == "fold"]
+            assert folds, [(s.kind, s.parameter) for s in one.special]
+            worst_tool = max(worst_tool, min(abs(w - p.p1) for w in folds))
+            exact = oracle.locate_fold(np.array([*p.sections[0, 12:14], p.p1]), replace(EXACT, F=p.p2))
+            worst_exact = max(worst_exact, abs(exact["omega"] - p.p1))
+    print(f"fold curves: one-parameter folds {worst_tool:.2e} off the curve, exact ones {worst_exact:.2e}")
+    assert worst_tool < 1e-7 and worst_exact < 1e-7, (worst_tool, worst_exact)
+
+
+def test_a_curve_ends_at_its_box_and_says_so(branch):
+    cfg, br = branch
+    cs = CurveConfig(parameter="F", min=0.08, max=0.12, max_points=50)
+    sp = _special(br, "fold", 0.804)
+    curve = curve_from(cfg, "fold", sp.point.sections, sp.point.parameter, cfg.continuation, cs)
+    ends = {e.code: e for e in curve.ends.values()}
+    assert set(ends) == {"box"}
+    assert sorted(curve.values()[[0, -1], 1]) == pytest.approx([0.08, 0.12], abs=1e-12)
+    assert all(abs(p.critical - 1) < 1e-7 for p in curve.points)
