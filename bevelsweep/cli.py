@@ -25,6 +25,7 @@ import click
 from bevelsweep import __version__
 from bevelsweep.__main__ import POOLED
 from bevelsweep.commands import basins, continuation, export, info, mesh, orbit, plot, run, units
+from bevelsweep.commands import curve
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.run import NOTHING_YET
 from bevelsweep.commands.stopping import exit_status, stop_line, stop_signals
@@ -104,3 +105,4 @@ def main():
 for _module in (mesh, orbit, run, basins, continuation, plot, info, export, units):
     _module.command.params.append(_debug_option())  # --debug after the command's name too
     main.add_command(_module.command)
+main.add_command(curve.command)

@@ -136,3 +136,21 @@ def test_an_existing_file_needs_overwrite(branch_file):
     done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
     assert done.returncode == 2 and "exists (a bevelsweep branch file): use --overwrite to replace it" in done.stderr
     assert np.isfinite(read_branch(tmp / "branch.h5").branches[0].data["omega"]).all()
+
+
+def test_the_special_points_are_listed_in_parameter_order_and_as_json(branch_file):
+    """The text lists each branch's special points by increasing parameter (the branch order runs down, then up,
+    and back again round a fold); --json gives every one of them, with whether it is located."""
+    import json
+
+    tmp, cfg, done = branch_file
+    values = [float(line.split(" = ")[1].split()[0]) for line in done.stdout.splitlines()[1:-1]]
+    assert len(values) >= 6 and values == sorted(values)
+    again = bevelsweep("continue", cfg, "-o", tmp / "again.h5", "--json")
+    assert again.returncode == 0, again.stderr
+    data = json.loads(again.stdout)
+    (br,) = data["branches"]
+    kinds = [sp["kind"] for sp in br["special"]]
+    assert kinds.count("fold") == 2 and "grazing" in kinds and data["file"] == str(tmp / "again.h5")
+    assert [sp["omega"] for sp in br["special"]] == pytest.approx(sorted(values), abs=1e-9)
+    assert all(sp["located"] and sp["bracket"] is None or sp["bracket"] <= 1e-8 for sp in br["special"])

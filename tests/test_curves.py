@@ -166,3 +166,42 @@ def test_a_curve_ends_at_its_box_and_says_so(branch):
     assert set(ends) == {"box"}
     assert sorted(curve.values()[[0, -1], 1]) == pytest.approx([0.08, 0.12], abs=1e-12)
     assert all(abs(p.critical - 1) < 1e-7 for p in curve.points)
+
+
+# --- the command and its file ------------------------------------------------------------------------------------
+
+
+def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_path):
+    import json
+
+    import h5py
+
+    from bevelsweep.io.curve import read_curves
+
+    from helpers import bevelsweep
+
+    base = ("[model]\ndofs = \"torsional\"\nstiffness = \"constant\"\nfriction = false\n[parameters]\nomega = 0.7\n"
+            f"F = {F0}\nepsilon = {EPS}\nzeta = {ZETA}\nD = {D}\n[initial]\nx_n = 0.62\ndx_n = 0.095\n"
+            "[lyapunov]\nenabled = false\n"
+            "[continuation]\nmin = 0.5\nmax = 1.0\n")
+    (tmp_path / "osc.toml").write_text(base)
+    (tmp_path / "curve.toml").write_text(base + "[curve]\nparameter = \"F\"\nmin = 0.05\nmax = 0.2\nmax_points = 3\n")
+    done = bevelsweep("continue", tmp_path / "osc.toml", "-o", tmp_path / "branch.h5")
+    assert done.returncode == 0, done.stderr
+    done = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+                      0.8, "-o", tmp_path / "fold.h5", "--json")
+    assert done.returncode == 0, done.stderr
+    (c,) = json.loads(done.stdout)["curves"]
+    assert c["kind"] == "fold" and c["points"] == 7 and c["first"] == "omega" and c["second"] == "F"
+    assert {e["code"] for e in c["ends"].values()} == {"points"}
+    f = read_curves(tmp_path / "fold.h5")
+    (cd,) = f.curves
+    assert cd.data["omega"].size == 7 and cd.data["sections"].shape == (7, 1, 14)
+    assert np.all(np.abs(cd.data["critical_real"] - 1.0) < 1e-7) and "parameter = \"F\"" in f.curve_toml
+    with h5py.File(tmp_path / "fold.h5") as h:
+        g = h["curves/0"]
+        assert g["F"].attrs["units"] == "1" and g["condition"].dims[0][0].name.endswith("/point")
+    # bad input: one clean line
+    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+                     0.8, "--set", "curve.parameter=omega", "-o", tmp_path / "bad.h5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "continued parameter" in bad.stderr

@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 
 from ..errors import BevelsweepError
-from .options import config_options, load, echo_err
+from .options import config_options, echo_err, echo_json, json_option, load
 
 SAME_MODEL = ("gear", "model")  # sections a sweep file must share with the config (and [parameters] but the
                                 # continued one) to give it a start
@@ -62,7 +62,8 @@ def sweep_start(cfg, path, *, at=None, row=None):
     return point, strobe[-1], int(f.n[row]), text
 
 
-def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=False, echo=print, note=echo_err):
+def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=False, echo=print, note=echo_err,
+              as_json=False):
     """Follow the branch of ``cfg``'s ``[continuation]``, write the branch file, print its special points.
 
     Parameters
@@ -72,6 +73,7 @@ def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=Fal
     source : path, optional, a sweep file to start from (its row ``row``, or the one nearest ``at``)
     overwrite : bool, replace an existing output file
     echo : callable, receives the summary lines (stdout); note : progress lines (stderr)
+    as_json : bool, print the summary as one JSON object (:func:`summary`) instead of lines
 
     Returns
     -------
@@ -92,33 +94,58 @@ def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=Fal
             text = f"{cfg.continuation.parameter} = {start_value(cfg):g} from [initial] after the transient"
         branches = continue_from(cfg, state, period=period, note=note)
         write_branch(path, cfg, branches, start=text, sweep_file=str(source or ""), overwrite=overwrite)
+    if as_json:
+        echo_json(summary(branches, cfg.continuation.parameter, path))
+        return branches
     for line in summary_lines(branches, cfg.continuation.parameter):
         echo(line)
     echo(f"  wrote {path}")
     return branches
 
 
+def in_order(branch):
+    """The special points of a branch in increasing parameter (ties in branch order)."""
+    return sorted(branch.special, key=lambda sp: sp.parameter)
+
+
 def summary_lines(branches, parameter):
-    """The branches and their special points, as lines of text."""
+    """The branches and their special points in parameter order, as lines of text."""
     lines = []
     for i, br in enumerate(branches):
         lam = br.values()
         lines.append(f"branch {i}: period {br.period}, {len(br.points)} points, {parameter} {lam.min():.6g} .. "
                      f"{lam.max():.6g} ({br.origin})")
-        for sp in br.special:
-            lines.append("  " + special_line(sp.kind, sp.parameter, parameter, sp.multiplier, sp.bracket, sp.note))
+        for sp in in_order(br):
+            lines.append("  " + special_line(sp.kind, sp.parameter, parameter, sp.multiplier, sp.bracket, sp.note,
+                                             sp.located))
     return lines
 
 
-def special_line(kind, value, parameter, multiplier, bracket, note):
-    """One special point for people: kind, value, critical multiplier, location bracket, note."""
+def summary(branches, parameter, path):
+    """The branches, their ends and their special points in parameter order, as a JSON-ready dict."""
+    out = []
+    for br in branches:
+        lam = br.values()
+        out.append({"period": br.period, "points": len(br.points), "origin": br.origin, "stops": dict(br.stops),
+                    "range": [float(lam.min()), float(lam.max())],
+                    "special": [{"kind": sp.kind, parameter: sp.parameter, "point": sp.index, "located": sp.located,
+                                 "bracket": sp.bracket, "multiplier": [sp.multiplier.real, sp.multiplier.imag],
+                                 "note": sp.note} for sp in in_order(br)]})
+    return {"file": str(path), "parameter": parameter, "branches": out}
+
+
+def special_line(kind, value, parameter, multiplier, bracket, note, located=True):
+    """One special point for people: kind, value, critical multiplier, location bracket, note.
+
+    A point not located to the tolerance shows its bracket as "detected within", never "located to".
+    """
     import math
 
     text = f"{kind:<17} {parameter} = {value:.10g}"
     if not (math.isnan(multiplier.real) or math.isnan(multiplier.imag)):
         text += f"  mu = {multiplier.real:.6g}{multiplier.imag:+.6g}i (|mu| = {abs(multiplier):.8g})"
     if not math.isnan(bracket):
-        text += f"  (located to {bracket:.1e})"
+        text += f"  (located to {bracket:.1e})" if located else f"  (detected within {bracket:.1e})"
     if note:
         text += f"  {note}"
     return text
@@ -133,7 +160,8 @@ def special_line(kind, value, parameter, multiplier, bracket, note):
 @click.option("--at", type=float, metavar="VALUE", help="With --from: the periodic row nearest to this value.")
 @click.option("--row", type=int, metavar="INDEX", help="With --from: this row of the sweep file.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing output file.")
-def command(config, overrides, output, source, at, row, overwrite):
+@json_option("the branches and their special points")
+def command(config, overrides, output, source, at, row, overwrite, as_json):
     """Follow a branch of periodic orbits in one parameter (the [continuation] section).
 
     The orbit is found by Newton on the n-period stroboscopic map (multiple shooting) and followed by
@@ -149,4 +177,4 @@ def command(config, overrides, output, source, at, row, overwrite):
     if (at is not None or row is not None) and source is None:
         raise BevelsweepError("--at and --row need --from SWEEP")
     continue_(load(config, overrides), output=output, source=source, at=at, row=row, overwrite=overwrite,
-              echo=click.echo, note=echo_err)
+              echo=click.echo, note=echo_err, as_json=as_json)
