@@ -9,7 +9,8 @@ opens a curve::
     /curves/<c>         attrs: kind (fold, period-doubling, neimark-sacker, grazing), period, surface (+1 drive,
                                -1 back, 0), origin, end_<direction> (why it ended, for people),
                                end_code_<direction> (box, turn, grazing, multiplier, resonance, failure, points),
-                               end_located_<direction> (1, or 0 for a degenerate end not located to the tolerance)
+                               end_located_<direction> (1, or 0 for a degenerate end not located to the tolerance),
+                               end_point_<direction> (the end's (first, second))
         point, section, variable, multiplier    the axes (dimension scales)
         <first>, <second>   (point)                     the two parameters (coordinates)
         sections            (point, section, variable)  the section points x_0 .. x_(n-1)
@@ -59,7 +60,8 @@ def _write_curve(g, curve):
                    description=f"curve of {curve.kind} points of period-{curve.period} orbits in "
                                f"({curve.first}, {curve.second})")
     for d, end in curve.ends.items():
-        g.attrs.update(**{f"end_{d}": end.text, f"end_code_{d}": end.code, f"end_located_{d}": int(end.located)})
+        g.attrs.update(**{f"end_{d}": end.text, f"end_code_{d}": end.code, f"end_located_{d}": int(end.located),
+                          f"end_point_{d}": np.array([end.p1, end.p2])})
     point = _axis(g, "point", np.arange(len(pts)), "1", "curve point, in arclength order")
     section = _axis(g, "section", np.arange(curve.period), "1", "section i: the state at t = i T, T = 2 pi / omega")
     variable = _axis(g, "variable", np.array(STATE_NAMES, dtype=object), None, "state variable")
@@ -123,7 +125,9 @@ class CurveData:
     period: int
     surface: int
     origin: str
-    ends: dict
+    ends: dict                # direction -> why it ended, for people
+    end_codes: dict           # direction -> one of bevelsweep.analysis.curves.ENDS
+    end_points: dict          # direction -> (first, second) at the end
     data: dict = field(default_factory=dict)
 
 
@@ -169,11 +173,13 @@ def read_curves(path):
         for name in sorted(f["curves"], key=int):
             g = f["curves"][name]
             ends = {k[len("end_"):]: str(v) for k, v in g.attrs.items()
-                    if k.startswith("end_") and not k.startswith(("end_code_", "end_located_"))}
+                    if k.startswith("end_") and not k.startswith(("end_code_", "end_located_", "end_point_"))}
+            codes = {d: str(g.attrs[f"end_code_{d}"]) for d in ends}
+            points = {d: tuple(float(v) for v in g.attrs[f"end_point_{d}"]) for d in ends}
             data = {n: (d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]) for n, d in g.items()}
             curves.append(CurveData(name=name, kind=str(g.attrs["kind"]), period=int(g.attrs["period"]),
                                     surface=int(g.attrs["surface"]), origin=str(g.attrs["origin"]), ends=ends,
-                                    data=data))
+                                    end_codes=codes, end_points=points, data=data))
         return CurveFile(path=path, version=str(f.attrs["bevelsweep_version"]), first=str(f.attrs["first"]),
                          second=str(f.attrs["second"]), config_toml=toml, curve_toml=str(f.attrs["curve_toml"]),
                          config=cfg, config_error=error, branch_file=str(f.attrs["branch_file"]),

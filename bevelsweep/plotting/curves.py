@@ -1,0 +1,77 @@
+"""Curves of special points drawn over the axes of a parameter plane (the n-p-q, TLE and contact maps).
+
+A curve is drawn in its two parameters: the plane's inner parameter ([sweep], horizontal) and outer
+one ([plane], vertical).  :func:`plot_curves` reads the horizontal parameter from ``x`` (default: each
+curve's first parameter) and swaps a curve's coordinates when its first parameter is the vertical one,
+so the same curves go over any plane of the two parameters.  Each kind has one colour and line style;
+each end that is a degenerate point (not the box, not the point limit) gets a marker.
+"""
+
+import numpy as np
+
+from .common import axes_or_current, parameter_label
+
+STYLES = {  # kind -> (colour, line style, legend text)
+    "fold": ("black", "-", "fold (μ = +1)"),
+    "period-doubling": ("#d62728", "--", "period doubling (μ = −1)"),
+    "neimark-sacker": ("#9467bd", "-.", "Neimark–Sacker (|μ| = 1)"),
+    "grazing": ("#ff7f0e", ":", "grazing (x_n touches ±D)"),
+}
+DEGENERATE_ENDS = ("turn", "grazing", "multiplier", "resonance", "failure")
+
+
+def _columns(curve):
+    """(kind, first, second, (m, 2) values, [(code, p1, p2)] ends) of a Curve or a curve file's CurveData."""
+    if hasattr(curve, "values"):
+        ends = [(e.code, e.p1, e.p2) for e in curve.ends.values()]
+        return curve.kind, curve.first, curve.second, curve.values(), ends
+    raise TypeError("plot_curves draws bevelsweep.analysis.curves.Curve objects or curves_of(file) entries")
+
+
+def curves_of(curve_file):
+    """The curves of a curve file (:func:`bevelsweep.io.curve.read_curves`) in the form :func:`plot_curves` draws."""
+    from types import SimpleNamespace
+
+    out = []
+    for c in curve_file.curves:
+        v = np.column_stack([c.data[curve_file.first], c.data[curve_file.second]])
+        ends = {d: SimpleNamespace(code=code, p1=c.end_points[d][0], p2=c.end_points[d][1])
+                for d, code in c.end_codes.items()}
+        out.append(SimpleNamespace(kind=c.kind, first=curve_file.first, second=curve_file.second, ends=ends,
+                                   values=lambda v=v: v))
+    return out
+
+
+def plot_curves(curves, ax=None, *, x=None, legend=True):
+    """Draw ``curves`` on ``ax`` (default: the current axes) with ``x`` the horizontal parameter.
+
+    Returns
+    -------
+    dict: kind -> list of Line2D
+    """
+    ax = axes_or_current(ax)
+    lines, seen = {}, set()
+    for c in curves:
+        kind, first, second, v, ends = _columns(c)
+        swap = x is not None and x == second
+        xs, ys = (v[:, 1], v[:, 0]) if swap else (v[:, 0], v[:, 1])
+        colour, style, text = STYLES[kind]
+        (line,) = ax.plot(xs, ys, color=colour, ls=style, lw=1.6, label=None if kind in seen else text)
+        seen.add(kind)
+        lines.setdefault(kind, []).append(line)
+        for code, p1, p2 in ends:
+            if code in DEGENERATE_ENDS and np.isfinite(p1):
+                ex, ey = (p2, p1) if swap else (p1, p2)
+                ax.plot([ex], [ey], marker="o", ms=5, mfc="white", mec=colour, ls="none")
+        if not ax.get_xlabel():
+            ax.set_xlabel(parameter_label(second if swap else first))
+            ax.set_ylabel(parameter_label(first if swap else second))
+    if legend and lines:
+        kept = ax.get_legend()  # a map's own legend stays
+        ax.legend(handles=[ls[0] for ls in lines.values()], loc="lower right", fontsize=7, framealpha=0.8)
+        if kept is not None:
+            ax.add_artist(kept)
+    return lines
+
+
+__all__ = ["STYLES", "curves_of", "plot_curves"]
