@@ -8,6 +8,10 @@ The single-DOF backlash oscillator (torsional, constant stiffness, F = 0.1, ε =
 - its fold curves: at fixed values of F along a fold curve, the one-parameter branch in ω has its fold on the
   curve (the tool's own continuation), and so does the exact piecewise-linear solution of
   ``tests/oracles/pwl_oscillator.py`` (its augmented Newton, det(M − I) = 0).
+
+A flip curve (the torsional model with its varying stiffness) and a Neimark–Sacker curve (the Fig. 13 model)
+against the one-parameter branches at fixed F, whose points are located by the branch's test functions
+(Illinois in arclength), another method than the curve's augmented system.
 """
 
 import math
@@ -205,3 +209,68 @@ def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_pat
     bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
                      0.8, "--set", "curve.parameter=omega", "-o", tmp_path / "bad.h5")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "continued parameter" in bad.stderr
+
+
+# --- flips and Neimark-Sacker points: on the curve, the one-parameter branches locate theirs --------------------
+
+
+def _branch_kind_near(sets, kind, w, period=1):
+    """The value of the ``kind`` point nearest ω = w on the one-parameter branch through the orbit at w − 0.02."""
+    cfg = cfg_of(*sets, f"parameters.omega={w - 0.02!r}", f"continuation.min={w - 0.04!r}",
+                 f"continuation.max={w + 0.04!r}", f"continuation.period={period}")
+    from bevelsweep.analysis.branch import continue_from
+
+    (one,) = continue_from(cfg)
+    found = [s.parameter for s in one.special if s.kind == kind and s.located]
+    assert found, [(s.kind, s.parameter) for s in one.special]
+    return min(found, key=lambda v: abs(v - w))
+
+
+MATHIEU = ["model.dofs=torsional", "lyapunov.enabled=false", "parameters.epsilon=0.05", "parameters.zeta=0.05"]
+
+
+def test_along_a_flip_curve_the_branches_at_fixed_load_flip_on_it():
+    """The torsional model with its varying mesh stiffness flips near ω = 2.125 (parametric resonance): the flip
+    curve in F, and at two of its loads the flips of one-parameter branches in ω (located by the branch's own test
+    function, not by the curve's condition)."""
+    from bevelsweep.analysis.branch import continue_from
+
+    cfg = cfg_of(*MATHIEU, "parameters.F=0.14", "parameters.omega=2.1", "continuation.min=2.0",
+                 "continuation.max=2.2", "continuation.period=1", "continuation.direction=up")
+    (main,) = continue_from(cfg)
+    pd = next(s for s in main.special if s.kind == "period-doubling")
+    curve = curve_from(cfg, "period-doubling", pd.point.sections, pd.parameter, cfg.continuation,
+                       CurveConfig(parameter="F", min=0.05, max=0.3, max_points=3))
+    assert all(abs(p.critical + 1) < 1e-7 for p in curve.points)
+    worst = 0.0
+    for p in (curve.points[0], curve.points[-1]):
+        w = _branch_kind_near([*MATHIEU, f"parameters.F={p.p2!r}"], "period-doubling", p.p1)
+        worst = max(worst, abs(w - p.p1))
+    print(f"flip curve: the one-parameter flips {worst:.2e} off the curve")
+    assert worst < 1e-6, worst
+
+
+def test_along_a_neimark_sacker_curve_the_branches_at_fixed_load_lose_stability_on_it():
+    """The Fig. 13 model (full 7-DOF): the resonant 1-1-0 orbit becomes stable at a Neimark–Sacker point near
+    ω = 1.302 (F = 0.14); along its curve in F the one-parameter branches in ω have their point on it."""
+    from bevelsweep.analysis.branch import continue_from
+
+    sets = ["parameters.epsilon=0.2", "parameters.zeta=0.05", "parameters.k_g=0.2", "lyapunov.enabled=false"]
+    cfg = cfg_of(*sets, "parameters.F=0.14", "parameters.omega=1.33", "continuation.min=1.28",
+                 "continuation.max=1.36", "continuation.period=1")
+    (main,) = continue_from(cfg)
+    ns = next(s for s in main.special if s.kind == "neimark-sacker")
+    assert ns.parameter == pytest.approx(1.3022256, abs=1e-6)  # docs/model.md §11
+    curve = curve_from(cfg, "neimark-sacker", ns.point.sections, ns.parameter, cfg.continuation,
+                       CurveConfig(parameter="F", min=0.1, max=0.2, max_points=2, step=0.01))
+    assert all(abs(abs(p.critical) - 1) < 1e-7 for p in curve.points)
+    worst = 0.0
+    for p in (curve.points[0], curve.points[-1]):
+        at = cfg_of(*sets, f"parameters.F={p.p2!r}", f"parameters.omega={p.p1 + 0.005!r}",
+                    f"continuation.min={p.p1 - 0.02!r}", f"continuation.max={p.p1 + 0.02!r}")
+        one = continue_branch(ShootingProblem(at, "omega", 1), p.sections[0], p.p1 + 0.005, at.continuation)
+        found = [s.parameter for s in one.special if s.kind == "neimark-sacker" and s.located]
+        assert found, [(s.kind, s.parameter) for s in one.special]
+        worst = max(worst, min(abs(w - p.p1) for w in found))
+    print(f"Neimark-Sacker curve: the one-parameter points {worst:.2e} off the curve")
+    assert worst < 1e-6, worst
