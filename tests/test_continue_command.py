@@ -154,3 +154,12 @@ def test_the_special_points_are_listed_in_parameter_order_and_as_json(branch_fil
     assert kinds.count("fold") == 2 and "grazing" in kinds and data["file"] == str(tmp / "again.h5")
     assert [sp["omega"] for sp in br["special"]] == pytest.approx(sorted(values), abs=1e-9)
     assert all(sp["located"] and sp["bracket"] is None or sp["bracket"] <= 1e-8 for sp in br["special"])
+
+
+def test_a_point_not_located_is_never_shown_as_located():
+    from bevelsweep.commands.continuation import special_line
+
+    shown = special_line("fold", 1.477363047, "omega", complex(0.999, 0), 2.4e-4,
+                         "not located to 1e-08: the correction failed inside the bracket")
+    assert "detected within 2.4e-04" in shown and "located to 2.4e-04" not in shown
+    assert "(located to 3.0e-09)" in special_line("fold", 1.2, "omega", complex(1, 0), 3e-9, "")

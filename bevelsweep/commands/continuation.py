@@ -134,12 +134,16 @@ def summary(branches, parameter, path):
     return {"file": str(path), "parameter": parameter, "branches": out}
 
 
-def special_line(kind, value, parameter, multiplier, bracket, note, located=True):
+def special_line(kind, value, parameter, multiplier, bracket, note, located=None):
     """One special point for people: kind, value, critical multiplier, location bracket, note.
 
-    A point not located to the tolerance shows its bracket as "detected within", never "located to".
+    A point not located to the tolerance shows its bracket as "detected within", never "located to";
+    ``located`` None reads that from the note (a branch file keeps it there: "not located to ...").
     """
     import math
+
+    if located is None:
+        located = "not located to " not in (note or "")
 
     text = f"{kind:<17} {parameter} = {value:.10g}"
     if not (math.isnan(multiplier.real) or math.isnan(multiplier.imag)):
