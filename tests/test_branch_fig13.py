@@ -79,3 +79,40 @@ def test_the_up_sweep_loses_1_1_0_at_a_fold_and_the_down_sweep_at_a_neimark_sack
     assert a < graze.parameter < b and graze.note == "1-1-0 -> 1-0-0"
     assert branch.stops["down"].startswith("grazing") and branch.points[0].parameter == pytest.approx(
         graze.parameter, abs=1e-7)
+
+
+@pytest.mark.slow
+def test_the_identified_models_branches_never_double_back():
+    """The identified model of issue 28 (ρ_p = 0.4, ρ_g = 0.25, through the grazings): the period-2 branch born at
+    one flip of the period-1 branch ran into the other flip, called it a fold, retraced its orbits to its start,
+    and the next branch retraced them a third time; points 'located to 2.5e-02' were called located, and changes
+    of the number of unstable multipliers were reported nowhere."""
+    from pathlib import Path
+
+    from bevelsweep.analysis.branch import BIFURCATIONS, ShootingProblem, _along, known_branches
+
+    config = Path(__file__).resolve().parents[1] / "configs" / "continue_omega.toml"
+    cfg = cfg_of("parameters.omega=0.8", "parameters.rho_p=0.4", "parameters.rho_g=0.25",
+                 "continuation.grazing=continue", path=config)
+    branches = continue_from(cfg)
+    main, doubled = branches[0], branches[1:]
+    flips = [s.parameter for s in main.special if s.kind == "period-doubling"]
+    assert len(flips) == 2 and doubled
+    tol = cfg.continuation.locate_tolerance
+    for br in branches:
+        for sp in br.special:  # located only to the tolerance asked
+            assert sp.located == (not sp.bracket > tol) or sp.kind in ("start", "end"), (sp.kind, sp.bracket)
+        for i, (a, b) in enumerate(zip(br.points[:-1], br.points[1:])):  # every change of the unstable count
+            if a.unstable_count != b.unstable_count:
+                assert any(s.index == i and (s.kind in BIFURCATIONS or s.kind == "grazing") for s in br.special), (
+                    br.origin, i, a.parameter, b.parameter)
+    for j, br in enumerate(doubled, start=1):
+        # a flip of the parent is never taken for a fold
+        assert not [s for s in br.special if s.kind == "fold" and min(abs(s.parameter - f) for f in flips) < 1e-6]
+        # no orbit of a branch is one of an earlier branch, in any relabelling (the joining point excepted)
+        problem = ShootingProblem(cfg, "omega", br.period)
+        known = known_branches(problem, branches[:j])
+        on = [p for p in br.points if _along(p.u, p.tangent, known) is not None]
+        assert len(on) <= 1, [p.parameter for p in on]
+        assert br.stops["away"].split(":")[0] in ("period halving", "parameter range") or "joins" in br.stops["away"] \
+            or br.stops["away"].startswith("Newton failure")

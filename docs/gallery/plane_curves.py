@@ -1,13 +1,16 @@
 """The Fig. 13 ω × F plane computed by brute force, and the curves of special points continued through it.
 
     bevelsweep run configs/plane_omega_F.toml --set sweep.points=60 --set plane.points=40 -o plane60x40.h5
-    python docs/gallery/plane_curves.py plane60x40.h5 docs/gallery/plane_omega_F_curves.png
+    python docs/gallery/plane_curves.py plane60x40.h5 docs/gallery/plane_omega_F_curves.png [curves.h5]
 
 The period-1 branch of Fig. 13 (F = 0.14, from the 1-1-0 orbit at ω = 2.1) is continued in ω; each of its
 folds, flips, Neimark–Sacker points and grazings is followed in F across the plane's box.  The check: where a
 curve crosses a row F_j of the plane at ω*, and its orbit is stable on one side (no other multiplier outside
 the unit circle, so a sweep can sit on it), the row's label changes between two cells within one grid step of
-ω*.  Printed per kind: the crossings checked and how many have the change within one step.
+ω*.  Printed per curve: the crossings checked and how many have the change within one step.  A fold or a
+Neimark–Sacker crossing can have none by design: the sweep runs up in ω, so it sees a fold or a torus where
+its orbit ends going up, not where one ends going down (hysteresis), and a jump between two 1-1-0 orbits
+keeps the label.
 """
 
 import sys
@@ -45,7 +48,8 @@ def curves_through_the_plane():
         t = time.perf_counter()
         try:
             c = curve_from(cfg.replace_parameter("omega", sp.point.parameter), sp.kind, sp.point.sections,
-                           sp.point.parameter, cfg.continuation, cs, surface=surface)
+                           sp.point.parameter, cfg.continuation, cs, surface=surface,
+                           origin=f"the {sp.kind} at omega = {sp.parameter:.6f}, F = 0.14")
         except Failure as exc:
             print(f"  {sp.kind} at omega = {sp.parameter:.6f}: no curve ({exc.reason})")
             continue
@@ -82,19 +86,24 @@ def check(pf, curves):
                 if not stable or not w[0] < x < w[-1]:
                     continue
                 near = edges.size and np.min(np.abs(edges - x)) <= step
-                hit, total = report.get(c.kind, (0, 0))
-                report[c.kind] = (hit + int(bool(near)), total + 1)
+                hit, total = report.get(c.origin, (0, 0))
+                report[c.origin] = (hit + int(bool(near)), total + 1)
     return report, step
 
 
-def main(plane_path, png):
+def main(plane_path, png, curves_file=None):
     pf = read_plane(plane_path)
     curves = curves_through_the_plane()
     report, step = check(pf, curves)
     print(f"grid step in omega {step:.4f}; crossings of a plane row by a curve whose orbit is stable on one side:")
-    for kind, (hit, total) in report.items():
-        print(f"  {kind:<16} {hit} of {total} have a label change within one grid step")
-    fig, axes = plt.subplots(2, 1, figsize=(10, 10), layout="constrained")
+    for origin, (hit, total) in report.items():
+        print(f"  {origin:<45} {hit} of {total} have a label change within one grid step")
+    if curves_file:
+        from bevelsweep.io.curve import write_curves
+
+        write_curves(curves_file, load_config(CONFIG), "", curves, start="the Fig. 13 branch at F = 0.14",
+                     overwrite=True)
+    fig, axes = plt.subplots(2, 1, figsize=(11, 10), layout="constrained")
     plot_label_map(pf, ax=axes[0])
     plot_tle_map(pf, ax=axes[1])
     for ax in axes:
@@ -109,4 +118,5 @@ def main(plane_path, png):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "plane_omega_F_curves.png")
+    main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "plane_omega_F_curves.png",
+         sys.argv[3] if len(sys.argv) > 3 else None)
