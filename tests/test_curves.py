@@ -209,6 +209,16 @@ def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_pat
     bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
                      0.8, "--set", "curve.parameter=omega", "-o", tmp_path / "bad.h5")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "continued parameter" in bad.stderr
+    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--point", 1,
+                     "--set", "curve.max_points=0", "-o", tmp_path / "bad.h5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "curve.max_points" in bad.stderr.replace(
+        "[curve] max_points", "curve.max_points")
+    # located on the fly: the config's branch is followed first, the same fold is found
+    done = bevelsweep("curve", tmp_path / "curve.toml", "--kind", "fold", "--near", 0.8, "-o", tmp_path / "fly.h5",
+                      "--json")
+    assert done.returncode == 0, done.stderr
+    (fly,) = json.loads(done.stdout)["curves"]
+    assert all(fly["range"][k] == pytest.approx(c["range"][k], abs=1e-8) for k in ("omega", "F"))
 
 
 # --- flips and Neimark-Sacker points: on the curve, the one-parameter branches locate theirs --------------------
