@@ -37,7 +37,9 @@ point is corrected onto the bound), after ``max_points``, when its correction fa
 * *another multiplier*: the number of multipliers outside the unit circle, the critical one(s)
   excepted, changes: a second bifurcation meets this one (a grazing meets a fold, a fold meets a
   flip, …), named by the kind of the multiplier that crosses;
-* *resonance* (Neimark–Sacker): the pair becomes real (a strong resonance at ±1).
+* *resonance*: the Neimark–Sacker pair becomes real, or the real critical multiplier of a fold or flip
+  meets another and they leave the real axis (a strong resonance at ±1; marked not located, its
+  bracket the last step tried).
 
 References
 ----------
@@ -63,6 +65,7 @@ from .trajectory import Trajectory, model_tables
 CURVE_KINDS = ("fold", "period-doubling", "neimark-sacker", "grazing")
 ENDS = ("box", "turn", "grazing", "multiplier", "resonance", "failure", "points")  # what ends a curve
 LOCATE_ITERATIONS = 40
+UNDEFINED = "condition is not defined"  # the words of a Failure where the critical multiplier has left its kind
 
 
 @dataclass(frozen=True)
@@ -514,6 +517,11 @@ def follow_curve(cp, start, template, settings, cs, note=None):
                 reason = exc.reason
             ds *= 0.5
             if ds < cs.min_step:
+                if UNDEFINED in reason and cp.kind != "grazing":  # the critical multiplier leaves its kind
+                    side = {"fold": "+1 (1:1", "period-doubling": "-1 (1:2", "neimark-sacker": "+1 or -1 (1:1 or 1:2"}
+                    return points, CurveEnd("resonance", f"the critical multiplier meets another one at "
+                                            f"{side[cp.kind]} resonance): {reason}", cur.p1, cur.p2, 2.0 * ds,
+                                            False)
                 return points, CurveEnd("failure", f"the correction failed: {reason}", cur.p1, cur.p2)
         for index, lo, hi, name in box:
             v = new.z[index]
