@@ -1,0 +1,286 @@
+"""Curves of special points in two parameters (bevelsweep.analysis.curves) against independent computations.
+
+The single-DOF backlash oscillator (torsional, constant stiffness, F = 0.1, ε = 0.06, ζ = 0.05, D = 1):
+
+- its grazing curve in (ω, F), where the period-1 orbit's free flight just touches x = D, against a shooting
+  solver written here on scipy's solve_ivp (DOP853, events at the contact switches) and scipy.optimize.root on
+  the periodic-orbit condition together with min x = D: it shares no code with bevelsweep;
+- its fold curves: at fixed values of F along a fold curve, the one-parameter branch in ω has its fold on the
+  curve (the tool's own continuation), and so does the exact piecewise-linear solution of
+  ``tests/oracles/pwl_oscillator.py`` (its augmented Newton, det(M − I) = 0).
+
+A flip curve (the torsional model with its varying stiffness) and a Neimark–Sacker curve (the Fig. 13 model)
+against the one-parameter branches at fixed F, whose points are located by the branch's test functions
+(Illinois in arclength), another method than the curve's augmented system.
+"""
+
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import root
+
+from bevelsweep.analysis.branch import ShootingProblem, continue_branch
+from bevelsweep.analysis.curves import CurveConfig, curve_from, grazing_surface
+
+from helpers import cfg_of
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "oracles"))
+import pwl_oscillator as oracle  # noqa: E402  (the independent exact solution)
+
+F0, EPS, ZETA, D = 0.1, 0.06, 0.05, 1.0
+OSCILLATOR = ["model.dofs=torsional", "model.stiffness=constant", "model.friction=false", f"parameters.F={F0}",
+              f"parameters.epsilon={EPS}", f"parameters.zeta={ZETA}", f"parameters.D={D}", "lyapunov.enabled=false",
+              "integration.rtol=1e-10", "integration.atol=1e-12"]
+EXACT = oracle.Params(F=F0, eps=EPS, zeta=ZETA, D=D)
+
+
+@pytest.fixture(scope="module")
+def branch():
+    """The oscillator's period-1 branch through both grazings and both folds (0.3 .. 2)."""
+    cfg = cfg_of(*OSCILLATOR, "parameters.omega=0.5", "continuation.min=0.3", "continuation.max=2.0",
+                 "continuation.grazing=continue")
+    br = continue_branch(ShootingProblem(cfg, "omega", 1), cfg.initial.state(cfg.parameters), 0.5, cfg.continuation)
+    return cfg, br
+
+
+def _special(br, kind, near):
+    return min((s for s in br.special if s.kind == kind), key=lambda s: abs(s.parameter - near))
+
+
+def _curve(cfg, sp, points, **keys):
+    cs = CurveConfig(parameter="F", min=0.02, max=0.3, max_points=points, **keys)
+    surface = grazing_surface(sp.note) if sp.kind == "grazing" else 0
+    return curve_from(cfg, sp.kind, sp.point.sections, sp.point.parameter, cfg.continuation, cs, surface=surface)
+
+
+# --- an independent shooting solver for the grazing orbit ------------------------------------------------------
+
+
+def _field(contact, omega, F):
+    def f(t, y):
+        x, v = y
+        e = F + EPS * omega**2 * math.cos(omega * t)
+        force = (x - D) + 2 * ZETA * v if contact else 0.0
+        return [v, e - force]
+    return f
+
+
+def _period(y0, omega, F, record=False):
+    """One forcing period of the drive-side oscillator from y0 at t = 0 (contact: x > D and (x − D) + 2ζv > 0):
+    the end state, and the values of x at the minima of the free flights."""
+    T = 2 * math.pi / omega
+    t, y = 0.0, np.asarray(y0, float)
+    contact = y[0] > D and (y[0] - D) + 2 * ZETA * y[1] > 0
+    minima = []
+    while t < T - 1e-14:
+        if contact:
+            release = lambda s, z: (z[0] - D) + 2 * ZETA * z[1]  # noqa: E731
+            release.terminal, release.direction = True, -1
+            events = [release]
+        else:
+            recontact = lambda s, z: min(z[0] - D, (z[0] - D) + 2 * ZETA * z[1])  # noqa: E731
+            recontact.terminal, recontact.direction = True, 1
+            lowest = lambda s, z: z[1]  # noqa: E731
+            lowest.terminal, lowest.direction = False, 1
+            events = [recontact, lowest]
+        sol = solve_ivp(_field(contact, omega, F), (t, T), y, method="DOP853", rtol=1e-12, atol=1e-13,
+                        events=events)
+        if not contact:
+            minima += [float(z[0]) for z in sol.y_events[1]]
+        y, t = sol.y[:, -1], sol.t[-1]
+        if sol.status == 1:  # a switch: the other regime, nudged off the surface
+            contact = not contact
+    return y, minima
+
+
+def _grazing_orbit(omega, guess):
+    """(x0, v0, F) of the period-1 orbit whose free flight touches x = D, by root on P(y) − y = 0, min x − D = 0."""
+    def residual(z):
+        y, minima = _period(z[:2], omega, z[2])
+        low = min(minima) if minima else min(z[0], y[0])  # no free flight: the contact orbit's start
+        return [y[0] - z[0], y[1] - z[1], low - D]
+    sol = root(residual, guess, method="hybr", options={"xtol": 1e-12})
+    assert sol.success, sol.message
+    return sol.x
+
+
+def test_the_grazing_curve_is_that_of_an_independent_shooting_solver(branch):
+    cfg, br = branch
+    sp = _special(br, "grazing", 0.79)
+    curve = _curve(cfg, sp, 4)
+    assert {e.code for e in curve.ends.values()} == {"points"}
+    assert len(curve.points) == 9
+    values = curve.values()
+    assert np.ptp(values[:, 1]) > 0.02  # the curve spans a range of F, not a point
+    worst = 0.0
+    for p in curve.points[::2]:
+        x0, v0, F = _grazing_orbit(p.p1, [p.sections[0, 12], p.sections[0, 13], p.p2])
+        worst = max(worst, abs(F - p.p2), abs(x0 - p.sections[0, 12]), abs(v0 - p.sections[0, 13]))
+        assert abs(p.condition) <= 1e-8
+    print(f"grazing curve: {len(curve.points)} points, worst difference {worst:.2e}")
+    assert worst < 1e-7, worst
+
+
+def _branch_near(p):
+    """The one-parameter branch in ω at the F of curve point p, from its orbit on the side of the fold where
+    the orbits exist (Newton at fixed ω 0.003 to one side or the other)."""
+    from bevelsweep.analysis.branch import Failure
+
+    for side in (0.003, -0.003):
+        w = p.p1 + side
+        at = cfg_of(*OSCILLATOR, f"parameters.F={p.p2!r}", f"parameters.omega={w!r}",
+                    f"continuation.min={p.p1 - 0.05!r}", f"continuation.max={p.p1 + 0.05!r}")
+        try:
+            return continue_branch(ShootingProblem(at, "omega", 1), p.sections[0], w, at.continuation)
+        except Failure:
+            continue
+    raise AssertionError(f"no orbit next to the fold at omega = {p.p1}, F = {p.p2}")
+
+
+def test_the_fold_curves_pass_through_the_folds_of_the_one_parameter_branches(branch):
+    """At fixed F along each fold curve, the branch in ω has its fold on the curve: the tool's continuation
+    and the exact solution's augmented Newton (the curve point is its start only)."""
+    cfg, br = branch
+    worst_tool = worst_exact = 0.0
+    for near in (0.537, 0.804):
+        curve = _curve(cfg, _special(br, "fold", near), 3)
+        for p in curve.points[::3]:
+            assert abs(p.critical - 1.0) < 1e-7
+            one = _branch_near(p)
+            folds = [s.parameter for s in one.special if s.kind == "fold"]
+            assert folds, [(s.kind, s.parameter) for s in one.special]
+            worst_tool = max(worst_tool, min(abs(w - p.p1) for w in folds))
+            exact = oracle.locate_fold(np.array([*p.sections[0, 12:14], p.p1]), replace(EXACT, F=p.p2))
+            worst_exact = max(worst_exact, abs(exact["omega"] - p.p1))
+    print(f"fold curves: one-parameter folds {worst_tool:.2e} off the curve, exact ones {worst_exact:.2e}")
+    assert worst_tool < 1e-7 and worst_exact < 1e-7, (worst_tool, worst_exact)
+
+
+def test_a_curve_ends_at_its_box_and_says_so(branch):
+    cfg, br = branch
+    cs = CurveConfig(parameter="F", min=0.08, max=0.12, max_points=50)
+    sp = _special(br, "fold", 0.804)
+    curve = curve_from(cfg, "fold", sp.point.sections, sp.point.parameter, cfg.continuation, cs)
+    ends = {e.code: e for e in curve.ends.values()}
+    assert set(ends) == {"box"}
+    assert sorted(curve.values()[[0, -1], 1]) == pytest.approx([0.08, 0.12], abs=1e-12)
+    assert all(abs(p.critical - 1) < 1e-7 for p in curve.points)
+
+
+# --- the command and its file ------------------------------------------------------------------------------------
+
+
+def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_path):
+    import json
+
+    import h5py
+
+    from bevelsweep.io.curve import read_curves
+
+    from helpers import bevelsweep
+
+    base = ("[model]\ndofs = \"torsional\"\nstiffness = \"constant\"\nfriction = false\n[parameters]\nomega = 0.7\n"
+            f"F = {F0}\nepsilon = {EPS}\nzeta = {ZETA}\nD = {D}\n[initial]\nx_n = 0.62\ndx_n = 0.095\n"
+            "[lyapunov]\nenabled = false\n"
+            "[continuation]\nmin = 0.5\nmax = 1.0\n")
+    (tmp_path / "osc.toml").write_text(base)
+    (tmp_path / "curve.toml").write_text(base + "[curve]\nparameter = \"F\"\nmin = 0.05\nmax = 0.2\nmax_points = 3\n")
+    done = bevelsweep("continue", tmp_path / "osc.toml", "-o", tmp_path / "branch.h5")
+    assert done.returncode == 0, done.stderr
+    done = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+                      0.8, "-o", tmp_path / "fold.h5", "--json")
+    assert done.returncode == 0, done.stderr
+    (c,) = json.loads(done.stdout)["curves"]
+    assert c["kind"] == "fold" and c["points"] == 7 and c["first"] == "omega" and c["second"] == "F"
+    assert {e["code"] for e in c["ends"].values()} == {"points"}
+    f = read_curves(tmp_path / "fold.h5")
+    (cd,) = f.curves
+    assert cd.data["omega"].size == 7 and cd.data["sections"].shape == (7, 1, 14)
+    assert np.all(np.abs(cd.data["critical_real"] - 1.0) < 1e-7) and "parameter = \"F\"" in f.curve_toml
+    with h5py.File(tmp_path / "fold.h5") as h:
+        g = h["curves/0"]
+        assert g["F"].attrs["units"] == "1" and g["condition"].dims[0][0].name.endswith("/point")
+    # bad input: one clean line
+    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+                     0.8, "--set", "curve.parameter=omega", "-o", tmp_path / "bad.h5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "continued parameter" in bad.stderr
+    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--point", 1,
+                     "--set", "curve.max_points=0", "-o", tmp_path / "bad.h5")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "curve.max_points" in bad.stderr.replace(
+        "[curve] max_points", "curve.max_points")
+    # located on the fly: the config's branch is followed first, the same fold is found
+    done = bevelsweep("curve", tmp_path / "curve.toml", "--kind", "fold", "--near", 0.8, "-o", tmp_path / "fly.h5",
+                      "--json")
+    assert done.returncode == 0, done.stderr
+    (fly,) = json.loads(done.stdout)["curves"]
+    assert all(fly["range"][k] == pytest.approx(c["range"][k], abs=1e-8) for k in ("omega", "F"))
+
+
+# --- flips and Neimark-Sacker points: on the curve, the one-parameter branches locate theirs --------------------
+
+
+def _branch_kind_near(sets, kind, w, period=1):
+    """The value of the ``kind`` point nearest ω = w on the one-parameter branch through the orbit at w − 0.02."""
+    cfg = cfg_of(*sets, f"parameters.omega={w - 0.02!r}", f"continuation.min={w - 0.04!r}",
+                 f"continuation.max={w + 0.04!r}", f"continuation.period={period}")
+    from bevelsweep.analysis.branch import continue_from
+
+    (one,) = continue_from(cfg)
+    found = [s.parameter for s in one.special if s.kind == kind and s.located]
+    assert found, [(s.kind, s.parameter) for s in one.special]
+    return min(found, key=lambda v: abs(v - w))
+
+
+MATHIEU = ["model.dofs=torsional", "lyapunov.enabled=false", "parameters.epsilon=0.05", "parameters.zeta=0.05"]
+
+
+def test_along_a_flip_curve_the_branches_at_fixed_load_flip_on_it():
+    """The torsional model with its varying mesh stiffness flips near ω = 2.125 (parametric resonance): the flip
+    curve in F, and at two of its loads the flips of one-parameter branches in ω (located by the branch's own test
+    function, not by the curve's condition)."""
+    from bevelsweep.analysis.branch import continue_from
+
+    cfg = cfg_of(*MATHIEU, "parameters.F=0.14", "parameters.omega=2.1", "continuation.min=2.0",
+                 "continuation.max=2.2", "continuation.period=1", "continuation.direction=up")
+    (main,) = continue_from(cfg)
+    pd = next(s for s in main.special if s.kind == "period-doubling")
+    curve = curve_from(cfg, "period-doubling", pd.point.sections, pd.parameter, cfg.continuation,
+                       CurveConfig(parameter="F", min=0.05, max=0.3, max_points=3))
+    assert all(abs(p.critical + 1) < 1e-7 for p in curve.points)
+    worst = 0.0
+    for p in (curve.points[0], curve.points[-1]):
+        w = _branch_kind_near([*MATHIEU, f"parameters.F={p.p2!r}"], "period-doubling", p.p1)
+        worst = max(worst, abs(w - p.p1))
+    print(f"flip curve: the one-parameter flips {worst:.2e} off the curve")
+    assert worst < 1e-6, worst
+
+
+def test_along_a_neimark_sacker_curve_the_branches_at_fixed_load_lose_stability_on_it():
+    """The Fig. 13 model (full 7-DOF): the resonant 1-1-0 orbit becomes stable at a Neimark–Sacker point near
+    ω = 1.302 (F = 0.14); along its curve in F the one-parameter branches in ω have their point on it."""
+    from bevelsweep.analysis.branch import continue_from
+
+    sets = ["parameters.epsilon=0.2", "parameters.zeta=0.05", "parameters.k_g=0.2", "lyapunov.enabled=false"]
+    cfg = cfg_of(*sets, "parameters.F=0.14", "parameters.omega=1.33", "continuation.min=1.28",
+                 "continuation.max=1.36", "continuation.period=1")
+    (main,) = continue_from(cfg)
+    ns = next(s for s in main.special if s.kind == "neimark-sacker")
+    assert ns.parameter == pytest.approx(1.3022256, abs=1e-6)  # docs/model.md §11
+    curve = curve_from(cfg, "neimark-sacker", ns.point.sections, ns.parameter, cfg.continuation,
+                       CurveConfig(parameter="F", min=0.1, max=0.2, max_points=2, step=0.01))
+    assert all(abs(abs(p.critical) - 1) < 1e-7 for p in curve.points)
+    worst = 0.0
+    for p in (curve.points[0], curve.points[-1]):
+        at = cfg_of(*sets, f"parameters.F={p.p2!r}", f"parameters.omega={p.p1 + 0.005!r}",
+                    f"continuation.min={p.p1 - 0.02!r}", f"continuation.max={p.p1 + 0.02!r}")
+        one = continue_branch(ShootingProblem(at, "omega", 1), p.sections[0], p.p1 + 0.005, at.continuation)
+        found = [s.parameter for s in one.special if s.kind == "neimark-sacker" and s.located]
+        assert found, [(s.kind, s.parameter) for s in one.special]
+        worst = max(worst, min(abs(w - p.p1) for w in found))
+    print(f"Neimark-Sacker curve: the one-parameter points {worst:.2e} off the curve")
+    assert worst < 1e-6, worst
