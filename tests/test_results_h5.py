@@ -17,7 +17,7 @@ from bevelsweep.io.orbit import write_orbit
 from bevelsweep.io.read import read_sweep
 from bevelsweep.io.resume import config_difference, prepare_sweep
 from bevelsweep.io import sweep as sweep_io
-from bevelsweep.io.files import partial
+from bevelsweep.io.files import partials
 from bevelsweep.io.sweep import Rebuild, write_chunk, write_points
 from bevelsweep.analysis.point import mesh_tables, simulate_point
 from bevelsweep.sweeps.plan import plan_sweep
@@ -155,10 +155,10 @@ def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_en
     with Rebuild(path) as rebuild:
         plan, final = _streamed(cfg, path, [2, 0, 3], rebuild)
         assert final == [0, plan.chunks[1].start, plan.chunks[1].start]  # only what comes before chunk 1, still to run
-        assert partial(path).is_file() and not read_sweep(path).complete
+        assert len(partials(path)) == 1 and not read_sweep(path).complete
         c = plan.chunks[1]
         write_points(path, c.start, run_chunk(cfg, c.values), c.values, rebuild=rebuild)
-        assert rebuild.row == plan.rows and not partial(path).exists()
+        assert rebuild.row == plan.rows and not partials(path)
     assert_same_file(tmp_path / "at_end.h5", path)
     assert not list(tmp_path.glob("*.parts"))
 
@@ -175,11 +175,11 @@ def test_a_rebuild_that_does_not_finish_leaves_the_file_being_computed(tmp_path,
     with pytest.raises(Cut) if how == "stopped" else contextlib.nullcontext():
         with Rebuild(path) as rebuild:
             plan, final = _streamed(cfg, path, [0, 1], rebuild)
-            assert final[-1] == plan.chunks[2].start and partial(path).is_file()
+            assert final[-1] == plan.chunks[2].start and len(partials(path)) == 1
             shutil.copy(path, tmp_path / "before.h5")  # what the run has written: the rebuild must not replace it
             if how == "stopped":
                 raise Cut  # Ctrl-C, an error
-    assert not partial(path).exists()
+    assert not partials(path)
     assert_same_file(tmp_path / "before.h5", path)
     f = read_sweep(path)
     assert not f.complete and list(f.chunk_done) == [True, True, False, False]

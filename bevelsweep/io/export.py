@@ -42,7 +42,7 @@ import numpy as np
 from ..analysis.classify import KIND_NAMES, MOTION_NAMES, START_NAMES
 from ..config import PHYSICAL_PARAMETERS, STATE_NAMES
 from ..errors import BevelsweepError, Status
-from .files import known_kind, partial
+from .files import cannot_write, known_kind, partial
 from .kinds import KINDS
 from .layout import OUTPUT_FIELDS
 from .read import SweepFile, read_sweep
@@ -353,7 +353,10 @@ def write_table(columns: Mapping[str, Sequence], path: str | os.PathLike, fmt: s
     path = Path(path)
     if fmt not in EXPORT_FORMATS:
         raise BevelsweepError(f"format {fmt!r}: must be one of {', '.join(EXPORT_FORMATS)}")
-    tmp = partial(path)
+    try:
+        tmp = partial(path)
+    except OSError as exc:
+        raise cannot_write(path, exc) from None
     try:
         _write(columns, tmp, fmt)
         os.replace(tmp, path)

@@ -6,7 +6,9 @@ killed at any moment, only ever sees complete files.
 """
 
 import errno
+import glob
 import os
+import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -66,9 +68,26 @@ def fsync(path: str | os.PathLike) -> None:
         os.close(fd)
 
 
-def partial(path: Path) -> Path:
-    """``<path>.partial``: where a file is written before it appears."""
-    return path.with_name(path.name + PARTIAL_SUFFIX)
+def partial(path: str | os.PathLike) -> Path:
+    """A new, empty file next to ``path`` that nothing else names, ``<name>.<random>.partial``, where a file is
+    written before it is renamed over ``path``.  It is created exclusively (``O_EXCL``), so an existing name, a
+    planted symbolic link included, is never opened.
+
+    Raises
+    ------
+    OSError
+        When the folder of ``path`` takes no new file.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=PARTIAL_SUFFIX)
+    os.close(fd)
+    return Path(tmp)
+
+
+def partials(path: str | os.PathLike) -> list[Path]:
+    """The files of :func:`partial` for ``path`` that are there now (a write under way, or one that died)."""
+    path = Path(path)
+    return sorted(p for p in path.parent.glob(f"{glob.escape(path.name)}.*{PARTIAL_SUFFIX}") if p.is_file())
 
 
 def cannot_write(path: str | os.PathLike, exc: OSError) -> BevelsweepError:
@@ -88,7 +107,10 @@ def new_file(path: str | os.PathLike) -> Iterator[h5py.File]:
     A file that cannot be created is a :class:`BevelsweepError` naming ``path`` and the reason (not h5py's text).
     """
     path = Path(path)
-    tmp = partial(path)
+    try:
+        tmp = partial(path)
+    except OSError as exc:
+        raise cannot_write(path, exc) from None
     try:
         try:
             f = h5py.File(tmp, "w")

@@ -44,6 +44,7 @@ except ImportError:  # not POSIX: the PID in the lock file is the only check
     fcntl = None
 
 LOCK_SUFFIX = ".lock"
+NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)  # open no symbolic link at a lock's name
 LOCK_FORMAT = "bevelsweep-lock-1"  # the "format" key of a lock file's JSON
 HOLDER_WAIT_S = 0.5  # how long to wait for a lock's new holder to write its PID
 NEW, RESUME, REPLACE = "new", "resume", "replace"  # what claim() found at the path
@@ -53,9 +54,11 @@ class FileInUse(BevelsweepError):
     """Another process holds the lock of the output file."""
 
 
-def lock_path(path):
-    """``<file>.lock``, next to the file."""
-    path = Path(path)
+def lock_path(path: str | os.PathLike) -> Path:
+    """``<file>.lock`` next to the file the path leads to: a symbolic link to an output is resolved, so that
+    the file and its alias share one lock (one file, one writer)."""
+    real = os.path.realpath(path)
+    path = Path(real) if real != os.path.abspath(path) else Path(path)  # as given where no link leads elsewhere
     return path.with_name(path.name + LOCK_SUFFIX)
 
 
@@ -150,9 +153,12 @@ def _in_use(path, lock, holder):
 
 
 def _open_lock(path, lock):
-    try:
-        return os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:  # never through a link planted at the lock's name: its target would get the lock record
+        return os.open(lock, os.O_RDWR | os.O_CREAT | NOFOLLOW, 0o644)
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise BevelsweepError(f"{lock} is a symbolic link: bevelsweep keeps the lock of {path} there and "
+                                  "follows no link; remove it") from None
         raise cannot_write(path, exc) from None
 
 
@@ -263,7 +269,7 @@ def writer(path):
     its PID is alive on this host, or when it comes from another host (which cannot be checked).
     """
     try:
-        fd = os.open(lock_path(path), os.O_RDONLY)
+        fd = os.open(lock_path(path), os.O_RDONLY | NOFOLLOW)
     except OSError:
         return None
     try:

@@ -63,7 +63,7 @@ def remove_parts(path, *, strict=True):
         folder.rmdir()
 
 
-_PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.partial)?")
+_PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.\w+\.partial)?")  # a part, or one being written
 
 
 def parts(path, kind="rows"):
