@@ -26,7 +26,6 @@ D = 1.0
 x_n = 0.62
 dx_n = 0.095
 [integration]
-transient_periods = 200
 record_periods = 20
 [lyapunov]
 enabled = false

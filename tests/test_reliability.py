@@ -24,7 +24,7 @@ from helpers import (
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
-KILL_SWEEP = ["integration.transient_periods=100", "integration.record_periods=20", "sweep.chunk_transient_periods=100",
+KILL_SWEEP = ["integration.record_periods=20",
               "sweep.start=0.8", "sweep.stop=2.0", "sweep.points=48", "sweep.chunks=16"]
 ROWS = 48
 GRACE_S = 10  # the longest wait for the processes of a stopped run to go (they go at once; a loaded machine is slow)

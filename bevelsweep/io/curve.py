@@ -25,7 +25,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, dataset, new_file
