@@ -27,10 +27,11 @@ from bevelsweep.commands import basins, continuation, curve, export, info, mesh,
 from bevelsweep.commands import init as init_command
 from bevelsweep.commands.options import EXIT_BAD_INPUT, BadInput, echo_err  # noqa: F401  (EXIT_BAD_INPUT: re-exported)
 from bevelsweep.commands.run import NOTHING_YET
-from bevelsweep.errors import BevelsweepError, WorkerLost
+from bevelsweep.errors import BevelsweepError, Fault
 from bevelsweep.runtime.signals import checkpoint, exit_status, stop_line, stop_signals
 
 POOLED = ("run", "basins")  # the commands that run points on workers
+FAULTS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO)  # errors of the machine, not of the input: exit 1
 DEBUG = "bevelsweep.debug"  # the key of ctx.meta that --debug sets, wherever it is given
 
 
@@ -74,7 +75,7 @@ class _Group(click.Group):
                 ctx.exit(0)
             if ctx.meta.get(DEBUG):
                 traceback.print_exc()
-            if isinstance(exc, WorkerLost):
+            if isinstance(exc, Fault) or (isinstance(exc, OSError) and exc.errno in FAULTS):
                 raise click.ClickException(_one_line(exc)) from exc  # exit status 1: a failure, not bad input
             raise BadInput(_one_line(exc)) from exc
 

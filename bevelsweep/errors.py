@@ -13,7 +13,12 @@ class BevelsweepError(Exception):
     """Base class of every error meant to reach the user as one clean line."""
 
 
-class WorkerLost(BevelsweepError):
+class Fault(BevelsweepError):
+    """A failure of the machine or the cluster, not of the input (a full disk, a dead worker, a scheduler that
+    does not answer): one line and exit status 1; what was finished is kept."""
+
+
+class WorkerLost(Fault):
     """A worker process of a sweep died (killed, out of memory, a crash): not bad input, exit status 1.
 
     The points finished before are on disk; the same command resumes the sweep.

@@ -65,3 +65,23 @@ def test_an_alias_of_an_output_shares_its_lock(tmp_path):
         out = bevelsweep("mesh", "-o", alias, "--overwrite")
     assert out.returncode != 0 and "in use by PID" in out.stderr and "Traceback" not in out.stderr, out.stderr
     assert not (tmp_path / "alias.h5.parts").exists()
+
+
+def test_a_scheduler_address_that_is_no_dask_address_is_one_line(tmp_path):
+    """`notaurl`, `tcp://` and `foo://h:1` reached dask's comm layer and came back as tracebacks."""
+    for address in ("notaurl", "tcp://", "foo://h:1", "tcp://host:99999"):
+        out = bevelsweep("run", "--backend", "dask", "--scheduler", address, "--set", "sweep.points=4",
+                         "-o", tmp_path / "d.h5")
+        assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+        assert "not a dask scheduler address" in out.stderr and "Traceback" not in out.stderr
+        assert not (tmp_path / "d.h5").exists()
+
+
+def test_a_local_cluster_listens_on_this_machine_only():
+    """The scheduler and the dashboard of the local cluster the tool starts are bound to 127.0.0.1."""
+    from bevelsweep.runtime.pool import workers
+
+    with workers("dask", jobs=1) as pool:
+        address, link = pool.client.scheduler_info()["address"], pool.client.dashboard_link
+    assert address.startswith("tcp://127.0.0.1:"), address
+    assert link.startswith("http://127.0.0.1:"), link

@@ -16,7 +16,7 @@ from typing import Any
 
 import h5py
 
-from ..errors import BevelsweepError
+from ..errors import BevelsweepError, Fault
 from .kinds import KINDS, kinds_text
 
 PARTIAL_SUFFIX = ".partial"  # the file being written, next to its final name
@@ -96,8 +96,10 @@ def cannot_write(path: str | os.PathLike, exc: OSError) -> BevelsweepError:
     where = Path(path).parent
     hint = {errno.EACCES: f": no permission to write in {where}", errno.EPERM: f": no permission to write in {where}",
             errno.EROFS: f": {where} is on a read-only file system", errno.ENOSPC: ": the disk is full",
-            errno.EDQUOT: ": the disk quota is exceeded"}.get(exc.errno, f" ({reason.lower()})")
-    return BevelsweepError(f"cannot write {path}{hint}")
+            errno.EDQUOT: ": the disk quota is exceeded",
+            errno.EFBIG: ": the file is larger than this process may write (ulimit -f)"}.get(exc.errno, f" ({reason.lower()})")
+    error = Fault if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO) else BevelsweepError
+    return error(f"cannot write {path}{hint}")
 
 
 @contextmanager

@@ -19,13 +19,25 @@ from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from ..errors import BevelsweepError, WorkerLost
+from ..errors import BevelsweepError, Fault, WorkerLost
 from .signals import blocked, deferred
 from .worker import ONE_THREAD, worker_setup
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
 CONNECT_TIMEOUT = "20s"  # how long to wait for a dask scheduler
+LOCALHOST = "127.0.0.1"  # where a local cluster listens: never on every interface
+SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # the comm protocols of dask.distributed addresses
+
+
+def check_address(address):
+    """Refuse, in one line, a ``--scheduler`` that is no dask address: ``[scheme://]host:port``, a known scheme,
+    a host and a port number (``notaurl``, ``tcp://`` and ``foo://h:1`` reached the comm layer as tracebacks)."""
+    scheme, sep, rest = str(address).rpartition("://")
+    host, colon, port = rest.rpartition(":")
+    if (sep and scheme not in SCHEMES) or not colon or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise BevelsweepError(f"--scheduler {address!r}: not a dask scheduler address; give [scheme://]host:port, "
+                              f"e.g. tcp://scheduler-host:8786 (schemes: {', '.join(SCHEMES)})")
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
 PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
 
@@ -139,6 +151,11 @@ class Dask:
         if jobs < 0:
             count_jobs(jobs, self._threads(), "worker threads of the dask cluster")  # refuses a count of none
 
+    @property
+    def client(self):
+        """The ``dask.distributed.Client`` of the cluster."""
+        return self._client
+
     def _threads(self):
         return sum(self._client.nthreads().values())
 
@@ -218,11 +235,17 @@ def _dask(scheduler, jobs, tasks):
         from dask.distributed import Client
     except ImportError:
         raise BevelsweepError(f"the dask backend needs dask.distributed: {CLUSTER_HINT}") from None
+    if scheduler:
+        check_address(scheduler)
     try:
-        # a local cluster's workers log only errors: a run stopped by Ctrl-C or SIGTERM is then one line
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else Client(silence_logs=logging.ERROR)
-    except (OSError, TimeoutError) as exc:
-        raise BevelsweepError(f"cannot connect to the dask scheduler {scheduler}: {exc}") from None
+        # a local cluster listens on this machine only (its scheduler and its dashboard, on a free port), and its
+        # workers log only errors: a run stopped by Ctrl-C or SIGTERM is then one line
+        client = (Client(scheduler, timeout=CONNECT_TIMEOUT) if scheduler else
+                  Client(silence_logs=logging.ERROR, host=LOCALHOST, dashboard_address=f"{LOCALHOST}:0"))
+    except Exception as exc:  # an address no scheduler answers at: OSError, TimeoutError, or a comm's ValueError
+        what = f"the dask scheduler {scheduler}" if scheduler else "a local dask cluster"
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise Fault(f"cannot connect to {what}: {reason}") from None
     try:
         return Dask(client, jobs, tasks)
     except BaseException:
