@@ -307,3 +307,24 @@ def branch_file(path):
     done = bevelsweep("continue", *[a for s in sets for a in ("--set", s)], "-o", path)
     assert done.returncode == 0, done.stderr
     return path
+
+
+# --- the points of a chunk, by hand (what a run's workers compute and its main process writes) -----------
+
+def run_chunk(cfg, values, state=None, *, code=None, tables=None):
+    """Consecutive points of the sweep of ``cfg`` from ``state`` (default ``[initial]``), in one process."""
+    from bevelsweep.analysis.classify import START_INITIAL
+    from bevelsweep.sweeps.chains import run_points
+
+    return run_points(cfg, values, state, START_INITIAL if code is None else code, tables=tables)
+
+
+def write_chunk(path, index, points, omegas):
+    """Write the points of chunk ``index`` of the sweep file ``path``; True when the file is complete."""
+    from bevelsweep.io.sweep import write_points
+
+    with h5py.File(path, "r") as f:
+        start, stop = int(f["chunks/start"][index]), int(f["chunks/stop"][index])
+    if len(points) != stop - start:
+        raise ValueError(f"chunk {index} has {stop - start} points, got {len(points)}")
+    return write_points(path, start, points, omegas)

@@ -90,7 +90,7 @@ def test_a_chain_of_repairs_in_one_task_is_the_repairs_one_at_a_time():
     """repair_chain (the ready chunks of a chain in one task) against repairing chunk after chunk, each from the
     final rows of the one before: the same points, bit for bit; with ``points`` it stops after a chunk."""
     from bevelsweep.sweeps.plan import plan_sweep
-    from bevelsweep.sweeps.run import run_chunk
+    from helpers import run_chunk
 
     cfg = cfg_of(DOWN, "sweep.points=24", "sweep.chunks=4", "sweep.start=0.5", "sweep.stop=0.9",
                  "integration.transient_periods=100", "sweep.chunk_transient_periods=100")

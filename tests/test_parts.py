@@ -9,8 +9,7 @@ from bevelsweep.errors import BevelsweepError
 from bevelsweep.io.files import STR
 from bevelsweep.io.layout import FIELDS, point_rows
 from bevelsweep.io.parts import PART_FORMAT, load_part, part_path, read_part, write_part
-from bevelsweep.sweeps.run import run_chunk
-from helpers import tiny
+from helpers import run_chunk, tiny, write_chunk
 
 
 @pytest.fixture(scope="module")

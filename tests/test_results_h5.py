@@ -18,11 +18,11 @@ from bevelsweep.io.read import read_sweep
 from bevelsweep.io.resume import config_difference, prepare_sweep
 from bevelsweep.io import sweep as sweep_io
 from bevelsweep.io.files import partials
-from bevelsweep.io.sweep import Rebuild, write_chunk, write_points
+from bevelsweep.io.sweep import Rebuild, write_points
 from bevelsweep.analysis.point import mesh_tables, simulate_point
 from bevelsweep.sweeps.plan import plan_sweep
-from bevelsweep.sweeps.run import run_chunk, run_sweep
-from helpers import assert_same_file, h5_content, tiny
+from bevelsweep.sweeps.run import run_sweep
+from helpers import assert_same_file, h5_content, run_chunk, tiny, write_chunk
 
 SWEEP_DATASETS = ("value", "n", "p", "q", "tle", "tle_error", "status", "motion", "label", "floquet_modulus", "margin",
                   "critical", "multiplier_real", "multiplier_imag", "orbit_residual", "transient", "recorded",

@@ -19,9 +19,9 @@ from bevelsweep.sweeps import schedule as sched
 from bevelsweep.sweeps.plan import DOWN, UP, Chunk, plan_sweep
 from bevelsweep.runtime import pool as workers_module
 from bevelsweep.runtime.pool import workers
-from bevelsweep.sweeps.run import run_chunk, run_sweep
+from bevelsweep.sweeps.run import run_sweep
 
-from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, kill_after_a_chunk, tiny
+from helpers import FAST, TINY, TORSIONAL, assert_same_file, h5_content, kill_after_a_chunk, run_chunk, tiny
 
 # --- the plan ----------------------------------------------------------------------------------
 

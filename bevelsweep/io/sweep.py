@@ -113,15 +113,6 @@ def _write(path, start, points, omegas, repair, history):
                "repair" if repair else "rows")
 
 
-def write_chunk(path, index, points, omegas):
-    """Write the points of chunk ``index`` (see :func:`write_points`); True when the file is complete."""
-    with h5py.File(path, "r") as f:
-        start, stop = int(f["chunks/start"][index]), int(f["chunks/stop"][index])
-    if len(points) != stop - start:
-        raise ValueError(f"chunk {index} has {stop - start} points, got {len(points)}")
-    return write_points(path, start, points, omegas)
-
-
 def finish_sweep(path):
     """Rebuild a sweep file whose rows are all in part files (and whose chunks are validated), in row order.
 

@@ -29,11 +29,6 @@ from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import PIECE_POINTS, Piece, Schedule, point_weights
 
 
-def run_chunk(cfg, values, state=None, *, code=START_INITIAL, tables=None):
-    """Consecutive points of the sweep of ``cfg`` (see :func:`bevelsweep.sweeps.chains.run_points`)."""
-    return run_points(cfg, values, state, code, tables=tables)
-
-
 def _piece_task(cfg, values, state, code, tables):
     """What a worker returns for a piece of a chunk: its results, [their ω]."""
     return run_points(cfg, values, state, code, tables=tables), [swept_omegas(cfg, values)]
@@ -266,4 +261,4 @@ def _note_idle_workers(note, plan, schedule, pool, skipped):
              f"busy (a chunk runs point after point): {pool.slots} started; a larger [sweep] chunks would use them all")
 
 
-__all__ = ["SweepReport", "run_chunk", "run_sweep", "run_plan"]
+__all__ = ["SweepReport", "run_sweep", "run_plan"]
