@@ -169,14 +169,14 @@ MESSAGES = [
                              "(the keys are max_period, tolerance, chaos_threshold)"),
     ("[gear]\nmodule_mm = \n", (), "run.toml: invalid TOML: Invalid value (at line 2, column 13)"),
     # types
-    ("[gear]\nmodule_mm = '4'", (), "run.toml: [gear] module_mm = '4': must be a number > 0, not a string"),
-    ("[gear]\nmodule_mm = true", (), "run.toml: [gear] module_mm = True: must be a number > 0, not a boolean"),
+    ("[gear]\nmodule_mm = '4'", (), "run.toml: [gear] module_mm = '4': must be a number in [0.05, 200], not a string"),
+    ("[gear]\nmodule_mm = true", (), "run.toml: [gear] module_mm = True: must be a number in [0.05, 200], not a boolean"),
     ("[sweep]\npoints = 10.0", (), "run.toml: [sweep] points = 10.0: must be an integer >= 1, not a float"),
     ("[model]\nfriction = 1", (), "run.toml: [model] friction = 1: must be true or false, not an integer"),
     ("[output]\nfile = 3", (), "run.toml: [output] file = 3: must be a string, not an integer"),
     ("[integration]\nrtol = nan", (), "run.toml: [integration] rtol = nan: must be a finite number in [1e-14, 0.01]"),
     # ranges, each kind
-    ("[gear]\nmodule_mm = -4", (), "run.toml: [gear] module_mm = -4: must be a number > 0"),
+    ("[gear]\nmodule_mm = -4", (), "run.toml: [gear] module_mm = -4: must be a number in [0.05, 200]"),
     ("[parameters]\nzeta = -0.1", (), "run.toml: [parameters] zeta = -0.1: must be a number >= 0"),
     ("[gear]\npressure_angle_deg = 40", (), "run.toml: [gear] pressure_angle_deg = 40: must be a number in [10, 35]"),
     ("[model]\nstiffness_amplitude = 1", (), "run.toml: [model] stiffness_amplitude = 1: must be a number in [0, 1)"),
@@ -496,3 +496,18 @@ def test_every_name_of_the_single_module_config_is_still_importable():
              "load_config loads_config mapped_parameters parse_override set_elsewhere").split()
     assert [name for name in names if not hasattr(config, name)] == []
     assert set(names) <= set(config.__all__)
+
+
+@pytest.mark.parametrize("sets, message", [
+    (["sweep.points=1" + "0" * 400], "[sweep] points = 1" + "0" * 400 + ": must be at most"),
+    (["gear.module_mm=1e300"], "[gear] module_mm = 1e+300: must be a number in [0.05, 200]"),
+    (["gear.module_mm=1e-300"], "[gear] module_mm = 1e-300: must be a number in [0.05, 200]"),
+    (["gear.youngs_modulus_GPa=1e308"], "[gear] youngs_modulus_GPa = 1e+308: must be a number in [0.1, 2000]"),
+    (["basins.start=[-1.7e308, 0]"], "[basins] start[0] = -1.7e+308: must be a number in [-1e+06, 1e+06]"),
+])
+def test_values_beyond_what_the_model_takes_are_refused(sets, message):
+    """An integer beyond any float gave an OverflowError traceback, a module of 1e300 mm a contact ratio of NaN, a
+    Young's modulus of 1e308 GPa an all-NaN stiffness and basin starts of 1.7e308 NaN starts: all are refused."""
+    with pytest.raises(ConfigError) as err:
+        load_config(None, sets)
+    assert message in str(err.value)

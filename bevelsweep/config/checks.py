@@ -96,8 +96,11 @@ class Number:
         wanted = numbers.Integral if self.integer else numbers.Real
         if isinstance(value, bool) or not isinstance(value, wanted):
             raise Invalid(f"must be {self.allowed()}, not {kind_of(value)}")
-        value = int(value) if self.integer else float(value)
-        if not math.isfinite(value):
+        try:
+            value = int(value) if self.integer else float(value)
+        except OverflowError:  # an integer beyond any float
+            raise Invalid(f"must be a finite number{self.bounds()}") from None
+        if not self.integer and not math.isfinite(value):
             raise Invalid(f"must be a finite number{self.bounds()}")
         inside = ((self.gt is None or value > self.gt) and (self.ge is None or value >= self.ge)
                   and (self.lt is None or value < self.lt) and (self.le is None or value <= self.le))

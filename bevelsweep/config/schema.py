@@ -37,10 +37,10 @@ class GearConfig(Section):
     """
 
     SECTION: ClassVar[str] = "gear"
-    module_mm: float = setting(4.0, real(gt=0))
+    module_mm: float = setting(4.0, real(ge=0.05, le=200))  # from instrument gears to mill drives
     teeth: tuple[int, int] = setting((10, 16), ListOf(integer(ge=5), 2, "pinion, gear"))
     pressure_angle_deg: float = setting(25.0, real(ge=10, le=35))
-    face_width_mm: float = setting(10.0, real(gt=0))
+    face_width_mm: float = setting(10.0, real(gt=0, le=2000))
     shaft_angle_deg: float = setting(90.0, real(ge=30, le=150))
     addendum_coefficient: float = setting(1.0, real(ge=0.5, le=1.5))
     clearance_coefficient: float = setting(0.25, real(ge=0, le=0.5))
@@ -48,9 +48,9 @@ class GearConfig(Section):
     root_fillet_coefficient: float = setting(0.38, real(ge=0, le=0.5))
     bore_ratio: float = setting(2.0, real(ge=1.2, le=4))
     root_flank: bool = setting(False, FLAG)
-    youngs_modulus_GPa: float = setting(206.0, real(gt=0))
+    youngs_modulus_GPa: float = setting(206.0, real(ge=0.1, le=2000))  # from plastics to carbides
     poisson_ratio: float = setting(0.3, real(ge=0, le=0.5))
-    density_kg_m3: float = setting(7850.0, real(gt=0))
+    density_kg_m3: float = setting(7850.0, real(ge=100, le=30000))
     inertia_kg_m2: str | tuple[float, float] = setting(
         "blank", WordOr("blank", "computed from the gear blanks", ListOf(real(gt=0), 2, "I_p, I_g")))
     slices: int = setting(20, integer(ge=1, le=500))
@@ -419,8 +419,8 @@ class BasinsConfig(Section):
 
     SECTION: ClassVar[str] = "basins"
     variables: tuple[str, str] = setting(("x_n", "dx_n"), ListOf(Choice(STATE_NAMES), 2, "first axis, second axis"))
-    start: tuple[float, float] = setting((-3.0, -3.0), ListOf(real(), 2, "first axis, second axis"))
-    stop: tuple[float, float] = setting((3.0, 3.0), ListOf(real(), 2, "first axis, second axis"))
+    start: tuple[float, float] = setting((-3.0, -3.0), ListOf(real(ge=-1e6, le=1e6), 2, "first axis, second axis"))
+    stop: tuple[float, float] = setting((3.0, 3.0), ListOf(real(ge=-1e6, le=1e6), 2, "first axis, second axis"))
     points: tuple[int, int] = setting((41, 41), ListOf(integer(ge=1), 2, "first axis, second axis"))
     chunks: int = setting(16, integer(ge=1))
     tolerance: float = setting(1e-4, real(gt=0, lt=1))
