@@ -115,6 +115,11 @@ def test_continue_from_a_sweep_row(branch_file):
     f = read_branch(tmp / "from_row.h5")
     assert f.start.startswith("row ") and "omega = 0.9" in f.start and f.sweep_file == str(tmp / "sweep.h5")
     assert f.branches[0].data["omega"][0] == pytest.approx(0.9)
+    for at in ("nan", "inf", "-inf", "99"):  # these picked a row without a word: the nearest, or an arbitrary one
+        off = bevelsweep("continue", cfg, "--from", tmp / "sweep.h5", f"--at={at}", "-o", tmp / "off.h5")
+        assert off.returncode == 2 and off.stderr.count("\n") == 1, off.stderr
+        assert f"--at {at}: must be a value of omega inside the sweep of" in off.stderr
+        assert not (tmp / "off.h5").exists()
 
 
 @pytest.mark.parametrize("args, message", [

@@ -6,6 +6,7 @@ Example::
     bevelsweep continue configs/continue_omega.toml --from omega.h5 --at 2.1 -o branch.h5 --overwrite
 """
 
+import math
 from pathlib import Path
 
 import click
@@ -45,6 +46,11 @@ def sweep_start(cfg, path, *, at=None, row=None):
     if row is None:
         if at is None:
             raise BevelsweepError("--from needs --at VALUE or --row INDEX")
+        lo, hi = float(np.min(f.value)), float(np.max(f.value))
+        step = (hi - lo) / max(f.points - 1, 1)
+        if not math.isfinite(at) or not lo - step / 2 <= at <= hi + step / 2:
+            raise BevelsweepError(f"--at {at:g}: must be a value of {param} inside the sweep of {path}, "
+                                  f"{lo:.6g} .. {hi:.6g}")
         rows = np.flatnonzero(done)
         if rows.size == 0:
             raise BevelsweepError(f"{path} has no periodic point to start from")
