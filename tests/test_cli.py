@@ -288,3 +288,24 @@ def test_a_run_stopped_while_it_reads_its_configuration_says_nothing_was_written
     assert result.exit_code == 143
     assert result.output.strip().splitlines() == [
         "terminated (SIGTERM): no point was finished, and no file was written"]
+
+
+def test_the_orbit_summary_gives_the_exponent_with_its_uncertainty():
+    """"quasi-periodic, TLE 0.0031 ± 0.0022": an exponent below the chaos threshold beside a label that is not
+    periodic reads as the estimate it is; a periodic orbit's exponent (a Floquet exponent) has no ± part."""
+    from bevelsweep.analysis.result import PointResult  # noqa: F401  (the fields the summary reads)
+    from bevelsweep.commands.options import tle_text
+
+    assert tle_text(0.0031329, 0.0022) == "0.003133 ± 0.0022"
+    assert tle_text(-0.0161009, 0.0) == "-0.0161009"
+    assert tle_text(float("nan"), 0.1) == "not computed"
+    out = bevelsweep("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
+                     "--set", "integration.record_periods=100", "--json")
+    assert out.returncode == 0, out.stderr
+    import json
+
+    point = json.loads(out.stdout)
+    text = bevelsweep("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
+                      "--set", "integration.record_periods=100")
+    first = text.stdout.splitlines()[0]
+    assert first.endswith(f"TLE {tle_text(point['tle'], point['tle_error'])}"), (first, point)

@@ -128,3 +128,15 @@ def echo_json(data):
         return x
 
     click.echo(json.dumps(clean(data), ensure_ascii=False, allow_nan=False))
+
+
+def tle_text(tle: float, error: float = float("nan")) -> str:
+    """The exponent with its uncertainty, "0.00313 ± 0.0012" ("not computed" for NaN): a value below the chaos
+    threshold next to a chaotic label is then read for what it is, an estimate."""
+    import math
+
+    if math.isnan(tle):
+        return "not computed"
+    if math.isfinite(error) and error > 0:
+        return f"{tle:.4g} ± {error:.2g}"
+    return f"{tle:.6g}"

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .options import config_options, load, json_option
+from .options import config_options, json_option, load, tle_text
 
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
@@ -34,7 +34,7 @@ def summary_lines(result, cfg):
     """The summary of one point, as lines of text."""
     from ..analysis.classify import MOTION_NAMES, Motion
 
-    tle = "not computed" if math.isnan(result.tle) else f"{result.tle:.6g}"
+    tle = tle_text(result.tle, result.tle_error)
     periods = result.strobe.shape[0]
     name = MOTION_NAMES[Motion(result.motion)]
     label = result.label if result.label == name else f"{result.label} ({name})"
