@@ -284,3 +284,149 @@ def test_along_a_neimark_sacker_curve_the_branches_at_fixed_load_lose_stability_
         worst = max(worst, min(abs(w - p.p1) for w in found))
     print(f"Neimark-Sacker curve: the one-parameter points {worst:.2e} off the curve")
     assert worst < 1e-6, worst
+
+
+# --- a curve file in info, export and plot, and over a plane's maps ---------------------------------------------
+
+def _hand_curve_file(path, cfg, first, second, values, *, kind="fold"):
+    """A curve file of one curve through ``values`` ((m, 2) in (first, second)), written by the file's own writer
+    from a hand-made Curve: what info, export and plot read does not depend on how the points were found."""
+    from bevelsweep.analysis.curves import Curve, CurveEnd, CurvePoint
+    from bevelsweep.io.curve import write_curves
+
+    values = np.asarray(values, dtype=float)
+    mu = -1.0 if kind == "period-doubling" else 1.0
+    points = [CurvePoint(z=np.array([0.5, 0.0, a, b]), sections=np.full((1, 14), 0.5),
+                         multipliers=np.array([mu + 0j, 0.2 + 0j]), critical=mu + 0j, condition=1e-10 * i,
+                         tangent=np.zeros(4), residual=1e-12, iterations=2, signature=(1, 1, 0, 0), others=0)
+              for i, (a, b) in enumerate(values)]
+    ends = {"down": CurveEnd("box", f"reached {second} = {values[0, 1]:g}, the box", *values[0]),
+            "up": CurveEnd("turn", f"turns back in {second}", *values[-1])}
+    curve = Curve(kind=kind, first=first, second=second, period=1, points=points, ends=ends, origin="by hand")
+    write_curves(path, cfg, "[curve]\n", [curve], start="by hand", overwrite=True)
+    return path
+
+
+FOLD = np.array([[1.0, 0.10], [1.2, 0.12], [1.4, 0.15]])  # (omega, F): inside the plane below
+
+
+@pytest.fixture(scope="module")
+def plane(tmp_path_factory):
+    """A plane of omega (inner, 0.8 .. 2) x F (outer, 0.1 .. 0.2), torsional, 8 x 3 points."""
+    from bevelsweep.sweeps.run import run_sweep
+
+    from helpers import tiny
+
+    tmp = tmp_path_factory.mktemp("plane")
+    cfg = tiny("plane.parameter=F", "plane.values=[0.1, 0.14, 0.2]", "sweep.chunks=1")
+    run_sweep(cfg, path=tmp / "plane.h5", jobs=1, progress=False)
+    return cfg, tmp / "plane.h5"
+
+
+def test_info_and_export_of_a_curve_file_give_its_points_and_ends(plane, tmp_path):
+    import json
+
+    import pandas as pd
+
+    from helpers import bevelsweep
+
+    cfg, _ = plane
+    path = _hand_curve_file(tmp_path / "fold.h5", cfg, "omega", "F", FOLD)
+    text = bevelsweep("info", path)
+    assert text.returncode == 0, text.stderr
+    assert "1 curve in (omega, F)" in text.stdout and "3 points, omega 1 .. 1.4, F 0.1 .. 0.15" in text.stdout
+    assert "ends (up) at omega = 1.4, F = 0.15: turn: turns back in F" in text.stdout
+    d = json.loads(bevelsweep("info", path, "--json").stdout)
+    (c,) = d["curves"]
+    assert d["kind"] == "curve" and c["range"] == {"omega": [1.0, 1.4], "F": [0.1, 0.15]}
+    assert {k: e["code"] for k, e in c["ends"].items()} == {"down": "box", "up": "turn"}
+    done = bevelsweep("export", path, "-o", tmp_path / "tables")
+    assert done.returncode == 0, done.stderr
+    points, ends = (pd.read_csv(tmp_path / "tables" / f"fold_{t}.csv") for t in ("points", "ends"))
+    np.testing.assert_array_equal(points[["omega", "F"]].to_numpy(), FOLD)
+    assert list(points["label"]) == ["1-1-0"] * 3 and set(points["kind"]) == {"fold"}
+    np.testing.assert_array_equal(points["critical_real"], 1.0)
+    assert list(ends["code"]) == ["box", "turn"] and ends["text"][1] == "turns back in F"
+    assert "n_p_rpm" not in points and "torque_Nm" not in points  # dimensionless inputs: no physical columns
+
+
+def test_a_curve_with_physical_inputs_exports_speed_and_torque_that_convert_back(tmp_path):
+    """At the omega and F that 7000 rpm and 15 N m resolve to, the columns give 7000 rpm and 15 N m back; a
+    parameter no physical input sets (zeta here) stays dimensionless only."""
+    from bevelsweep.gear.physical import resolve
+    from bevelsweep.io.export import curve_tables
+
+    from helpers import TORSIONAL
+
+    cfg = cfg_of(*TORSIONAL, "physical.speed_rpm=7000", "physical.torque_Nm=15", "physical.backlash_um=80")
+    p = resolve(cfg).parameters
+    path = _hand_curve_file(tmp_path / "rpm.h5", cfg, "omega", "F", [[p.omega, p.F], [2 * p.omega, 2 * p.F]])
+    t = curve_tables(path)["points"]
+    np.testing.assert_allclose(t["n_p_rpm"], [7000.0, 14000.0], rtol=1e-12)
+    np.testing.assert_allclose(t["torque_Nm"], [15.0, 30.0], rtol=1e-12)
+    np.testing.assert_allclose(t["f_mesh_Hz"], np.array([7000.0, 14000.0]) / 60 * cfg.gear.teeth[0], rtol=1e-12)
+    zeta = curve_tables(_hand_curve_file(tmp_path / "zeta.h5", cfg, "zeta", "epsilon", [[0.05, 0.1], [0.06, 0.1]]))
+    assert "mesh_damping_N_s_per_m" in zeta["points"] and "n_p_rpm" not in zeta["points"]
+
+
+def test_plot_of_a_curve_file_draws_its_curves(plane, tmp_path):
+    from bevelsweep.io.curve import read_curves
+    from bevelsweep.plotting.curves import curve_figure
+
+    from helpers import bevelsweep
+
+    path = _hand_curve_file(tmp_path / "fold.h5", plane[0], "omega", "F", FOLD)
+    (line, *_) = curve_figure(read_curves(path)).axes[0].lines
+    np.testing.assert_array_equal(np.column_stack(line.get_data()), FOLD)
+    done = bevelsweep("plot", path, "-o", tmp_path / "figs")
+    assert done.returncode == 0 and done.stdout.split() == ["wrote", str(tmp_path / "figs" / "curves.png")]
+
+
+def _curve_lines(ax):
+    """The lines of curves in ``ax`` (a map draws none of its own): their (x, y) points."""
+    return [np.column_stack(line.get_data()) for line in ax.lines if len(line.get_xdata()) > 1]
+
+
+def test_curves_go_over_the_plane_maps_in_its_axes_in_either_order(plane, tmp_path):
+    """A curve in (omega, F) and one in (F, omega) both draw omega horizontally, over the n-p-q and TLE maps
+    of every direction, and leave the maps' extent alone."""
+    from bevelsweep.io.plane import read_plane
+    from bevelsweep.plotting import plane_curves
+    from bevelsweep.plotting.plane import plane_figure
+
+    cfg, path = plane
+    a = _hand_curve_file(tmp_path / "a.h5", cfg, "omega", "F", FOLD)
+    b = _hand_curve_file(tmp_path / "b.h5", cfg, "F", "omega", FOLD[:, ::-1] + [0.01, 0.0], kind="period-doubling")
+    pf = read_plane(path)
+    bare = plane_figure(pf).axes
+    fig = plane_figure(pf, curves=plane_curves(pf, [a, b]))
+    labels, tle, back = fig.axes[0], fig.axes[1], fig.axes[2 + 1]  # the TLE map's colour bar comes after it
+    for ax in (labels, tle):
+        lines = _curve_lines(ax)
+        assert len(lines) == 2
+        np.testing.assert_array_equal(lines[0], FOLD)
+        np.testing.assert_allclose(lines[1], FOLD + [0.0, 0.01])
+    assert _curve_lines(back) == []
+    assert labels.get_xlim() == bare[0].get_xlim() and labels.get_ylim() == bare[0].get_ylim()
+
+
+def test_plot_plane_with_curves_and_the_refusal_of_other_parameters(plane, tmp_path):
+    from helpers import bevelsweep
+
+    cfg, path = plane
+    a = _hand_curve_file(tmp_path / "a.h5", cfg, "omega", "F", FOLD)
+    done = bevelsweep("plot", path, "--curves", a, "--curves", a, "-o", tmp_path / "figs")
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in sorted((tmp_path / "figs").iterdir())] == ["back.png", "labels.png", "plane.png",
+                                                                        "tle.png"]
+    other = _hand_curve_file(tmp_path / "other.h5", cfg, "omega", "epsilon", FOLD)
+    for args, message in (
+            ((path, "--curves", other), "its curves are in (omega, epsilon), the plane"),
+            ((path, "--curves", other, "--curves", a), "give a curve file of the plane's two parameters"),
+            ((path, "--curves", a, "--row", "0.14"), "--curves goes over the maps of the plane, not with --row"),
+            ((a, "--curves", a), "--curves applies to plane files only, not to a curve file"),
+            ((path, "--curves", tmp_path / "none.h5"), "none.h5: no such file")):
+        bad = bevelsweep("plot", *args, "-o", tmp_path / "bad")
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
+        assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+    assert not (tmp_path / "bad").exists()

@@ -279,20 +279,27 @@ def test_mesh_file(tmp_path):
     assert all(p.read_bytes().startswith(b"%PDF") for p in paths)
 
 
-def test_options_a_kind_does_not_take_are_named_and_ignored(files, tmp_path):
-    """Which options apply is each kind's record (bevelsweep.io.kinds): the others warn, and --row refuses."""
+def _mesh_file(tmp_path):
+    """A small mesh file (8 slices), ``tmp_path/mesh.h5``."""
     from bevelsweep.commands.mesh import run
-    from bevelsweep.plotting.common import Style
 
     cfg = load_config(None, ["gear.slices=8", "gear.quadrature_points=16"])
     mesh = tmp_path / "mesh.h5"
     run(cfg.gear, mu_d=0.05, mu_k=0.05, friction=True, output=mesh, config_toml=cfg.to_toml(), echo=_quiet)
+    return mesh
+
+
+def test_options_a_kind_does_not_take_are_named_and_ignored(files, tmp_path):
+    """Which options apply is each kind's record (bevelsweep.io.kinds): the others warn, and --row refuses."""
+    from bevelsweep.plotting.common import Style
+
+    mesh = _mesh_file(tmp_path)
     warnings = []
     plot_file(mesh, tmp_path / "m", var="dx_n", sweep=files["up"], style=Style(xlim=(0.0, 1.0)),
               warn=warnings.append)
     assert warnings == [f"{mesh}: --sweep applies to branch files only; ignored",
                         f"{mesh}: --var applies to sweep files and plane rows only; ignored for a mesh file",
-                        f"{mesh}: --xlim and --ylim apply to sweep, orbit, branch and plane figures; ignored for a "
+                        f"{mesh}: --xlim and --ylim apply to sweep, orbit, branch, curve and plane figures; ignored for a "
                         "mesh file"]
     with pytest.raises(BevelsweepError, match=r"--row applies to plane files only, not to a sweep file"):
         plot_file(files["up"], tmp_path / "s", row=1.0)
@@ -302,7 +309,7 @@ def test_not_a_bevelsweep_file(tmp_path):
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
     with pytest.raises(BevelsweepError,
-                       match=r"other\.h5 is not a bevelsweep file; plot a sweep, orbit, mesh, branch, plane or basins "
+                       match=r"other\.h5 is not a bevelsweep file; plot a sweep, orbit, mesh, branch, curve, plane or basins "
                              r"file"):
         plot_file(tmp_path / "other.h5", tmp_path)
     (tmp_path / "text.h5").write_text("hello")
@@ -406,3 +413,30 @@ def test_physical_units_need_physical_inputs(up, tmp_path):
         plot_file(up.path, tmp_path, units="physical", warn=pytest.fail)
     runner = CliRunner()
     assert runner.invoke(main, ["plot", str(up.path), "--units", "physical"]).exit_code == 2
+
+
+def test_plot_waterfall_of_a_sweep_and_its_refusals(files, tmp_path):
+    """``plot SWEEP --waterfall [--var dte|F_m]`` writes waterfall_<var>.<fmt> and nothing else; the signal names
+    belong to the waterfall, and a file that is not a sweep refuses it, each in one line with exit status 2."""
+    from bevelsweep.sweeps.run import run_sweep
+
+    from helpers import bevelsweep, tiny
+
+    path = tmp_path / "linear.h5"
+    run_sweep(tiny("sweep.points=3", "sweep.chunks=1", "parameters.F=1.0", "parameters.epsilon=0.05",
+                   "lyapunov.enabled=false"), path=path, jobs=1, progress=False)
+    done = bevelsweep("plot", path, "--waterfall", "-o", tmp_path / "w")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["wrote", str(tmp_path / "w" / "waterfall_dte.png")]
+    done = bevelsweep("plot", path, "--waterfall", "--var", "F_m", "--format", "svg", "-o", tmp_path / "w")
+    assert done.returncode == 0 and done.stdout.split() == ["wrote", str(tmp_path / "w" / "waterfall_F_m.svg")]
+    assert sorted(p.name for p in (tmp_path / "w").iterdir()) == ["waterfall_F_m.svg", "waterfall_dte.png"]
+    mesh = _mesh_file(tmp_path)
+    for args, message in (((path, "--waterfall", "--var", "x_n"), "--var 'x_n': the waterfall draws one of dte, F_m"),
+                          ((path, "--var", "F_m"), "--var F_m: a signal of the waterfall (--waterfall)"),
+                          ((files["up"].with_name("none.h5"), "--waterfall"), "none.h5"),
+                          ((mesh, "--waterfall"), "--waterfall applies to sweep files only, not to a mesh file")):
+        bad = bevelsweep("plot", *args, "-o", tmp_path / "bad")
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
+        assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+    assert not (tmp_path / "bad").exists()

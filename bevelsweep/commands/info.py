@@ -1,4 +1,4 @@
-"""``bevelsweep info``: what a sweep, orbit, mesh, branch, plane or basin file holds.
+"""``bevelsweep info``: what a sweep, orbit, mesh, branch, curve, plane or basin file holds.
 
 :func:`describe` reads a file into plain data (what ``--json`` prints); :func:`info` prints the
 same as lines for people.
@@ -108,6 +108,11 @@ def basins_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict
 def branch_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
     """A branch file: its branches with their special points."""
     return _branch(path)
+
+
+def curve_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
+    """A curve file: its curves, their ranges in both parameters and why each ended."""
+    return _curves(path)
 
 
 def mesh_summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
@@ -231,6 +236,22 @@ def _branch(path):
         d["branches"].append({"name": br.name, "period": int(br.period), "points": int(lam.size),
                               "min": float(lam.min()), "max": float(lam.max()), "stable": int(stable.sum()),
                               "origin": br.origin, "stops": dict(br.stops), "special": special})
+    return d
+
+
+def _curves(path):
+    from ..io.curve import read_curves
+
+    f = read_curves(path)
+    d = {"file": str(f.path), "kind": "curve", "version": f.version, "first": f.first, "second": f.second,
+         "start": f.start, "branch_file": f.branch_file or None, "config": _config(f.config_toml), "curves": []}
+    d["_cfg"], d["config_error"] = f.config, f.config_error or None
+    for c in f.curves:
+        ranges = {name: [float(c.data[name].min()), float(c.data[name].max())] for name in (f.first, f.second)}
+        ends = {e: {"code": c.end_codes[e], "text": c.ends[e], f.first: c.end_points[e][0],
+                    f.second: c.end_points[e][1]} for e in c.ends}
+        d["curves"].append({"name": c.name, "kind": c.kind, "period": c.period, "points": int(c.data[f.first].size),
+                            "surface": c.surface, "origin": c.origin, "range": ranges, "ends": ends})
     return d
 
 
@@ -455,6 +476,23 @@ def branch_lines(d: dict) -> list[str]:
     return lines
 
 
+def curve_lines(d: dict) -> list[str]:
+    """The lines of :func:`curve_summary`."""
+    first, second, n = d["first"], d["second"], len(d["curves"])
+    lines = [f"{d['file']}: bevelsweep curve file (bevelsweep {d['version']}), {n} curve{'s' * (n != 1)} in "
+             f"({first}, {second})"] + ([f"  start: {d['start']}"] if d["start"] else [])
+    if d["_cfg"] is None:
+        lines.append(f"  configuration: does not load with this version ({d['config_error']})")
+    for c in d["curves"]:
+        (a, b), (lo, hi) = c["range"][first], c["range"][second]
+        lines.append(f"  curve {c['name']}: {c['kind']} of period-{c['period']} orbits, {c['points']} points, "
+                     f"{first} {a:.6g} .. {b:.6g}, {second} {lo:.6g} .. {hi:.6g}")
+        for direction, e in c["ends"].items():
+            lines.append(f"    ends ({direction}) at {first} = {e[first]:.10g}, {second} = {e[second]:.10g}: "
+                         f"{e['code']}: {e['text']}")
+    return lines
+
+
 def mesh_lines(d: dict) -> list[str]:
     """The lines of :func:`mesh_summary`."""
     return [f"{d['file']}: bevelsweep mesh file (bevelsweep {d['version']})",
@@ -487,10 +525,11 @@ def public(d: dict) -> dict:
 @click.option("--json", "as_json", is_flag=True,
               help="Print the description as one JSON object on stdout (the configuration included).")
 def command(file, as_json):
-    """What a sweep, orbit, mesh, branch, plane or basin file holds: configuration, points done, labels.
+    """What a sweep, orbit, mesh, branch, curve, plane or basin file holds: configuration, points done, labels.
 
     A sweep: the intervals of each label; an orbit: its label and sections; a mesh file: the contact ratio and
-    the stiffness; a branch file: its branches and special points; a plane: the share of the grid of each label;
+    the stiffness; a branch file: its branches and special points; a curve file: its curves and why each
+    ended; a plane: the share of the grid of each label;
     a basin map: the attractors with their basin fractions.
 
     \b

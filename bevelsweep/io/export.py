@@ -17,10 +17,12 @@ What each kind writes is its record's ``tables`` (:mod:`bevelsweep.io.kinds`), n
   fraction, first start, impacts);
 * a branch file: ``points`` (one row per branch point: branch, its period, the point, the parameter, the
   stability and signature columns, the first section point x_0) and ``special`` (one row per special point);
+* a curve file: ``points`` (one row per curve point: curve, kind, period, point, both parameters, the
+  condition, the label, n, p, q, the critical multiplier) and ``ends`` (one row per curve end: its code and text);
 * a mesh file: ``mesh`` (one row per side and phase: every tabulated quantity, the stiffnesses also in N/m)
   and ``coefficients`` (one row per side, segment and quantity: the Chebyshev coefficients).
 
-With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``, a branch file's ``points``) also
+With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``, a branch or curve file's ``points``) also
 carry columns in physical units, named with their unit (``n_p_rpm``, ``dte_rms_um``, ``F_m_max_N``, ...;
 :func:`physical_columns`).
 
@@ -301,6 +303,67 @@ def _branch_physical(cfg, parameter, values, x0):
             x0[:, i] * b * rate * 1e-3 if name.startswith("d") else x0[:, i] * b)
     columns.update({"length_unit_um": np.full(len(values), b),
                     "natural_frequency_Hz": np.full(len(values), sc.natural_frequency_Hz)})
+    return columns
+
+
+def curve_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, Columns]:
+    """A curve file: ``points`` (one row per curve point) and ``ends`` (one row per curve end).
+
+    ``points``: the curve, its kind and period, the point, both parameters, the defining condition, the
+    n-p-q label (and n, p, q), the critical multiplier (``critical_real``, ``critical_imag``; NaN for a
+    grazing) and the correction's residual; with [physical] inputs also each parameter that is a
+    physical input's, in its physical units (:func:`_curve_physical`).  ``ends``: the curve, the direction,
+    the code (bevelsweep.analysis.curves.ENDS), the text and the end's two parameters.  ``sections`` has no
+    table of its own: a curve point's orbit is in the file.
+    """
+    from .curve import read_curves
+
+    f = read_curves(path)
+    first, second = f.first, f.second
+    points, ends = [], []
+    for c in f.curves:
+        d = c.data
+        n = d[first].size
+        cols = {"curve": np.full(n, int(c.name)), "kind": [c.kind] * n, "period": np.full(n, c.period),
+                "point": np.arange(n), first: d[first], second: d[second], "condition": d["condition"],
+                "label": d["label"], "n": d["n"], "p": d["p"], "q": d["q"],
+                "critical_real": d["critical_real"], "critical_imag": d["critical_imag"], "residual": d["residual"]}
+        cols.update(_curve_physical(f.config, {first: d[first], second: d[second]}))
+        points.append(cols)
+        names = list(c.ends)
+        ends.append({"curve": np.full(len(names), int(c.name)), "direction": names,
+                     "code": [c.end_codes[e] for e in names], "text": [c.ends[e] for e in names],
+                     first: np.array([c.end_points[e][0] for e in names]),
+                     second: np.array([c.end_points[e][1] for e in names])})
+    return {"points": _stacked(points), "ends": _stacked(ends)}
+
+
+def _curve_physical(cfg, values):
+    """With [physical] inputs: each of ``values`` ({[parameters] key: values}) that a physical input sets, in
+    its units (``omega`` as ``n_p_rpm`` and ``f_mesh_Hz``, ``F`` as ``torque_Nm``, ``D`` as ``backlash_um``,
+    ...: the keys of [physical]); {} without physical inputs, and for parameters no physical input sets
+    (those stay dimensionless only)."""
+    import dataclasses
+
+    from ..gear.physical import physical_values, resolve, scales
+
+    if cfg is None or not cfg.physical.given():
+        return {}
+    try:
+        sc, base = scales(cfg), {k.name: getattr(resolve(cfg).parameters, k.name)
+                                 for k in dataclasses.fields(cfg.parameters)}
+    except BevelsweepError:  # e.g. a mesh-cycle table not at hand
+        return {}
+    columns = {}
+    for name, v in values.items():
+        keys = [k for k, sets in PHYSICAL_PARAMETERS.items() if sets == (name,)]
+        if not keys:
+            continue
+        physical = physical_values({**base, name: np.asarray(v, dtype=float)}, sc)
+        if name == "omega":
+            columns.update({"n_p_rpm": physical["speed_rpm"], "f_mesh_Hz": sc.mesh_frequency_Hz(np.asarray(v))})
+            continue
+        columns.update({key: physical[key] for key in keys if not isinstance(physical[key], tuple)})  # triples: no
     return columns
 
 

@@ -46,7 +46,8 @@ class FileKind:
 
     ``plot_options`` are the ``plot`` options that apply to the kind: ``var`` (a state variable or
     output), ``row_var`` (``var`` for the sweep plots of one row), ``units``, ``row``, ``sweep`` (a sweep
-    drawn underneath), ``limits`` (``--xlim``/``--ylim``); the others are ignored with a warning.
+    drawn underneath), ``limits`` (``--xlim``/``--ylim``), ``curves`` (curve files drawn over the maps),
+    ``waterfall`` (the waterfall figure instead of the others); the others are ignored with a warning.
     """
 
     name: str                 # the root attribute ``kind``
@@ -83,15 +84,16 @@ def _kind(name: str, command: str, groups: tuple[str, ...], reader: str, **more:
 
 KINDS: dict[str, FileKind] = {k.name: k for k in (  # in the order messages list them
     _kind("sweep", "run", _LAYOUT_GROUPS, "bevelsweep.io.read:read_sweep",
-          plot_options=frozenset({"var", "units", "limits"}), layout=True, resumes=True,
+          plot_options=frozenset({"var", "units", "limits", "waterfall"}), layout=True, resumes=True,
           unchanged_by=("plane", "basins", "continuation"), image=Ref("bevelsweep.io.grid:write_grid")),
     _kind("orbit", "orbit", (*_LAYOUT_GROUPS, "trajectory"), "bevelsweep.io.read:read_sweep",
           plot_options=frozenset({"units", "limits"}), layout=True),
     _kind("mesh", "mesh -o", ("geometry", "drive", "back", "tables"), "bevelsweep.io.mesh:read_tables"),
     _kind("branch", "continue", ("branches",), "bevelsweep.io.branch:read_branch",
           plot_options=frozenset({"var", "sweep", "limits"})),
+    _kind("curve", "curve", ("curves",), "bevelsweep.io.curve:read_curves", plot_options=frozenset({"limits"})),
     _kind("plane", "run with [plane] parameter", (*_LAYOUT_GROUPS, "plane"), "bevelsweep.io.plane:read_plane",
-          plot_options=frozenset({"row", "row_var", "limits"}), layout=True, resumes=True,
+          plot_options=frozenset({"row", "row_var", "limits", "curves"}), layout=True, resumes=True,
           extension=Extension(Ref("bevelsweep.io.plane:create_plane"), Ref("bevelsweep.io.plane:grid_of"),
                               Ref("bevelsweep.io.plane:fill_plane")),
           unchanged_by=("basins", "continuation"), image=Ref("bevelsweep.io.plane:fill_plane")),

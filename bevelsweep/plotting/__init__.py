@@ -2,14 +2,17 @@
 calls its ``plot_<kind>``.
 
 * sweep files (``bevelsweep run``): :mod:`bevelsweep.plotting.sweep`, the n-p-q strip, the bifurcation
-  diagram, the impact sections and the TLE (paper Figs. 13, 16, 18);
+  diagram, the impact sections and the TLE (paper Figs. 13, 16, 18), or with ``waterfall`` the waterfall of
+  :mod:`bevelsweep.plotting.waterfall`;
 * orbit files (``bevelsweep orbit``): :mod:`bevelsweep.plotting.orbit`, phase portrait with Poincaré
   points, F_m and the pair forces (Figs. 10–12);
 * mesh files (``bevelsweep mesh -o``): :mod:`bevelsweep.plotting.mesh` (Figs. 4, 6–8);
 * branch files (``bevelsweep continue``): :mod:`bevelsweep.plotting.branch`, the branches over the
   brute-force diagram of a sweep, stable solid and unstable dashed, special points by type.
+* curve files (``bevelsweep curve``): :mod:`bevelsweep.plotting.curves`, the curves in their two parameters;
 * plane files (``bevelsweep run`` with ``[plane] parameter``): :mod:`bevelsweep.plotting.plane`, the n-p-q,
-  TLE and back-side-contact maps, and with ``row`` the sweep plots of one outer row;
+  TLE and back-side-contact maps (with ``curves``, the curves of curve files over them), and with ``row`` the
+  sweep plots of one outer row;
 * basin files (``bevelsweep basins``): :mod:`bevelsweep.plotting.basins`, the basin map.
 
 matplotlib is imported by the submodules only, so importing this package costs nothing.
@@ -24,6 +27,7 @@ from typing import Any
 from ..errors import BevelsweepError
 from .common import FORMATS  # the --format choices
 DEFAULT_VAR = "x_n"  # state variable of the bifurcation diagram
+WATERFALL_VARS = ("dte", "F_m")  # the signals of a waterfall (the first the default)
 
 
 def _stderr(message: str) -> None:
@@ -41,6 +45,8 @@ class PlotOptions:
     sweep: Path | None = None
     warn: Callable[[str], Any] = _stderr
     style: Any = None  # a bevelsweep.plotting.common.Style
+    curves: tuple[Path, ...] = ()  # curve files drawn over a plane's maps
+    waterfall: bool = False        # a sweep: the waterfall figure of ``var`` ("dte" or "F_m") instead
 
 
 def default_out_dir(path: str | Path) -> Path:
@@ -59,7 +65,8 @@ def file_kind(path: str | Path) -> str:
 
 def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str = "png", var: str | None = None,
               row: float | None = None, units: str | None = None, warn: Callable[[str], Any] = _stderr,
-              sweep: str | Path | None = None, style: Any = None) -> list[Path]:
+              sweep: str | Path | None = None, style: Any = None, curves: Sequence[str | Path] = (),
+              waterfall: bool = False) -> list[Path]:
     """Write the figures of a bevelsweep file of any kind (its record's ``figures``); returns the paths written.
 
     Parameters
@@ -79,6 +86,10 @@ def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str =
     style : Style, optional, resolution, title and axis limits (:class:`bevelsweep.plotting.common.Style`)
     sweep : path, optional, for a branch file: the sweep drawn underneath (default: the sweep the
         branch started from, when that file is there)
+    curves : paths, optional, for a plane file: curve files (``bevelsweep curve``) drawn over its maps; each
+        must be in the plane's two parameters
+    waterfall : bool, for a sweep file: write the waterfall figure of ``var`` (``dte``, the default, or
+        ``F_m``) instead of the sweep plots
 
     Returns
     -------
@@ -97,7 +108,12 @@ def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str =
     from ..io.kinds import KINDS, names_with
     from ..io.layout import OUTPUT_FIELDS
 
-    if var is not None and var not in STATE_NAMES + OUTPUT_FIELDS:
+    if waterfall and var not in (None, *WATERFALL_VARS):
+        raise BevelsweepError(f"--var {var!r}: the waterfall draws one of {', '.join(WATERFALL_VARS)}")
+    if not waterfall and var in WATERFALL_VARS and var not in STATE_NAMES + OUTPUT_FIELDS:
+        raise BevelsweepError(f"--var {var}: a signal of the waterfall (--waterfall); a sweep's diagrams draw one "
+                              f"of {', '.join(STATE_NAMES + OUTPUT_FIELDS)}")
+    if var is not None and var not in STATE_NAMES + OUTPUT_FIELDS + WATERFALL_VARS:
         raise BevelsweepError(f"--var {var!r}: must be one of {', '.join(STATE_NAMES + OUTPUT_FIELDS)}")
     if units is not None and units not in ("physical", "dimensionless"):
         raise BevelsweepError(f"--units {units!r}: must be physical or dimensionless")
@@ -107,6 +123,14 @@ def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str =
     from .common import DEFAULT_STYLE
 
     style = style or DEFAULT_STYLE
+    if waterfall and "waterfall" not in takes:
+        raise BevelsweepError(f"{path}: --waterfall applies to {names_with('waterfall')} files only, not to "
+                              f"{kind.article} {kind.name} file")
+    if curves and "curves" not in takes:
+        raise BevelsweepError(f"{path}: --curves applies to {names_with('curves')} files only, not to "
+                              f"{kind.article} {kind.name} file")
+    if curves and row is not None:
+        raise BevelsweepError(f"{path}: --curves goes over the maps of the plane, not with --row")
     if sweep is not None and "sweep" not in takes:
         warn(f"{path}: --sweep applies to {names_with('sweep')} files only; ignored")
     if row is not None and "row" not in takes:
@@ -117,9 +141,9 @@ def plot_file(path: str | Path, out_dir: str | Path | None = None, *, fmt: str =
         warn(f"{path}: --var applies to the bifurcation diagram of one row (--row VALUE); ignored")
     if (style.xlim or style.ylim) and "limits" not in takes:
         warn(f"{path}: --xlim and --ylim apply to {names_with('limits')} figures; ignored for a {kind.name} file")
-    options = PlotOptions(fmt=fmt, var=var or DEFAULT_VAR, units=units, row=row,
-                          sweep=Path(sweep) if sweep is not None and "sweep" in takes else None, warn=warn,
-                          style=style)
+    options = PlotOptions(fmt=fmt, var=var or (WATERFALL_VARS[0] if waterfall else DEFAULT_VAR), units=units,
+                          row=row, sweep=Path(sweep) if sweep is not None and "sweep" in takes else None, warn=warn,
+                          style=style, curves=tuple(Path(c) for c in curves), waterfall=waterfall)
     return kind.figures(path, out, options)
 
 
@@ -135,6 +159,10 @@ def plot_sweep(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
     if caption:
         o.warn(f"{path}: {caption} (a run still going, or interrupted: run the same command again to resume); "
                "drawing what is complete")
+    if o.waterfall:
+        from .waterfall import write_waterfall
+
+        return [write_waterfall(f, out, var=o.var, fmt=o.fmt, style=o.style, warn=o.warn)]
     return write_sweep_plots(f, out, fmt=o.fmt, var=o.var, units=o.units, style=o.style)
 
 
@@ -191,7 +219,7 @@ def plot_plane(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
         o.warn(f"{path}: {int(pf.table.done.sum())} of {pf.table.points} points computed (a run still going, or "
                "interrupted: run the same command again to resume); drawing what is complete")
     if o.row is None:
-        return write_plane_plots(pf, out, fmt=o.fmt, style=o.style)
+        return write_plane_plots(pf, out, fmt=o.fmt, style=o.style, curves=plane_curves(pf, o.curves))
     from ..io.plane import read_plane_row
     from .sweep import write_sweep_plots
 
@@ -200,6 +228,32 @@ def plot_plane(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
     _, one = read_plane_row(path, value)
     one = dataclasses.replace(one, path=Path(f"{Path(path).name} at {g.outer_parameter} = {value:g}"))
     return write_sweep_plots(one, out / row_folder(g.outer_parameter, value), fmt=o.fmt, var=o.var, style=o.style)
+
+
+def plane_curves(pf: Any, paths: Sequence[Path]) -> list:
+    """The curves of the curve files ``paths``, to draw over the maps of the plane ``pf``; a file whose two
+    parameters are not the plane's two axes is refused, because its curves would be drawn in other units."""
+    from ..io.curve import read_curves
+    from .curves import curves_of
+
+    axes = (pf.grid.inner_parameter, pf.grid.outer_parameter)
+    out = []
+    for path in paths:
+        cf = read_curves(path)
+        if {cf.first, cf.second} != set(axes):
+            raise BevelsweepError(f"{path}: --curves: its curves are in ({cf.first}, {cf.second}), the plane "
+                                  f"{pf.path} in ({axes[0]}, {axes[1]}); give a curve file of the plane's two "
+                                  "parameters")
+        out += curves_of(cf)
+    return out
+
+
+def plot_curve(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
+    """A curve file: its curves in the plane of its two parameters (``curves.<fmt>``)."""
+    from ..io.curve import read_curves
+    from .curves import write_curve_plots
+
+    return write_curve_plots(read_curves(path), out, fmt=o.fmt, style=o.style)
 
 
 ROW_MATCH = 5e-6  # a --row value matches a grid value to this relative precision (six printed digits)

@@ -9,7 +9,9 @@ each end that is a degenerate point (not the box, not the point limit) gets a ma
 
 import numpy as np
 
-from .common import axes_or_current, parameter_label
+from matplotlib.figure import Figure
+
+from .common import DEFAULT_STYLE, axes_or_current, output_dir, parameter_label, save
 
 STYLES = {  # kind -> (colour, line style, legend text)
     "fold": ("black", "-", "fold (μ = +1)"),
@@ -74,4 +76,26 @@ def plot_curves(curves, ax=None, *, x=None, legend=True):
     return lines
 
 
-__all__ = ["STYLES", "curves_of", "plot_curves"]
+def curve_figure(curve_file, *, style=DEFAULT_STYLE):
+    """The curves of a curve file in the plane of its two parameters (first horizontal); ``style.xlim`` and
+    ``style.ylim`` limit the first and second parameter."""
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.subplots()
+    plot_curves(curves_of(curve_file), ax, x=curve_file.first)
+    ax.grid(True, lw=0.4, alpha=0.5)
+    if style.xlim:
+        ax.set_xlim(*style.xlim)
+    if style.ylim:
+        ax.set_ylim(*style.ylim)
+    if style.title:
+        n = len(curve_file.curves)
+        ax.set_title(f"{curve_file.path.name}: {n} curve{'s' * (n != 1)} of special points", fontsize=10)
+    return fig
+
+
+def write_curve_plots(curve_file, out_dir, *, fmt="png", style=DEFAULT_STYLE):
+    """Write ``curves.<fmt>`` (:func:`curve_figure`) into ``out_dir``; returns [its path]."""
+    return [save(curve_figure(curve_file, style=style), output_dir(out_dir, fmt) / f"curves.{fmt}", style)]
+
+
+__all__ = ["STYLES", "curves_of", "plot_curves", "curve_figure", "write_curve_plots"]

@@ -206,10 +206,22 @@ def _finish(fig, axes, pf, style, fontsize):
                      color="tab:red")
 
 
-def plane_figure(pf, *, style=DEFAULT_STYLE):
+def _curves_over(ax, pf, curves, legend=True):
+    """The ``curves`` (:func:`bevelsweep.plotting.curves.curves_of` entries) over one map, in its axes."""
+    if curves:
+        from .curves import plot_curves
+
+        xlim, ylim = ax.get_xlim(), ax.get_ylim()  # the map's extent: curves beyond the grid are cut, not shown
+        plot_curves(curves, ax, x=pf.grid.inner_parameter, legend=legend)
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*ylim)
+
+
+def plane_figure(pf, *, style=DEFAULT_STYLE, curves=()):
     """The combined figure: n-p-q, TLE and back-side maps, one row of panels per sweep direction.
 
     ``style`` (:class:`~bevelsweep.plotting.common.Style`): xlim is the inner (swept) axis, ylim the outer.
+    ``curves`` (curves of curve files in the plane's two parameters) are drawn over the n-p-q and TLE maps.
     """
     dirs = pf.grid.directions.size
     fig = Figure(figsize=(16.0, 4.6 * dirs), layout="constrained")
@@ -219,30 +231,36 @@ def plane_figure(pf, *, style=DEFAULT_STYLE):
         plot_label_map(pf, direction=d, ax=axes[d, 0], cats=cats)
         plot_tle_map(pf, direction=d, ax=axes[d, 1])
         plot_back_map(pf, direction=d, ax=axes[d, 2])
+        _curves_over(axes[d, 0], pf, curves)
+        _curves_over(axes[d, 1], pf, curves, legend=False)
     _finish(fig, axes, pf, style, 11)
     return fig
 
 
 PANELS = {"labels": plot_label_map, "tle": plot_tle_map, "back": plot_back_map}  # file stem: drawing function
+CURVE_PANELS = ("labels", "tle")  # the maps curves are drawn over (the n-p-q and exponent maps)
 
 
-def panel_figure(pf, panel, *, style=DEFAULT_STYLE):
-    """One map on its own (every direction)."""
+def panel_figure(pf, panel, *, style=DEFAULT_STYLE, curves=()):
+    """One map on its own (every direction), the n-p-q and TLE maps with ``curves`` over them."""
     dirs = pf.grid.directions.size
     fig = Figure(figsize=(7.5 if panel == "labels" else 6.0, 4.6 * dirs), layout="constrained")
     axes = fig.subplots(dirs, 1, squeeze=False)[:, 0]
     for d, ax in enumerate(axes):
         PANELS[panel](pf, direction=d, ax=ax)
+        if panel in CURVE_PANELS:
+            _curves_over(ax, pf, curves)
     _finish(fig, axes, pf, style, 10)
     return fig
 
 
-def write_plane_plots(pf, out_dir, *, fmt="png", style=DEFAULT_STYLE):
-    """Write ``plane.<fmt>`` (the three maps) and each map on its own (labels, tle, back) into ``out_dir``."""
+def write_plane_plots(pf, out_dir, *, fmt="png", style=DEFAULT_STYLE, curves=()):
+    """Write ``plane.<fmt>`` (the three maps) and each map on its own (labels, tle, back) into ``out_dir``;
+    ``curves`` are drawn over the n-p-q and TLE maps."""
     out = output_dir(out_dir, fmt)
-    paths = [save(plane_figure(pf, style=style), out / f"plane.{fmt}", style)]
+    paths = [save(plane_figure(pf, style=style, curves=curves), out / f"plane.{fmt}", style)]
     for panel in PANELS:
-        paths.append(save(panel_figure(pf, panel, style=style), out / f"{panel}.{fmt}", style))
+        paths.append(save(panel_figure(pf, panel, style=style, curves=curves), out / f"{panel}.{fmt}", style))
     return paths
 
 
