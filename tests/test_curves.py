@@ -430,3 +430,16 @@ def test_plot_plane_with_curves_and_the_refusal_of_other_parameters(plane, tmp_p
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
         assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_docs_hdf5_documents_every_dataset_of_a_curve_file(plane, tmp_path):
+    import re
+
+    from test_hdf5_doc import DOC, datasets, documented
+
+    path = _hand_curve_file(tmp_path / "fold.h5", plane[0], "omega", "F", FOLD)
+    tables = documented(DOC.read_text(encoding="utf-8"), {"c": ["0"], "first": ["omega"], "second": ["F"]})
+    patterns = [re.compile(p + r"\Z") for p in tables["Curve files"]]
+    found = datasets(path)
+    assert len(found) > 10
+    assert [d for d in found if not any(p.match(d) for p in patterns)] == []
