@@ -51,7 +51,12 @@ def files(tmp_path_factory):
             "integration.transient_mode=fixed", "initial.x_n=0.62", "initial.dx_n=0.095"]
     done = _invoke("continue", *[a for s in sets for a in ("--set", s)], "-o", tmp / "branch.h5")
     assert done.exit_code == 0, done.output
-    return {name: tmp / f"{name}.h5" for name in ("both", "rpm", "plane", "basins", "orbit", "mesh", "branch")}
+    done = _invoke("curve", "--from", tmp / "branch.h5", "--kind", "fold", "--near", 0.8, "-o", tmp / "curve.h5",
+                   *[a for s in ("curve.parameter=F", "curve.min=0.05", "curve.max=0.2", "curve.max_points=3")
+                     for a in ("--set", s)])
+    assert done.exit_code == 0, done.output
+    return {name: tmp / f"{name}.h5" for name in ("both", "rpm", "plane", "basins", "orbit", "mesh", "branch",
+                                                  "curve")}
 
 
 def _export(path, out, *more):
@@ -88,7 +93,7 @@ def _check_sweep_layout(t, h, coordinates):
 
 
 @pytest.mark.parametrize("fmt", ["csv", "parquet"])
-@pytest.mark.parametrize("kind", ["both", "rpm", "plane", "basins", "orbit", "mesh", "branch"])
+@pytest.mark.parametrize("kind", ["both", "rpm", "plane", "basins", "orbit", "mesh", "branch", "curve"])
 def test_every_kind_exports_tables_pandas_reads_with_the_file_s_values(files, tmp_path, kind, fmt):
     path = files[kind]
     t = _read(_export(path, tmp_path, "--format", fmt), fmt)
@@ -133,6 +138,18 @@ def test_every_kind_exports_tables_pandas_reads_with_the_file_s_values(files, tm
             special = t["special"][t["special"]["branch"] == 0]
             np.testing.assert_array_equal(special["omega"].to_numpy(), groups[0]["special/omega"][()])
             assert list(special["kind"]) == list(groups[0]["special/kind"].asstr()[()])
+        elif kind == "curve":
+            assert set(t) == {"points", "ends"}
+            g = h["curves/0"]
+            points, ends = t["points"], t["ends"]
+            assert len(points) == g["omega"].shape[0] > 1 and set(points["curve"]) == {0}
+            for name in ("omega", "F", "condition", "critical_real", "critical_imag", "n", "p", "q"):
+                np.testing.assert_array_equal(points[name].to_numpy(), g[name][()])
+            assert list(points["label"]) == list(g["label"].asstr()[()]) and set(points["kind"]) == {"fold"}
+            np.testing.assert_allclose(points["critical_real"], 1.0, atol=1e-7)  # a fold: mu = +1 on the curve
+            assert len(ends) == 2 and list(ends["code"]) == [g.attrs[f"end_code_{d}"] for d in ends["direction"]]
+            np.testing.assert_array_equal(ends[["omega", "F"]].to_numpy(),
+                                          [g.attrs[f"end_point_{d}"] for d in ends["direction"]])
         else:
             assert set(t) == {"mesh", "coefficients"}
             phase = h["drive/phase"][()]
