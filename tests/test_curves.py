@@ -443,3 +443,24 @@ def test_docs_hdf5_documents_every_dataset_of_a_curve_file(plane, tmp_path):
     found = datasets(path)
     assert len(found) > 10
     assert [d for d in found if not any(p.match(d) for p in patterns)] == []
+
+
+def test_curves_go_over_a_plane_in_rpm_at_the_speeds_their_omega_means(tmp_path):
+    """A plane over the pinion speed: a curve in (omega, F) is drawn at the speeds whose mesh frequency its omega
+    is (9000 and 12000 rpm converted to omega and back), F unchanged."""
+    from bevelsweep.gear.physical import dimensionless_values, scales
+    from bevelsweep.io.plane import read_plane
+    from bevelsweep.plotting import plane_curves
+    from bevelsweep.plotting.plane import plane_figure
+    from bevelsweep.sweeps.run import run_sweep
+
+    from helpers import tiny
+
+    cfg = tiny("sweep.parameter=physical.speed_rpm", "sweep.start=8000", "sweep.stop=16000", "sweep.points=3",
+               "sweep.chunks=1", "physical.backlash_um=80", "plane.parameter=F", "plane.values=[0.1, 0.2]")
+    run_sweep(cfg, path=tmp_path / "rpm.h5", jobs=1, progress=False)
+    omega = [dimensionless_values({"speed_rpm": n}, scales(cfg))["omega"] for n in (9000.0, 12000.0)]
+    path = _hand_curve_file(tmp_path / "c.h5", cfg, "omega", "F", np.column_stack([omega, [0.12, 0.18]]))
+    pf = read_plane(tmp_path / "rpm.h5")
+    (line,) = _curve_lines(plane_figure(pf, curves=plane_curves(pf, [path])).axes[0])
+    np.testing.assert_allclose(line, [[9000.0, 0.12], [12000.0, 0.18]], rtol=1e-12)

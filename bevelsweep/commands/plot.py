@@ -88,7 +88,8 @@ def plot(path: str | Path, *, out_dir: str | Path | None = None, fmt: str = "png
 @click.option("--curves", "curves", multiple=True, type=click.Path(dir_okay=False, path_type=Path),
               metavar="CURVE",
               help="A plane: draw the curves of this curve file (bevelsweep curve) over its n-p-q and exponent "
-                   "maps; the file's two parameters must be the plane's. Repeat for more files.")
+                   "maps; the file's two parameters must be the plane's (omega over a physical.speed_rpm axis is drawn "
+                   "in rpm). Repeat for more files.")
 @click.option("--waterfall", is_flag=True,
               help="A sweep: write the waterfall (Campbell) figure waterfall_<var>.png, the amplitude spectrum of "
                    "x_n (--var dte) or F_m (--var F_m) at every point, instead of the sweep plots.")

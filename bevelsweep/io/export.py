@@ -343,28 +343,37 @@ def _curve_physical(cfg, values):
     its units (``omega`` as ``n_p_rpm`` and ``f_mesh_Hz``, ``F`` as ``torque_Nm``, ``D`` as ``backlash_um``,
     ...: the keys of [physical]); {} without physical inputs, and for parameters no physical input sets
     (those stay dimensionless only)."""
+    if cfg is None or not cfg.physical.given():
+        return {}
+    columns = {}
+    for name, v in values.items():
+        try:
+            physical = physical_of(cfg, name, v)
+        except BevelsweepError:  # e.g. a mesh-cycle table not at hand
+            return {}
+        if name == "omega" and physical:
+            from ..gear.physical import scales
+
+            columns.update({"n_p_rpm": physical["speed_rpm"], "f_mesh_Hz": scales(cfg).mesh_frequency_Hz(np.asarray(v))})
+            continue
+        columns.update(physical)
+    return columns
+
+
+def physical_of(cfg: Any, name: str, values: Any) -> dict[str, Any]:
+    """{[physical] key: values} of the [parameters] key ``name`` at ``values``, in the units of ``cfg``'s
+    physical inputs (the other parameters at those ``cfg`` resolves to); {} when no scalar physical input
+    sets ``name``.  Raises BevelsweepError when the scales cannot be computed (a mesh-cycle table not at hand)."""
     import dataclasses
 
     from ..gear.physical import physical_values, resolve, scales
 
-    if cfg is None or not cfg.physical.given():
+    keys = [k for k, sets in PHYSICAL_PARAMETERS.items() if sets == (name,)]
+    if not keys:
         return {}
-    try:
-        sc, base = scales(cfg), {k.name: getattr(resolve(cfg).parameters, k.name)
-                                 for k in dataclasses.fields(cfg.parameters)}
-    except BevelsweepError:  # e.g. a mesh-cycle table not at hand
-        return {}
-    columns = {}
-    for name, v in values.items():
-        keys = [k for k, sets in PHYSICAL_PARAMETERS.items() if sets == (name,)]
-        if not keys:
-            continue
-        physical = physical_values({**base, name: np.asarray(v, dtype=float)}, sc)
-        if name == "omega":
-            columns.update({"n_p_rpm": physical["speed_rpm"], "f_mesh_Hz": sc.mesh_frequency_Hz(np.asarray(v))})
-            continue
-        columns.update({key: physical[key] for key in keys if not isinstance(physical[key], tuple)})  # triples: no
-    return columns
+    base = {k.name: getattr(resolve(cfg).parameters, k.name) for k in dataclasses.fields(cfg.parameters)}
+    physical = physical_values({**base, name: np.asarray(values, dtype=float)}, scales(cfg))
+    return {key: physical[key] for key in keys if not isinstance(physical[key], tuple)}  # triples: none
 
 
 def _stacked(tables):
@@ -482,5 +491,5 @@ def export(path: str | os.PathLike, out_dir: str | os.PathLike | None = None, *,
     return [write_table(tables[name], target, fmt) for name, target in targets.items()]
 
 
-__all__ = ["export", "point_table", "section_table", "output_table", "physical_columns", "trajectory_table",
+__all__ = ["export", "physical_of", "point_table", "section_table", "output_table", "physical_columns", "trajectory_table",
            "write_table", "EXPORT_FORMATS", "DATA_HINT"]

@@ -232,20 +232,46 @@ def plot_plane(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
 
 def plane_curves(pf: Any, paths: Sequence[Path]) -> list:
     """The curves of the curve files ``paths``, to draw over the maps of the plane ``pf``; a file whose two
-    parameters are not the plane's two axes is refused, because its curves would be drawn in other units."""
+    parameters are not the plane's two axes is refused, because its curves would be drawn in other units.  A
+    plane over a physical input (``physical.speed_rpm``) takes the curves of the key it sets (``omega``),
+    converted to its units with the plane's scales."""
+    from ..config import dimensionless_axis
     from ..io.curve import read_curves
     from .curves import curves_of
 
     axes = (pf.grid.inner_parameter, pf.grid.outer_parameter)
+    plain = {dimensionless_axis(a): a for a in axes}  # a physical axis (physical.speed_rpm) and the key it sets
     out = []
     for path in paths:
         cf = read_curves(path)
-        if {cf.first, cf.second} != set(axes):
+        if {cf.first, cf.second} != set(plain):
             raise BevelsweepError(f"{path}: --curves: its curves are in ({cf.first}, {cf.second}), the plane "
-                                  f"{pf.path} in ({axes[0]}, {axes[1]}); give a curve file of the plane's two "
+                                  f"{pf.path} in ({', '.join(axes)}); give a curve file of the plane's two "
                                   "parameters")
-        out += curves_of(cf)
+        out += [_on_axes(c, plain, pf.table.config) for c in curves_of(cf)]
     return out
+
+
+def _on_axes(c: Any, plain: dict, cfg: Any) -> Any:
+    """The curve ``c`` in the plane's axes: a parameter the plane has as a physical input (physical.speed_rpm)
+    converted to it with the plane's scales, its points and its ends alike."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from ..io.export import physical_of
+
+    first, second = plain[c.first], plain[c.second]
+
+    def on(name, axis, values):
+        values = np.asarray(values, dtype=float)
+        return values if axis == name else physical_of(cfg, name, values)[axis.split(".", 1)[1]]
+
+    v = c.values()
+    v = np.column_stack([on(c.first, first, v[:, 0]), on(c.second, second, v[:, 1])])
+    ends = {d: SimpleNamespace(code=e.code, p1=float(on(c.first, first, e.p1)), p2=float(on(c.second, second, e.p2)))
+            for d, e in c.ends.items()}
+    return SimpleNamespace(kind=c.kind, first=first, second=second, ends=ends, values=lambda: v)
 
 
 def plot_curve(path: str | Path, out: Path, o: PlotOptions) -> list[Path]:
