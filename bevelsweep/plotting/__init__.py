@@ -248,6 +248,9 @@ def plane_curves(pf: Any, paths: Sequence[Path]) -> list:
             raise BevelsweepError(f"{path}: --curves: its curves are in ({cf.first}, {cf.second}), the plane "
                                   f"{pf.path} in ({', '.join(axes)}); give a curve file of the plane's two "
                                   "parameters")
+        if pf.table.config is None and any(k != a for k, a in plain.items()):
+            raise BevelsweepError(f"{pf.path}: its configuration does not load with this version, so the curves "
+                                  f"of {path} cannot be converted to its axes ({', '.join(axes)})")
         out += [_on_axes(c, plain, pf.table.config) for c in curves_of(cf)]
     return out
 
