@@ -17,10 +17,12 @@ What each kind writes is its record's ``tables`` (:mod:`bevelsweep.io.kinds`), n
   fraction, first start, impacts);
 * a branch file: ``points`` (one row per branch point: branch, its period, the point, the parameter, the
   stability and signature columns, the first section point x_0) and ``special`` (one row per special point);
+* a curve file: ``points`` (one row per curve point: curve, kind, period, point, both parameters, the
+  condition, the label, n, p, q, the critical multiplier) and ``ends`` (one row per curve end: its code and text);
 * a mesh file: ``mesh`` (one row per side and phase: every tabulated quantity, the stiffnesses also in N/m)
   and ``coefficients`` (one row per side, segment and quantity: the Chebyshev coefficients).
 
-With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``, a branch file's ``points``) also
+With ``[physical]`` inputs the ``outputs`` (and an orbit's ``trajectory``, a branch or curve file's ``points``) also
 carry columns in physical units, named with their unit (``n_p_rpm``, ``dte_rms_um``, ``F_m_max_N``, ...;
 :func:`physical_columns`).
 
@@ -304,6 +306,76 @@ def _branch_physical(cfg, parameter, values, x0):
     return columns
 
 
+def curve_tables(path: str | os.PathLike, sections: bool = True) -> dict[str, Columns]:
+    """A curve file: ``points`` (one row per curve point) and ``ends`` (one row per curve end).
+
+    ``points``: the curve, its kind and period, the point, both parameters, the defining condition, the
+    n-p-q label (and n, p, q), the critical multiplier (``critical_real``, ``critical_imag``; NaN for a
+    grazing) and the correction's residual; with [physical] inputs also each parameter that is a
+    physical input's, in its physical units (:func:`_curve_physical`).  ``ends``: the curve, the direction,
+    the code (bevelsweep.analysis.curves.ENDS), the text and the end's two parameters.  ``sections`` has no
+    table of its own: a curve point's orbit is in the file.
+    """
+    from .curve import read_curves
+
+    f = read_curves(path)
+    first, second = f.first, f.second
+    points, ends = [], []
+    for c in f.curves:
+        d = c.data
+        n = d[first].size
+        cols = {"curve": np.full(n, int(c.name)), "kind": [c.kind] * n, "period": np.full(n, c.period),
+                "point": np.arange(n), first: d[first], second: d[second], "condition": d["condition"],
+                "label": d["label"], "n": d["n"], "p": d["p"], "q": d["q"],
+                "critical_real": d["critical_real"], "critical_imag": d["critical_imag"], "residual": d["residual"]}
+        cols.update(_curve_physical(f.config, {first: d[first], second: d[second]}))
+        points.append(cols)
+        names = list(c.ends)
+        ends.append({"curve": np.full(len(names), int(c.name)), "direction": names,
+                     "code": [c.end_codes[e] for e in names], "text": [c.ends[e] for e in names],
+                     first: np.array([c.end_points[e][0] for e in names]),
+                     second: np.array([c.end_points[e][1] for e in names])})
+    return {"points": _stacked(points), "ends": _stacked(ends)}
+
+
+def _curve_physical(cfg, values):
+    """With [physical] inputs: each of ``values`` ({[parameters] key: values}) that a physical input sets, in
+    its units (``omega`` as ``n_p_rpm`` and ``f_mesh_Hz``, ``F`` as ``torque_Nm``, ``D`` as ``backlash_um``,
+    ...: the keys of [physical]); {} without physical inputs, and for parameters no physical input sets
+    (those stay dimensionless only)."""
+    if cfg is None or not cfg.physical.given():
+        return {}
+    columns = {}
+    for name, v in values.items():
+        try:
+            physical = physical_of(cfg, name, v)
+        except BevelsweepError:  # e.g. a mesh-cycle table not at hand
+            return {}
+        if name == "omega" and physical:
+            from ..gear.physical import scales
+
+            columns.update({"n_p_rpm": physical["speed_rpm"], "f_mesh_Hz": scales(cfg).mesh_frequency_Hz(np.asarray(v))})
+            continue
+        columns.update(physical)
+    return columns
+
+
+def physical_of(cfg: Any, name: str, values: Any) -> dict[str, Any]:
+    """{[physical] key: values} of the [parameters] key ``name`` at ``values``, in the units of ``cfg``'s
+    physical inputs (the other parameters at those ``cfg`` resolves to); {} when no scalar physical input
+    sets ``name``.  Raises BevelsweepError when the scales cannot be computed (a mesh-cycle table not at hand)."""
+    import dataclasses
+
+    from ..gear.physical import physical_values, resolve, scales
+
+    keys = [k for k, sets in PHYSICAL_PARAMETERS.items() if sets == (name,)]
+    if not keys:
+        return {}
+    base = {k.name: getattr(resolve(cfg).parameters, k.name) for k in dataclasses.fields(cfg.parameters)}
+    physical = physical_values({**base, name: np.asarray(values, dtype=float)}, scales(cfg))
+    return {key: physical[key] for key in keys if not isinstance(physical[key], tuple)}  # triples: none
+
+
 def _stacked(tables):
     """One table of the rows of ``tables`` (of the same columns), one after the other."""
     if not tables:
@@ -422,5 +494,5 @@ def export(path: str | os.PathLike, out_dir: str | os.PathLike | None = None, *,
     return [write_table(tables[name], target, fmt) for name, target in targets.items()]
 
 
-__all__ = ["export", "point_table", "section_table", "output_table", "physical_columns", "trajectory_table",
+__all__ = ["export", "physical_of", "point_table", "section_table", "output_table", "physical_columns", "trajectory_table",
            "write_table", "EXPORT_FORMATS", "DATA_HINT"]
