@@ -309,3 +309,13 @@ def test_the_orbit_summary_gives_the_exponent_with_its_uncertainty():
                       "--set", "integration.record_periods=100")
     first = text.stdout.splitlines()[0]
     assert first.endswith(f"TLE {tle_text(point['tle'], point['tle_error'])}"), (first, point)
+
+
+@pytest.mark.parametrize("option, values", [("--xlim", ("nan", "nan")), ("--xlim", ("-inf", "inf")),
+                                            ("--ylim", ("nan", "1")), ("--xlim", ("1", "1"))])
+def test_axis_limits_are_two_finite_numbers_low_below_high(tmp_path, option, values):
+    """NaN or infinite limits reached matplotlib as a traceback, and equal limits as a warning: one line, exit 2,
+    before any file is read."""
+    out = bevelsweep("plot", tmp_path / "absent.h5", "-o", tmp_path / "p", option, *values)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert "must be two finite numbers, LOW < HIGH" in out.stderr and not (tmp_path / "p").exists()

@@ -22,6 +22,7 @@ from typing import Any
 import click
 
 from ..config import STATE_NAMES
+from ..errors import BevelsweepError
 
 OUTPUT_FIELDS = ("load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean", "drive_fraction", "free_fraction",
                  "back_fraction", "impacts_per_period")  # = bevelsweep.io.layout.OUTPUT_FIELDS (tested): no h5py here
@@ -130,6 +131,18 @@ def command(file, out_dir, fmt, var, units, sweep, row, curves, waterfall, dpi, 
     """
     from ..plotting.common import Style
 
+    for name, lim in (("--xlim", xlim), ("--ylim", ylim)):
+        check_limits(name, lim)
     style = Style(dpi=dpi, title=title, xlim=tuple(xlim) if xlim else None, ylim=tuple(ylim) if ylim else None)
     plot(file, out_dir=out_dir, fmt=fmt, var=var, units=units, sweep=sweep, row=row, echo=click.echo, warn=echo_err,
          style=style, curves=curves, waterfall=waterfall)
+
+
+def check_limits(name, lim):
+    """Refuse axis limits that are not two finite numbers, low < high (matplotlib raised on NaN and Inf, and
+    warned on equal limits)."""
+    import math
+
+    if lim and not (all(math.isfinite(v) for v in lim) and lim[0] < lim[1]):
+        raise BevelsweepError(f"{name} {lim[0]:g} {lim[1]:g}: must be two finite numbers, LOW < HIGH")
+
