@@ -8,6 +8,7 @@ Example::
 
 import importlib.util
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
@@ -68,7 +69,7 @@ def point_data(result, cfg):
             "wall_time_s": result.wall_time}
 
 
-def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_json=False):
+def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_json=False, start=None):
     """Simulate the point of ``cfg`` with its dense trajectory; print a summary, write the file, plot.
 
     Parameters
@@ -111,15 +112,21 @@ def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_js
         output, overwrite=overwrite, protect=(config_file(cfg),), room=(samples * SAMPLE_MEMORY, samples * SAMPLE_FILE,
                                                                          what))
     with owned:  # checked and locked before the point is computed
-        return _orbit(cfg, output, plot_dir, overwrite, echo, as_json)
+        return _orbit(cfg, output, plot_dir, overwrite, echo, as_json, start)
 
 
-def _orbit(cfg, output, plot_dir, overwrite, echo, as_json):
+def _orbit(cfg, output, plot_dir, overwrite, echo, as_json, start=None):
     from ..io.orbit import write_orbit
     from ..analysis.point import mesh_tables, simulate_point
     from .options import echo_err, echo_json
 
-    result = simulate_point(cfg, trajectory=True)
+    if start is None:
+        result = simulate_point(cfg, trajectory=True)
+    else:  # the point of a sweep: its start state, transient and record as the sweep ran it
+        result = simulate_point(cfg, start.state, transient=start.transient, record=start.record, trajectory=True,
+                                t0_period=0)
+        if not as_json:
+            echo(f"from {start.text}")
     if not as_json:
         for line in summary_lines(result, cfg):
             echo(line)
@@ -144,6 +151,77 @@ def _orbit(cfg, output, plot_dir, overwrite, echo, as_json):
     return result
 
 
+@dataclass(frozen=True)
+class SweepStart:
+    """How a sweep ran one of its points: the state it started from (None: ``[initial]``), its transient and
+    record (None: the defaults of the mode), and a description for people."""
+
+    state: object
+    transient: object
+    record: object
+    text: str
+
+
+def sweep_point(path, overrides=(), *, at=None, row=None):
+    """(config, SweepStart) of a row of the sweep file ``path``: the row ``row``, or the one whose value is ``at``.
+
+    The config is the sweep's own with the row's value (``overrides`` after it); the start state is the final
+    state of the row the sweep continued from, which is its last stroboscopic point (where that row ran).
+
+    Raises
+    ------
+    BevelsweepError
+        For a file that is not a complete sweep file, a value not on its grid, or a row not computed.
+    """
+    import numpy as np
+
+    from ..analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
+    from ..config import loads_config
+    from ..errors import BevelsweepError
+    from ..io.files import known_kind
+    from ..io.read import read_sweep
+    from ..status import Status
+
+    if known_kind(path, "orbit --from reads") != "sweep":
+        raise BevelsweepError(f"{path}: orbit --from takes a sweep file (bevelsweep run)")
+    f = read_sweep(path, what="sweep")
+    if (at is None) == (row is None):
+        raise BevelsweepError("--from needs one of --at VALUE and --row INDEX")
+    if row is None:
+        if not math.isfinite(at):
+            raise BevelsweepError(f"--at {at:g}: must be a value of {f.parameter} on the grid of {path}")
+        near = np.argsort(np.abs(f.value - at))
+        if not abs(f.value[near[0]] - at) <= 5e-6 * max(abs(at), float(np.max(np.abs(f.value))), 1e-300):
+            values = " and ".join(f"{f.value[i]:.6g}" for i in sorted(near[:2]))
+            raise BevelsweepError(f"--at {at:g}: no point of {path} at {f.parameter} = {at:g}; the nearest are "
+                                  f"{f.parameter} = {values}")
+        row = int(near[0])  # the first in run order with that value
+        same = np.flatnonzero(f.value == f.value[row])
+        row = int(same[0])
+    if not 0 <= row < f.points or not f.done[row]:
+        raise BevelsweepError(f"{path}: row {row} is not a computed point (0 .. {f.points - 1})")
+    cfg = loads_config(f.config_toml, list(overrides), source=str(path)).replace_parameter(f.parameter,
+                                                                                         float(f.value[row]))
+    code = int(f.start[row])
+    state = None
+    if code in (START_PREDECESSOR, START_RESTART):  # the last row before it, in run order, that ran without failure
+        good = [r for r in range(row) if f.done[r] and f.status[r] == Status.OK]
+        if not good:
+            raise BevelsweepError(f"{path}: row {row} continued from a row the file does not hold")
+        strobe, _ = f.sections["time"].of(good[-1])
+        state = np.array(strobe[-1], dtype=float)
+    elif code != START_INITIAL:
+        raise BevelsweepError(f"{path}: row {row} did not start from [initial] or a predecessor")
+    it, sw = cfg.integration, cfg.sweep
+    if it.transient_mode == "converged":
+        transient, record = None, it.unsettled_record_periods
+    else:
+        transient = sw.chunk_transient_periods if state is None and sw.continuation else it.transient_periods
+        record = it.record_periods
+    text = f"row {row} of {path} ({f.parameter} = {f.value[row]:g}, {f.label[row]} in the sweep)"
+    return cfg, SweepStart(state, transient, record, text)
+
+
 @click.command("orbit")
 @config_options
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
@@ -153,14 +231,30 @@ def _orbit(cfg, output, plot_dir, overwrite, echo, as_json):
               help="Write PNG figures of the orbit into DIR (and the orbit file, as DIR/orbit.h5 without -o).")
 @click.option("--overwrite", is_flag=True, help="Replace an existing bevelsweep file at the output (never another "
                                                  "file).")
+@click.option("--from", "source", type=click.Path(dir_okay=False, path_type=Path), metavar="SWEEP",
+              help="Re-run a point of this sweep file from the state it started from there (with --at or --row).")
+@click.option("--at", type=float, metavar="VALUE", help="With --from: the point at this value of the swept parameter.")
+@click.option("--row", type=int, metavar="INDEX", help="With --from: this row of the sweep file.")
 @json_option("the results of the point (label, multipliers, TLE, impacts, the files written)")
-def command(config, overrides, output, plot_dir, overwrite, as_json):
+def command(config, overrides, output, plot_dir, overwrite, source, at, row, as_json):
     """One operating point: trajectory, Poincaré sections, n-p-q label and TLE (paper §4).
 
     \b
     Example:
       bevelsweep orbit configs/case_drive.toml -o drive.h5 --plot figures/
       bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
+      bevelsweep orbit --from omega.h5 --at 2.1 --plot figures/
     """
-    orbit(load(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo,
-          as_json=as_json)
+    from ..errors import BevelsweepError
+
+    if source is None:
+        if at is not None or row is not None:
+            raise BevelsweepError("--at and --row need --from SWEEP")
+        orbit(load(config, overrides), output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo,
+              as_json=as_json)
+        return
+    if config is not None:
+        raise BevelsweepError("--from SWEEP runs the point with the sweep's own configuration: give no CONFIG "
+                              "(--set still applies)")
+    cfg, start = sweep_point(source, overrides, at=at, row=row)
+    orbit(cfg, output=output, plot_dir=plot_dir, overwrite=overwrite, echo=click.echo, as_json=as_json, start=start)
