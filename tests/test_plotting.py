@@ -440,3 +440,16 @@ def test_plot_waterfall_of_a_sweep_and_its_refusals(files, tmp_path):
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
         assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_transition_values_are_written_to_the_grid_s_resolution():
+    """A value is written with the fewest decimals that keep the grid values apart: whole rpm on a 73-rpm grid
+    (it printed 15245.61), three decimals on the 0.0025-step ω grid of Fig. 13."""
+    import numpy as np
+
+    from bevelsweep.plotting import sweep as sp
+
+    assert sp._decimals(np.linspace(5000.0, 20000.0, 206)) == 0
+    assert sp._decimals(np.linspace(0.5, 3.0, 1000)) == 3
+    assert sp._decimals(np.linspace(0.0, 0.5, 101)) == 3
+    assert sp._decimals([0.5, 0.564, 0.628]) == 2

@@ -300,9 +300,10 @@ def _band_text(lab, width_pt):
 
 
 def _decimals(value):
-    """Decimals that keep the grid values of ``value`` apart (at least 2, at most 6)."""
+    """The fewest decimals that keep the grid values of ``value`` apart (at most 6): a value is written to the
+    grid's resolution, whole rpm on a grid of 73 rpm, not hundredths."""
     v = np.unique(np.asarray(value, dtype=float))
-    for d in range(2, 7):
+    for d in range(0, 7):
         if np.unique(np.round(v, d)).size == v.size:
             return d
     return 6
