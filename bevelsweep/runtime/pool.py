@@ -90,14 +90,18 @@ class Loky(InProcess):
         from multiprocessing import resource_tracker
 
         from joblib.externals.loky import get_reusable_executor
+        from joblib.externals.loky.backend import resource_tracker as loky_tracker
 
         self.slots = n
         # loky's semaphores and queues are made whole, or a stop leaves some in /dev/shm; the workers and the threads
         # that start them (at the first submit, which starts them now, while the run prepares) inherit the stops
         # blocked until worker_setup ignores them.  multiprocessing's resource tracker, which loky starts with the
-        # first worker, unblocks them as it starts: it is started first.
+        # first worker, unblocks them as it starts: it is started first.  So is loky's own, which unlinks loky's
+        # semaphores once this process is gone (kill -9 included): started by the first semaphore instead, a kill
+        # while it starts left that semaphore in /dev/shm.
         with deferred():
             resource_tracker.ensure_running()
+            loky_tracker.ensure_running()
             with blocked():
                 self._executor = get_reusable_executor(max_workers=n, timeout=WORKER_IDLE_S,
                                                        initializer=worker_setup, initargs=(os.getpid(),),
