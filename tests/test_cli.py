@@ -319,3 +319,22 @@ def test_axis_limits_are_two_finite_numbers_low_below_high(tmp_path, option, val
     out = bevelsweep("plot", tmp_path / "absent.h5", "-o", tmp_path / "p", option, *values)
     assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
     assert "must be two finite numbers, LOW < HIGH" in out.stderr and not (tmp_path / "p").exists()
+
+
+def test_the_progress_bar_has_a_width_where_the_terminal_reports_none(monkeypatch):
+    """`script` reports a terminal of 0 columns: a bar that follows it is 0 wide; it then takes 80."""
+    import os
+    from types import SimpleNamespace
+
+    from bevelsweep.sweeps import run as sweep_run
+
+    monkeypatch.setattr(os, "get_terminal_size", lambda fd=None: SimpleNamespace(columns=0, lines=0))
+    assert sweep_run.bar_width() == {"ncols": sweep_run.FALLBACK_COLUMNS}
+    monkeypatch.setattr(os, "get_terminal_size", lambda fd=None: SimpleNamespace(columns=120, lines=40))
+    assert sweep_run.bar_width() == {"dynamic_ncols": True}
+
+    def no_terminal(fd=None):
+        raise OSError("not a terminal")
+
+    monkeypatch.setattr(os, "get_terminal_size", no_terminal)
+    assert sweep_run.bar_width() == {"dynamic_ncols": True}

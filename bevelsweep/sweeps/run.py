@@ -28,6 +28,8 @@ from .chains import TABLE_PARAMETERS, repair_chain, run_points, run_starts, sign
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import PIECE_POINTS, Piece, Schedule, point_weights
 
+FALLBACK_COLUMNS = 80  # the progress bar's width in a terminal that reports 0 columns
+
 
 def _piece_task(cfg, values, state, code, tables):
     """What a worker returns for a piece of a chunk: its results, [their ω]."""
@@ -76,6 +78,18 @@ class SweepReport:
         return {"file": str(self.path), "points": self.points, "done": self.done, "complete": self.done == self.points,
                 "chunks": self.chunks, "chunks_run": self.chunks_run, "chunks_skipped": self.chunks_skipped,
                 "motion": dict(self.motion), "failed": dict(self.status)}
+
+
+def bar_width() -> dict:
+    """tqdm's width settings: follow the terminal, or a fixed 80 columns where it reports none (as ``script``
+    does), in which case a bar that follows it would be 0 wide and invisible."""
+    import os
+
+    try:
+        columns = os.get_terminal_size(sys.stderr.fileno()).columns
+    except (OSError, ValueError, AttributeError):  # not a terminal: tqdm's own default
+        return {"dynamic_ncols": True}
+    return {"dynamic_ncols": True} if columns > 0 else {"ncols": FALLBACK_COLUMNS}
 
 
 def _report(path, plan, ran, skipped):
@@ -218,7 +232,7 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
         _note_idle_workers(note, plan, schedule, pool, skipped)
         tables, running, unwritten, lost = _tables(cfg, plan), {}, [], None
         bar = tqdm(total=plan.rows, initial=int((schedule.spec_status >= 0).sum()), unit="pt", desc=path.name,
-                   file=sys.stderr, disable=not progress, dynamic_ncols=True, smoothing=0.1)
+                   file=sys.stderr, disable=not progress, smoothing=0.1, **bar_width())
         with bar, Rebuild(path) as writer:  # the file is rebuilt as its rows become final
             while not schedule.done or unwritten:
                 checkpoint()  # a Ctrl-C or SIGTERM that some code swallowed: it would have left this loop
