@@ -338,3 +338,13 @@ def test_the_progress_bar_has_a_width_where_the_terminal_reports_none(monkeypatc
 
     monkeypatch.setattr(os, "get_terminal_size", no_terminal)
     assert sweep_run.bar_width() == {"dynamic_ncols": True}
+
+
+def test_info_of_an_orbit_gives_the_orbit_s_own_record(tmp_path):
+    """An orbit of 40 recorded periods was listed with the sweep's "12 recorded when settled, 600 when not"."""
+    sets = ["--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=30",
+            "--set", "integration.record_periods=40"]
+    assert bevelsweep("orbit", *sets, "-o", tmp_path / "o.h5").returncode == 0
+    info = bevelsweep("info", tmp_path / "o.h5")
+    assert "  integration: 30 transient, 40 recorded periods, " in info.stdout, info.stdout
+    assert "when settled" not in info.stdout

@@ -18,6 +18,8 @@ from typing import Any
 
 import click
 
+from .options import tle_text
+
 PLANE_LABELS = 10  # labels listed with their share of a plane (the text; --json lists them all)
 
 
@@ -211,6 +213,7 @@ def _orbit(f):
 
     full = read_sweep(f.path)
     point = {"parameter": f.parameter, "value": float(f.value[0]), "label": str(f.label[0]), "tle": float(f.tle[0]),
+             "tle_error": float(f.tle_error[0]),
              "sections": {name: int(s.point.size) for name, s in full.sections.items()}}
     if full.trajectory is not None:
         t = full.trajectory["t"]
@@ -324,9 +327,14 @@ def _config_lines(d):
         lines.append(f"  starts: {axes}, the other state variables at [initial]; same orbit to {b.tolerance:g}, "
                      f"boxes overlapping by {b.box_overlap:g}")
     friction = f"on ({m.friction_signs} signs)" if m.friction else "off"
-    transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
-                 f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} recorded "
-                 f"when settled, {it.unsettled_record_periods} when not)")
+    if kind == "orbit" and d.get("point"):  # an orbit records its own periods, dense trajectory and all
+        recorded = d["point"]["sections"]["time"]
+        transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
+                     f"converged transient (at most {it.max_transient_periods})") + f", {recorded} recorded periods"
+    else:
+        transient = (f"{it.transient_periods} transient" if it.transient_mode == "fixed" else
+                     f"converged transient (at most {it.max_transient_periods}; {it.settled_record_periods} "
+                     f"recorded when settled, {it.unsettled_record_periods} when not)")
     exponent = (f"TLE {cfg.lyapunov.method}" if cfg.lyapunov.enabled else
                 "TLE of periodic orbits only (their Floquet exponent; [lyapunov] off for the others)")
     stiffness = f"stiffness from the table {m.table_file}" if m.stiffness == "table" else f"{m.stiffness} stiffness"
@@ -437,7 +445,7 @@ def _basins_lines(attractors):
 
 
 def _orbit_lines(p):
-    tle = "not computed" if math.isnan(p["tle"]) else f"{p['tle']:.6g}"
+    tle = tle_text(p["tle"], p.get("tle_error", math.nan))
     s = p["sections"]
     lines = [f"  point: {p['parameter']} = {p['value']:g}: {p['label']}, TLE {tle}",
              f"  sections: {s['time']} stroboscopic, {s['drive']} drive-side and {s['back']} back-side impact points"]
