@@ -352,7 +352,7 @@ def _config_lines(d):
         sc = d["scales"]
         lines.append(f"  scales: b = {sc['length_um']} um, force unit {sc['force_N']} N, "
                      f"omega_n / 2 pi = {sc['frequency_Hz']} Hz")
-    recorded = f" + {it.record_periods} recorded periods" if it.transient_mode == "fixed" else ""
+    recorded = f" + {it.record_periods} recorded periods" if it.transient_mode == "fixed" and kind != "orbit" else ""
     lines += [
         f"  integration: {transient}{recorded}, rtol {it.rtol:g}, atol {it.atol:g}; {exponent}",
     ]
