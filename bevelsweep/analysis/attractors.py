@@ -25,12 +25,19 @@ and numbers the attractors by decreasing basin size (ties: the first row reached
 (:func:`basin_fractions`) are the share of starts of each id.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dynamics.status import Status
 from .classify import Motion
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+    from .point import PointResult
 
 SAME_ORBIT = 1e-4  # relative distance under which two periodic orbits of one label are the same attractor
 BOX_OVERLAP = 0.5  # least overlap (of the smaller box, per axis) of two Γn clouds of one class on the same attractor
@@ -56,7 +63,8 @@ class Signature:
         return UNBOUNDED if self.status == Status.DIVERGED else FAILED
 
 
-def signature_of(status, motion, label, n, strobe, columns, impacts=()):
+def signature_of(status: int, motion: int, label: str, n: int, strobe: np.ndarray, columns: Sequence[int],
+                 impacts: Sequence[bool] = ()) -> Signature:
     """The :class:`Signature` of a point from what a file or a :class:`PointResult` holds.
 
     Parameters
@@ -77,7 +85,7 @@ def signature_of(status, motion, label, n, strobe, columns, impacts=()):
                      impacts=tuple(bool(i) for i in impacts))
 
 
-def signature_of_result(result, columns):
+def signature_of_result(result: PointResult, columns: Sequence[int]) -> Signature | None:
     """The :class:`Signature` a basin map gives a :class:`~bevelsweep.analysis.point.PointResult`: a periodic motion by
     the points of its Newton-refined orbit (``result.orbit``), any other by its Γn box; with its impact signature."""
     periodic = result.motion == Motion.PERIODIC and result.orbit.shape[0] > 0
@@ -86,7 +94,7 @@ def signature_of_result(result, columns):
                         impacts=(result.drive.shape[0] > 0, result.back.shape[0] > 0))
 
 
-def same_attractor(a, b, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
+def same_attractor(a: Signature, b: Signature, *, tolerance: float = SAME_ORBIT, overlap: float = BOX_OVERLAP) -> bool:
     """Whether two points of the same parameter value reached the same attractor (see the module description).
 
     Same status, class, label (and impact signature when both carry one); periodic: every point of one
@@ -167,7 +175,8 @@ class AttractorMapper:
         return i
 
 
-def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
+def identify(signatures: Iterable[Signature | None], *, tolerance: float = SAME_ORBIT,
+             overlap: float = BOX_OVERLAP) -> tuple[np.ndarray, list[Attractor]]:
     """The attractor of every start of a grid, in row order, numbered by decreasing basin size.
 
     Parameters
@@ -191,7 +200,7 @@ def identify(signatures, *, tolerance=SAME_ORBIT, overlap=BOX_OVERLAP):
     return renumber[ids], [found[i] for i in order]
 
 
-def basin_fractions(ids, count=None):
+def basin_fractions(ids: np.ndarray, count: int | None = None) -> np.ndarray:
     """Share of the computed starts (id >= 0) that reach each attractor id 0 .. count − 1."""
     ids = np.asarray(ids).ravel()
     ids = ids[ids >= 0]

@@ -64,15 +64,22 @@ Dankowicz, H., Schilder, F. (2013). Recipes for Continuation. SIAM (COCO; the ``
 Leine, R. I., Nijmeijer, H. (2004). Dynamics and Bifurcations of Non-Smooth Mechanical Systems. Springer.
 """
 
+from __future__ import annotations
+
 import copy
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import BevelsweepError
 from .shooting import ShootingProblem, evaluate, floquet, scale, surfaces
 from .trajectory import Trajectory, model_tables
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Hashable, Sequence
+    from ..config import Config, ContinuationConfig
 
 MAX_TURN = 0.5          # rad: a larger angle between consecutive tangents rejects the step (another branch)
 GROW, SHRINK = 1.5, 0.7  # step factors after an easy (<= 2 Newton steps) and a hard (> 3) correction
@@ -175,7 +182,8 @@ class Failure(Exception):
 # --- Newton on the bordered system -------------------------------------------------------------------------
 
 
-def correct(problem, u0, template, row, target, settings):
+def correct(problem: ShootingProblem, u0: np.ndarray, template: np.ndarray, row: np.ndarray, target: float,
+            settings: ContinuationConfig) -> tuple[np.ndarray, object, int]:
     """Newton's method on G(u) = 0, row·u = target, from u0.
 
     Returns
@@ -223,7 +231,7 @@ def correct(problem, u0, template, row, target, settings):
                   f"{problem.parameter} = {u[-1]:.10g}")
 
 
-def tangent_of(jacobian, row):
+def tangent_of(jacobian: np.ndarray, row: np.ndarray) -> np.ndarray:
     """The unit null vector τ of G_u with row·τ > 0: solves [G_u; row] τ = (0, 1)."""
     A = np.vstack([jacobian, row[None, :]])
     b = np.zeros(A.shape[0])
@@ -232,7 +240,8 @@ def tangent_of(jacobian, row):
     return t / np.linalg.norm(t)
 
 
-def make_point(problem, u, ev, template, row, iterations, step=0.0):
+def make_point(problem: ShootingProblem, u: np.ndarray, ev: object, template: np.ndarray, row: np.ndarray,
+               iterations: int, step: float = 0.0) -> BranchPoint | None:
     """The BranchPoint at a converged u, its tangent oriented by ``row``; None if the orbit cannot be integrated."""
     sections = problem.sections(u, template)
     mu, _ = floquet(ev.matrices)
@@ -289,14 +298,14 @@ def _nearest(mu, kind):
     return c, c.real - 1.0
 
 
-def indicator(point, kind):
+def indicator(point: BranchPoint, kind: str) -> float:
     """The test function of ``kind`` at ``point`` (its sign changes at the bifurcation)."""
     if kind == "fold":
         return float(point.tangent[-1])
     return _nearest(point.multipliers, kind)[1]
 
 
-def detect_all(a, b):
+def detect_all(a: BranchPoint, b: BranchPoint) -> list[str]:
     """Every kind of bifurcation whose test function changes sign between two points of the same signature.
 
     A fold is a sign change of τ_λ; the multiplier kinds are tested only where the number of multipliers
@@ -318,7 +327,7 @@ def detect_all(a, b):
     return kinds
 
 
-def detect(a, b):
+def detect(a: BranchPoint, b: BranchPoint) -> str | None:
     """The first kind of :func:`detect_all` between ``a`` and ``b``, or None."""
     kinds = detect_all(a, b)
     return kinds[0] if kinds else None
@@ -370,7 +379,8 @@ def _illinois(problem, a, b, f, template, settings):
     return best, hi - lo, why
 
 
-def locate_bifurcation(problem, a, b, kind, template, settings):
+def locate_bifurcation(problem: ShootingProblem, a: BranchPoint, b: BranchPoint, kind: str, template: np.ndarray,
+                       settings: ContinuationConfig) -> tuple[BranchPoint, float]:
     """Locate a bifurcation of ``kind`` between ``a`` and ``b`` by the Illinois method in arclength.
 
     Returns
@@ -381,7 +391,8 @@ def locate_bifurcation(problem, a, b, kind, template, settings):
     return best, width
 
 
-def locate_change(problem, a, b, key, template, settings):
+def locate_change(problem: ShootingProblem, a: BranchPoint, b: BranchPoint, key: Callable[[BranchPoint], Hashable],
+                  template: np.ndarray, settings: ContinuationConfig) -> tuple[BranchPoint, BranchPoint, float]:
     """Bisection in arclength for the change of ``key(point)`` between ``a`` and ``b``.
 
     Returns
@@ -420,7 +431,7 @@ def _unlocated(sp, why, settings):
     return sp
 
 
-def crossing_kind(before, after):
+def crossing_kind(before: BranchPoint, after: BranchPoint) -> tuple[str, complex]:
     """The kind of the multiplier that crosses the unit circle between two points (by its value outside)."""
     outside = before if before.unstable_count > after.unstable_count else after
     mu = np.asarray(outside.multipliers)
@@ -431,7 +442,8 @@ def crossing_kind(before, after):
     return ("period-doubling" if c.real < 0 else "branch-point"), c
 
 
-def bifurcations(problem, a, b, index, template, settings):
+def bifurcations(problem: ShootingProblem, a: BranchPoint, b: BranchPoint, index: int, template: np.ndarray,
+                 settings: ContinuationConfig) -> list[SpecialPoint]:
     """Every bifurcation between two consecutive points of the same signature, each located or marked as not.
 
     Each kind whose test function changes sign is located by :func:`_illinois`; a change of the
@@ -461,7 +473,7 @@ def bifurcations(problem, a, b, index, template, settings):
     return sorted(out, key=lambda sp: float(a.tangent @ (sp.point.u - a.u)))
 
 
-def antisymmetric(problem, u):
+def antisymmetric(problem: ShootingProblem, u: np.ndarray) -> np.ndarray:
     """x_{0..m−1} − x_{m..2m−1} of a period-2m orbit u: zero where it is a period-m orbit written twice."""
     m = problem.period // 2
     x = np.asarray(u[:-1]).reshape(problem.period, problem.k)
@@ -477,7 +489,8 @@ def _halving(problem, a, b):
     return float(da @ db) < 0.0
 
 
-def locate_halving(problem, a, b, template, settings):
+def locate_halving(problem: ShootingProblem, a: BranchPoint, b: BranchPoint, template: np.ndarray,
+                   settings: ContinuationConfig) -> SpecialPoint:
     """The period-m orbit where a period-2m branch meets its parent between ``a`` and ``b``.
 
     Returns
@@ -511,7 +524,7 @@ def _along(u, tangent, known):
     return None
 
 
-def known_branches(problem, branches):
+def known_branches(problem: ShootingProblem, branches: Sequence[Branch]) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """The followed branches of ``problem``'s period as :func:`_along` reads them, every cyclic relabelling."""
     out = []
     for i, br in enumerate(branches):
@@ -555,7 +568,10 @@ def _announce(found, problem, note):
              + ("" if sp.located else f" ({sp.note})"))
 
 
-def follow(problem, start, template, settings, note=None, known=()):
+def follow(problem: ShootingProblem, start: BranchPoint, template: np.ndarray, settings: ContinuationConfig,
+           note: str | None = None,
+           known: Sequence[tuple[int, np.ndarray, np.ndarray]] = ()
+           ) -> tuple[list[BranchPoint], list[SpecialPoint], str]:
     """Continue from ``start`` along its tangent until a stop condition.
 
     Besides the range, the steps, a Newton failure, a grazing (``grazing = "stop"``) and a closed branch,
@@ -667,7 +683,8 @@ def follow(problem, start, template, settings, note=None, known=()):
 # --- starting a branch -------------------------------------------------------------------------------------
 
 
-def start_point(problem, state, lam, settings):
+def start_point(problem: ShootingProblem, state: np.ndarray, lam: float,
+                settings: ContinuationConfig) -> tuple[BranchPoint, np.ndarray]:
     """The periodic orbit of period n near ``state`` at λ (Newton at fixed λ), with its tangent.
 
     The n section guesses are ``state`` and its images P^i(state).  The tangent points to
@@ -722,7 +739,8 @@ def _assemble(problem, start, down, up, origin):
     return br
 
 
-def continue_branch(problem, state, lam, settings, *, direction="both", note=None, origin="start"):
+def continue_branch(problem: ShootingProblem, state: np.ndarray, lam: float, settings: ContinuationConfig, *,
+                    direction: str = "both", note: str | None = None, origin: str = "start") -> Branch:
     """Follow the branch of period-n orbits through (``state``, λ) in one or both directions.
 
     Parameters
@@ -755,7 +773,8 @@ def _oriented(point, sign):
     return p
 
 
-def doubled_branch(problem, branch, special, settings, note=None, followed=()):
+def doubled_branch(problem: ShootingProblem, branch: Branch, special: SpecialPoint, settings: ContinuationConfig,
+                   note: str | None = None, followed: Sequence[Branch] = ()) -> Branch:
     """The period-2n branch born at the period doubling ``special`` of ``branch`` (one direction, away from it).
 
     It ends, besides the stops of :func:`follow`, where it meets another period doubling of its parent
@@ -795,13 +814,14 @@ def doubled_branch(problem, branch, special, settings, note=None, followed=()):
 # --- from a config: the start, the branch, the branches switched to ----------------------------------------
 
 
-def start_value(cfg):
+def start_value(cfg: Config) -> float:
     """The value of the continued parameter at the config's point (the first of an (x, y, z) triple)."""
     value = getattr(cfg.parameters, cfg.continuation.parameter)
     return float(value[0] if isinstance(value, tuple) else value)
 
 
-def continue_from(cfg, state=None, *, period=0, note=None):
+def continue_from(cfg: Config, state: np.ndarray | None = None, *, period: int = 0,
+                  note: str | None = None) -> list[Branch]:
     """The branches of ``cfg``'s ``[continuation]``: the one through the start, then those switched to.
 
     Parameters

@@ -32,10 +32,16 @@ p and q are the numbers of drive-side impacts (x_n crossing D upward) and back-s
 there is no period.
 """
 
+from __future__ import annotations
+
 import math
 from enum import IntEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 ZERO_FLOOR = 1e-4  # |λ| below this is zero within any record's resolution (per unit dimensionless time)
 CLEARLY = 2.0      # an exponent is clearly nonzero when it exceeds this many uncertainties
@@ -88,7 +94,7 @@ def _window(strobe, max_period, columns):
     return pts[m - min(m, 3 * max_period):]
 
 
-def lag_residuals(strobe, max_period, columns=None):
+def lag_residuals(strobe: np.ndarray, max_period: int, columns: Sequence[int] | None = None) -> np.ndarray:
     """r_n for n = 1 .. max_period (inf where the window is too short for n), as an array indexed n − 1."""
     out = np.full(max_period, math.inf)
     w = _window(strobe, max_period, columns)
@@ -102,7 +108,7 @@ def lag_residuals(strobe, max_period, columns=None):
     return out
 
 
-def find_period(strobe, max_period, tolerance, columns=None):
+def find_period(strobe: np.ndarray, max_period: int, tolerance: float, columns: Sequence[int] | None = None) -> int:
     """Smallest period n of the stroboscopic sequence ``strobe`` (rows in time order), or 0.
 
     Parameters
@@ -121,7 +127,7 @@ def find_period(strobe, max_period, tolerance, columns=None):
     return int(hits[0]) + 1 if hits.size else 0
 
 
-def exponent_uncertainty(history, blocks=UNCERTAINTY_BLOCKS):
+def exponent_uncertainty(history: np.ndarray, blocks: int = UNCERTAINTY_BLOCKS) -> float:
     """σ of an exponent from its running estimate: the standard error of its mean over ``blocks`` blocks.
 
     ``history`` holds the running estimate λ_k = S_k / (k Δ) after each of the K renormalisation
@@ -141,21 +147,21 @@ def exponent_uncertainty(history, blocks=UNCERTAINTY_BLOCKS):
     return float(np.std(block, ddof=1) / math.sqrt(blocks))
 
 
-def multiplier_kind(mu):
+def multiplier_kind(mu: complex) -> int:
     """KIND_COMPLEX for a multiplier off the real axis, else KIND_PLUS or KIND_MINUS by the sign of its real part."""
     if abs(mu.imag) > COMPLEX * max(abs(mu), 1e-300):
         return KIND_COMPLEX
     return KIND_PLUS if mu.real >= 0.0 else KIND_MINUS
 
 
-def count_in_last(times, t_end, span):
+def count_in_last(times: np.ndarray, t_end: float, span: float) -> int:
     """Number of event times in the half-open window (t_end − span, t_end]."""
     times = np.asarray(times)
     eps = 1e-9 * max(1.0, abs(t_end))
     return int(np.count_nonzero((times > t_end - span + eps) & (times <= t_end + eps)))
 
 
-def label_runs(labels, done):
+def label_runs(labels: np.ndarray, done: np.ndarray) -> list[tuple[int, int]]:
     """Runs of consecutive rows with equal label and equal ``done``, in the order given.
 
     Parameters
@@ -178,14 +184,15 @@ def label_runs(labels, done):
     return [(int(a), int(b)) for a, b in zip(starts, stops)]
 
 
-def label(n, p, q, motion):
+def label(n: int, p: int, q: int, motion: int) -> str:
     """Human-readable label: "1-1-0" for a periodic motion, else the motion class name."""
     if n > 0 and motion == Motion.PERIODIC:
         return f"{n}-{p}-{q}"
     return MOTION_NAMES[Motion(motion)]
 
 
-def motion_class(periodic, tle, tle_error, chaos_threshold, *, long_period=False, failed=False, unbounded=False):
+def motion_class(periodic: bool, tle: float, tle_error: float, chaos_threshold: float, *, long_period: bool = False,
+                 failed: bool = False, unbounded: bool = False) -> Motion:
     """Motion class from a settled periodic orbit (``periodic``), else from the exponent and its uncertainty.
 
     Parameters

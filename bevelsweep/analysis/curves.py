@@ -48,9 +48,12 @@ Kuznetsov, Yu. A. (2004). Elements of Applied Bifurcation Theory, 3rd ed., Sprin
 Dankowicz, H., Schilder, F. (2013). Recipes for Continuation. SIAM (grazing as a boundary condition).
 """
 
+from __future__ import annotations
+
 import math
 import re
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -61,6 +64,9 @@ from .branch import COMPLEX, GROW, MAX_TURN, SHRINK, UNIT, Failure
 from .floquet import monodromy
 from .shooting import ShootingProblem, _extrema, evaluate, floquet, scale, surfaces
 from .trajectory import Trajectory, model_tables
+
+if TYPE_CHECKING:
+    from ..config import Config, ContinuationConfig
 
 CURVE_KINDS = ("fold", "period-doubling", "neimark-sacker", "grazing")
 ENDS = ("box", "turn", "grazing", "multiplier", "resonance", "failure", "points")  # what ends a curve
@@ -317,7 +323,7 @@ def _is_complex(mu):
     return np.abs(mu.imag) > COMPLEX * np.maximum(np.abs(mu), 1e-300)
 
 
-def critical(mu, kind, previous=None):
+def critical(mu: np.ndarray, kind: str, previous: complex | None = None) -> complex:
     """The critical multiplier of ``kind`` among ``mu`` (NaN when there is none of its type).
 
     Fold and period doubling: the real multiplier nearest +1 or −1; Neimark–Sacker: the complex one with
@@ -351,7 +357,8 @@ def _critical_index(mu, c, kind):
 # --- Newton on the augmented, bordered system --------------------------------------------------------------
 
 
-def correct(cp, z0, template, row, target, settings, curve_settings, previous=None):
+def correct(cp: CurveProblem, z0: np.ndarray, template: np.ndarray, row: np.ndarray, target: float,
+            settings: ContinuationConfig, curve_settings: CurveConfig, previous: complex | None = None) -> tuple:
     """Newton's method (the ψ row a chord) on G = 0, ψ = 0, row·z = target from z0.
 
     Returns
@@ -495,7 +502,8 @@ def _meeting(a, b, kind):
 # --- following a curve ---------------------------------------------------------------------------------------
 
 
-def follow_curve(cp, start, template, settings, cs, note=None):
+def follow_curve(cp: CurveProblem, start: CurvePoint, template: np.ndarray, settings: ContinuationConfig,
+                 cs: CurveConfig, note: str | None = None) -> tuple[list[CurvePoint], CurveEnd]:
     """Continue the curve from ``start`` along its tangent.
 
     Returns
@@ -560,7 +568,8 @@ def follow_curve(cp, start, template, settings, cs, note=None):
     return points, CurveEnd("points", f"maximum number of points ({cs.max_points}) reached", cur.p1, cur.p2)
 
 
-def start_curve(cp, sections, p1, p2, template, settings, cs):
+def start_curve(cp: CurveProblem, sections: np.ndarray, p1: float, p2: float, template: np.ndarray,
+                settings: ContinuationConfig, cs: CurveConfig) -> CurvePoint:
     """The curve point at λ₂ = p2 nearest (sections, p1): Newton with λ₂ fixed; its tangent has τ_λ₂ > 0."""
     row = np.zeros(cp.shooting.size + 2)
     row[-1] = 1.0
@@ -569,7 +578,8 @@ def start_curve(cp, sections, p1, p2, template, settings, cs):
     return _point(cp, z, J, grad, cond, template, row, its)
 
 
-def curve_from(cfg, kind, sections, p1, settings, cs, *, surface=0, note=None, origin=""):
+def curve_from(cfg: Config, kind: str, sections: np.ndarray, p1: float, settings: ContinuationConfig, cs: CurveConfig,
+               *, surface: int = 0, note: str | None = None, origin: str = "") -> Curve:
     """The curve of ``kind`` through the special point (``sections``, λ₁ = ``p1``) of ``cfg``, both ways in λ₂.
 
     Parameters
@@ -626,7 +636,7 @@ def _value(cfg, key):
     return float(value[0] if isinstance(value, tuple) else value)
 
 
-def grazing_surface(note):
+def grazing_surface(note: str) -> int:
     """+1 (drive side) or −1 (back side) from a grazing note "n-p-q -> n-p-q" (the count that changes)."""
     m = re.match(r"\s*(\d+)-(\d+)-(\d+)\s*->\s*(\d+)-(\d+)-(\d+)", note or "")
     if m is None:

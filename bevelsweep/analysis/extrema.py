@@ -17,12 +17,14 @@ Fig. 13 at ω = 1.8, against the same construction on 64 samples per period; up 
 range on the Fig. 13 sweep near ω = 0.53 (several bearing-mode oscillations in one long mesh period).
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 EXTREMA_SAMPLES = 16  # the fewest dense samples per recorded mesh period from which the extremes of x_n are found
 
 
-def hermite_extremes(x, v, t):
+def hermite_extremes(x: np.ndarray, v: np.ndarray, t: np.ndarray) -> tuple[float, float]:
     """(max, min) of the cubic Hermite interpolant through samples of a coordinate and its derivative.
 
     Parameters

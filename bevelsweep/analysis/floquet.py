@@ -28,8 +28,11 @@ Leine, R. I., Nijmeijer, H. (2004). Dynamics and Bifurcations of Non-Smooth Mech
 Seydel, R. (2010). Practical Bifurcation and Stability Analysis, 3rd ed., Springer, ch. 7 (shooting).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -39,6 +42,11 @@ from .classify import (  # noqa: F401  (re-exported with the orbits they describ
     KIND_BIFURCATIONS, KIND_COMPLEX, KIND_MINUS, KIND_NAMES, KIND_NONE, KIND_PLUS, multiplier_kind,
 )
 from .trajectory import Trajectory, active_columns
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
 
 NEWTON_TOLERANCE = 1e-11  # |P^n(x) − x|_∞ / (1 + |x|_∞) at which Newton stops: some hundred ulps of the map
 NEWTON_ITERATIONS = 12    # Newton steps before giving up (it converges in 2–5 from a settled state)
@@ -59,7 +67,7 @@ class Monodromy:
     status: int          # Status of the integration
 
 
-def monodromy(cfg, tables, x, n_periods):
+def monodromy(cfg: Config, tables: KernelTables, x: np.ndarray, n_periods: int) -> Monodromy:
     """P^n(x) and its monodromy matrix, from the variational equations with saltation (t0 = 0).
 
     Parameters
@@ -127,7 +135,7 @@ class PeriodicOrbit:
         return int(np.count_nonzero(kinds > 0)), int(np.count_nonzero(kinds < 0))
 
 
-def sorted_multipliers(matrix):
+def sorted_multipliers(matrix: np.ndarray) -> np.ndarray:
     """The eigenvalues of ``matrix``, largest modulus first (ties: the one with the larger imaginary part)."""
     mu = np.linalg.eigvals(matrix).astype(complex)
     return mu[np.lexsort((-mu.imag, -np.abs(mu)))]
@@ -137,7 +145,8 @@ def _scale(x, cols):
     return 1.0 + float(np.max(np.abs(x[cols])))
 
 
-def newton(cfg, tables, x0, n, *, tolerance=NEWTON_TOLERANCE, iterations=NEWTON_ITERATIONS):
+def newton(cfg: Config, tables: KernelTables, x0: np.ndarray, n: int, *, tolerance: float = NEWTON_TOLERANCE,
+           iterations: int = NEWTON_ITERATIONS) -> tuple[Monodromy, float, int]:
     """Newton's method on P^n(x) − x = 0 from ``x0``.
 
     Returns ``(monodromy at the last iterate, residual, iterations)``; the residual is the relative
@@ -175,12 +184,12 @@ def newton(cfg, tables, x0, n, *, tolerance=NEWTON_TOLERANCE, iterations=NEWTON_
     return mono, math.inf, iterations
 
 
-def same_point_tolerance(cfg):
+def same_point_tolerance(cfg: Config) -> float:
     """The relative distance under which two stroboscopic states of an orbit are the same point."""
     return max(cfg.label.tolerance, SAME_POINT * cfg.integration.rtol)
 
 
-def minimal_period(strobe, x, n, cols, same):
+def minimal_period(strobe: np.ndarray, x: np.ndarray, n: int, cols: Sequence[int], same: float) -> int:
     """The smallest divisor m of n with P^m(x) = x (relative tolerance ``same``), from ``strobe`` = P^1(x) .. P^n(x)."""
     scale = _scale(x, cols)
     for m in range(1, n):
@@ -189,7 +198,7 @@ def minimal_period(strobe, x, n, cols, same):
     return n
 
 
-def periodic_orbit(cfg, tables, x0, n):
+def periodic_orbit(cfg: Config, tables: KernelTables, x0: np.ndarray, n: int) -> PeriodicOrbit | None:
     """The periodic orbit through the neighbourhood of ``x0`` that P^n fixes, or None.
 
     Newton on P^n (:func:`newton`) from ``x0``; then the minimal period m of the root, and the
@@ -214,7 +223,7 @@ def periodic_orbit(cfg, tables, x0, n):
                          iterations=its, strobe=mono.strobe, impacts=mono.impacts, omega=cfg.parameters.omega)
 
 
-def orbit_distance(points, orbit, cols):
+def orbit_distance(points: np.ndarray, orbit: PeriodicOrbit, cols: Sequence[int]) -> float:
     """Largest distance (∞-norm, relative to 1 + |x*|) of stroboscopic ``points`` from the nearest point of ``orbit``."""
     if points.shape[0] == 0:
         return math.inf

@@ -5,8 +5,11 @@ and checks the inputs of its points with these, and never loads numba, which onl
 :class:`~bevelsweep.analysis.trajectory.Trajectory` hands them to the kernel.
 """
 
+from __future__ import annotations
+
 import math
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,13 +19,17 @@ from ..gear.coupling import coupling_vector
 from ..gear.physical import resolve, te_coefficients
 from ..gear.tables import model_key, tables_for_key
 
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..gear.meshtables import MeshTables
+
 N_STATE = md.N_STATE
 TORSIONAL_COLUMNS = (md.IX, md.IV)
 
 
 # --- set-up: config -> kernel arrays -----------------------------------------------------------
 
-def mesh_tables(cfg):
+def mesh_tables(cfg: Config) -> MeshTables:
     """The master mesh tables of the model of ``cfg`` (built once per gear pair and cached by content)."""
     return tables_for_key(model_key(cfg))
 
@@ -32,12 +39,12 @@ def _kernel_tables_cached(key):
     return KernelTables.from_mesh(tables_for_key(key))
 
 
-def model_tables(cfg):
+def model_tables(cfg: Config) -> KernelTables:
     """The kernel's tables of the model of ``cfg`` (:class:`KernelTables`, cached by content)."""
     return _kernel_tables_cached(model_key(cfg))
 
 
-def pack_params(cfg):
+def pack_params(cfg: Config) -> np.ndarray:
     """The kernel's parameter vector (layout in :mod:`bevelsweep.dynamics.layout`).
 
     The config is resolved first (:func:`bevelsweep.gear.physical.resolve`: physical inputs mapped onto
@@ -66,14 +73,14 @@ def pack_params(cfg):
     return p
 
 
-def active_columns(cfg):
+def active_columns(cfg: Config) -> tuple[int, ...]:
     """State variables that move in the model of ``cfg``."""
     if cfg.model.dofs == "torsional":
         return TORSIONAL_COLUMNS
     return tuple(range(N_STATE))
 
 
-def unit_tangent(cfg):
+def unit_tangent(cfg: Config) -> np.ndarray:
     """The initial tangent vector: equal weights on the active state variables, unit length."""
     v = np.zeros(N_STATE)
     cols = list(active_columns(cfg))

@@ -24,15 +24,23 @@ Benettin, G., Galgani, L., Giorgilli, A., Strelcyn, J.-M. (1980). Meccanica 15, 
 Müller, P. C. (1995). Chaos, Solitons & Fractals 5, 1671-1681.
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dynamics.layout import N_STATE, TWO_PI
 from ..dynamics.status import Status
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..config import Config
+    from .trajectory import Trajectory
 
-def tle_from_logs(logs, periods_per_log, T):
+
+def tle_from_logs(logs: np.ndarray, periods_per_log: int, T: float) -> tuple[float, np.ndarray]:
     """(TLE, running history) from the log growths of consecutive intervals of ``periods_per_log`` periods.
 
     Returns (nan, empty) when there are no logs.
@@ -45,7 +53,8 @@ def tle_from_logs(logs, periods_per_log, T):
     return float(history[-1]), history
 
 
-def two_trajectory(cfg, ref, pert, n_periods, columns, *, spp=0):
+def two_trajectory(cfg: Config, ref: Trajectory, pert: Trajectory, n_periods: int, columns: Sequence[int], *,
+                   spp: int = 0) -> tuple:
     """Benettin's two-trajectory estimate over ``n_periods``; advances both trajectories.
 
     Parameters

@@ -21,8 +21,11 @@ the coupling vector c of the configured reading, bearing stiffness and damping a
 all kept exactly as the kernel reads them (the parameter vector of :func:`~bevelsweep.analysis.inputs.pack_params`).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +34,10 @@ from ..dynamics import layout as ly
 from ..gear.physical import scales
 from .inputs import active_columns, mesh_tables, pack_params
 
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
+
 MEAN_QUANTITIES = ("k", "r_x", "r_y", "r_z", "h")  # what the field reads from the tables
 COORDINATES = tuple(STATE_NAMES[0::2])              # x_p, y_p, z_p, x_g, y_g, z_g, x_n
 DOMINANT = 0.5   # a coordinate is named as dominant when its share of the shape is at least this
@@ -38,7 +45,7 @@ _OSCILLATORY = 1e-12  # |Im λ| / |λ| below this is a real eigenvalue (an overd
 _DEGENERATE = 1e-9    # eigenvalues this close (relative) form one eigenspace
 
 
-def table_means(tables, side=0):
+def table_means(tables: KernelTables, side: int = 0) -> dict[str, float]:
     """The means over one mesh cycle of k, r_x, r_y, r_z, h on ``side`` (0 drive): a dict of floats.
 
     Exact for the piecewise Chebyshev tables: Gauss–Legendre with degree + 1 nodes on every segment.
@@ -64,7 +71,7 @@ class Linearisation:
     note: str                 # why the equilibrium is missing, or ""
 
 
-def state_matrix(p, means, bearing_slopes=None):
+def state_matrix(p: np.ndarray, means: dict[str, float], bearing_slopes: np.ndarray | None = None) -> np.ndarray:
     """The 14 × 14 first-order matrix of the drive-side field, about any state, for parameter vector ``p``.
 
     ``means`` holds k, r_x, r_y, r_z, h; ``bearing_slopes`` the slope σ_j of f2 for each bearing (default 1).
@@ -92,7 +99,7 @@ def state_matrix(p, means, bearing_slopes=None):
     return A
 
 
-def equilibrium(p, means):
+def equilibrium(p: np.ndarray, means: dict[str, float]) -> tuple[np.ndarray | None, np.ndarray, str]:
     """(state, bearing slopes, note): the static equilibrium in drive-side contact of the mean system.
 
     F_m = F/h̄; each bearing carries g_j F_m (f2(q_j) = g_j F_m / k_j); x_n = D + F_m/k̄.  With F <= 0 there is
@@ -121,7 +128,7 @@ def equilibrium(p, means):
     return y, slopes, ""
 
 
-def linearise(cfg):
+def linearise(cfg: Config) -> Linearisation:
     """The :class:`Linearisation` of the model of ``cfg`` about its drive-side static equilibrium."""
     p = pack_params(cfg)
     means = table_means(mesh_tables(cfg), 0)
@@ -169,7 +176,7 @@ def _axis_basis(vectors, rows):
     return vectors @ np.linalg.inv(vectors[rows][pivots])
 
 
-def modes_of(lin):
+def modes_of(lin: Linearisation) -> Modes:
     """The :class:`Modes` of a :class:`Linearisation` (degenerate pairs split along the coordinates)."""
     lam, vec = np.linalg.eig(lin.matrix)
     disp = [k for k, c in enumerate(lin.columns) if c % 2 == 0]  # rows of the displacements
@@ -196,7 +203,7 @@ def modes_of(lin):
     return Modes(modes=tuple(out), real_eigenvalues=np.sort(np.array(real, float)), linearisation=lin)
 
 
-def linear_modes(cfg):
+def linear_modes(cfg: Config) -> Modes:
     """The natural frequencies, damping ratios and mode shapes of ``cfg`` (:class:`Modes`)."""
     return modes_of(linearise(cfg))
 
@@ -205,7 +212,7 @@ def _complex_list(z):
     return [[float(v.real), float(v.imag)] for v in z]
 
 
-def modes_report(cfg):
+def modes_report(cfg: Config) -> dict:
     """The modes of ``cfg`` as a JSON-ready dict (``bevelsweep modes``).
 
     ``modes``: per mode ω, ζ, the eigenvalue, the shape ([re, im] per coordinate), the dominant coordinates;

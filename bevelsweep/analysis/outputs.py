@@ -38,19 +38,26 @@ References
 Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, §3.1 (contact states), Eq. 44 (mesh force).
 """
 
+from __future__ import annotations
+
 import math
 import weakref
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..dynamics.layout import IV, IX
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
 
 LEFT = 1e-13  # a phase this far before a sample's reads the left limit of a table jump there
 NAMES = ("load_factor", "dte_rms", "dte_pp", "force_rms", "force_mean", "drive_fraction", "free_fraction",
          "back_fraction", "impacts_per_period")
 
 
-def empty():
+def empty() -> dict[str, float]:
     """Every output NaN (a point without samples)."""
     return dict.fromkeys(NAMES, math.nan)
 
@@ -69,7 +76,7 @@ def _both(g1a, g1b, g2a, g2b):
     return np.clip(np.minimum(hi1, hi2) - np.maximum(lo1, lo2), 0.0, 1.0)
 
 
-def stiffness_at(tables, side, phase):
+def stiffness_at(tables: KernelTables, side: int, phase: np.ndarray) -> np.ndarray:
     """The tabulated stiffness k of ``side`` at phases in [0, 1] (Clenshaw on each phase's segment; the k row only)."""
     seg = tables.segment(phase)
     lo, hi = tables.breakpoints[seg], tables.breakpoints[seg + 1]
@@ -97,7 +104,7 @@ def _jumps(bp, right, left):
     return bp[jump[0] | jump[1]]
 
 
-def table_jumps(tables):
+def table_jumps(tables: KernelTables) -> np.ndarray:
     """The breakpoints of the tables (in [0, 1)) where k jumps on either side (the others are kinks at most)."""
     return _jumps(*_breakpoint_limits(tables))
 
@@ -138,7 +145,7 @@ def _facts(tables):
     return facts
 
 
-def peak(values, contact, smooth):
+def peak(values: np.ndarray, contact: np.ndarray, smooth: bool) -> float:
     """The largest of uniformly sampled values, refined by the parabola through the largest sample and its neighbours.
 
     The refinement applies where both neighbours are in the same contact state as the largest sample and no table
@@ -157,7 +164,8 @@ def peak(values, contact, smooth):
     return best
 
 
-def jump_forces(tables, spp, x, xd, contact, D, zeta, factor, side_sign):
+def jump_forces(tables: KernelTables, spp: int, x: np.ndarray, xd: np.ndarray, contact: np.ndarray, D: float,
+                zeta: float, factor: float, side_sign: float) -> float:
     """The largest mesh force at the jumps of the tables (the larger of their two limits), on the contact side.
 
     A jump at phase φ_b lies in the sample interval (k − 1)/spp < φ_b <= k/spp of every period; x_n and ẋ_n are
@@ -187,7 +195,8 @@ def jump_forces(tables, spp, x, xd, contact, D, zeta, factor, side_sign):
     return best
 
 
-def contact_fractions(x, xd, k_drive, k_back, D, zeta):
+def contact_fractions(x: np.ndarray, xd: np.ndarray, k_drive: np.ndarray, k_back: np.ndarray, D: float,
+                      zeta: float) -> tuple[float, float, float]:
     """(drive, disengaged, back) fractions of the intervals between consecutive samples.
 
     ``x``, ``xd``: x_n and ẋ_n at the samples (the first is the start of the record); ``k_drive``, ``k_back``:
@@ -203,8 +212,9 @@ def contact_fractions(x, xd, k_drive, k_back, D, zeta):
     return d, 1.0 - d - b, b
 
 
-def engineering_outputs(cfg, tables, start_state, samples_t, samples_y, samples_F, samples_contact, impacts,
-                        periods):
+def engineering_outputs(cfg: Config, tables: KernelTables, start_state: np.ndarray, samples_t: np.ndarray,
+                        samples_y: np.ndarray, samples_F: np.ndarray, samples_contact: np.ndarray, impacts: np.ndarray,
+                        periods: int) -> dict[str, float]:
     """The outputs of :data:`NAMES` for one recorded point (dimensionless; module description).
 
     Parameters

@@ -5,8 +5,11 @@ No files, no printing: :func:`simulate_point` returns a :class:`PointResult`; th
 :mod:`bevelsweep.dynamics`, reached through :class:`~bevelsweep.analysis.trajectory.Trajectory`.
 """
 
+from __future__ import annotations
+
 import math
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +30,10 @@ from .trajectory import (  # noqa: F401  (re-exported: the point's building bloc
     N_STATE, Recorded, SettleTest, Trajectory, active_columns, add_work, mesh_tables, model_tables, pack_options,
     pack_params, unit_tangent,
 )
+
+if TYPE_CHECKING:
+    from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
 
 CANDIDATE = 1e-3      # lag residual under which a period n is worth a Newton refinement
 NEWTON_TRIES = 4      # candidate periods refined at most per point
@@ -108,8 +115,9 @@ def _x_n_range(dense, start):
 
 # --- the point ---------------------------------------------------------------------------------------------------
 
-def simulate_point(cfg, state=None, *, tables=None, transient=None, record=None,
-                   trajectory=False, t0_period=0):
+def simulate_point(cfg: Config, state: np.ndarray | None = None, *, tables: KernelTables | None = None,
+                   transient: int | None = None, record: int | None = None, trajectory: bool = False,
+                   t0_period: int = 0) -> PointResult:
     """Simulate one operating point of ``cfg``.
 
     Parameters

@@ -39,6 +39,8 @@ Leine, R. I., Nijmeijer, H. (2004). Dynamics and Bifurcations of Non-Smooth Mech
 Dankowicz, H., Schilder, F. (2013). Recipes for Continuation. SIAM, ch. 15 (hybrid periodic orbits, signatures).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
 
@@ -114,7 +116,7 @@ class Evaluation:
         return self.status == Status.OK
 
 
-def evaluate(problem, u, template, *, derivative=True):
+def evaluate(problem: ShootingProblem, u: np.ndarray, template: np.ndarray, *, derivative: bool = True) -> Evaluation:
     """G(u) and its Jacobian (the λ column by central differences when ``derivative``).
 
     Parameters
@@ -180,12 +182,12 @@ def _sides(problem, lam, h):
         return problem.at(lam), problem.at(lam - h), h
 
 
-def scale(u):
+def scale(u: np.ndarray) -> float:
     """1 + |x|_∞ of the state part of u: the scale of the relative residual."""
     return 1.0 + float(np.max(np.abs(u[:-1]))) if u.size > 1 else 1.0
 
 
-def floquet(matrices):
+def floquet(matrices: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The multipliers of M = M_{n−1} ⋯ M_0 (largest modulus first) and M."""
     M = np.eye(matrices.shape[1])
     for Mi in matrices:
@@ -236,7 +238,7 @@ def _crossings(x, where, values, level):
     return count
 
 
-def surfaces(problem, x0, lam):
+def surfaces(problem: ShootingProblem, x0: np.ndarray, lam: float) -> Surfaces | None:
     """The signature (p, q, c) and the distances to the switching surfaces of the orbit through ``x0``.
 
     One integration of n periods from ``x0`` with ``samples_per_period`` dense samples per period.

@@ -14,7 +14,10 @@ spectrum with a periodic Hann window, scaled so that a sinusoid of amplitude a o
 k / periods mesh orders (frequency k ω / periods in units of ω_n).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +25,11 @@ from ..dynamics import layout as ly
 from ..dynamics.status import Status
 from ..gear.physical import resolve
 from .trajectory import Trajectory, model_tables
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from typing import Any
+    from ..config import Config
 
 SIGNALS = ("dte", "F_m")
 MIN_PERIODS = 8  # fewer mesh periods than this resolve no subharmonic: refused
@@ -41,7 +49,7 @@ class Spectra:
     notes: tuple            # (row, why it has no spectrum)
 
 
-def amplitude_spectrum(signal, periods):
+def amplitude_spectrum(signal: np.ndarray, periods: int) -> tuple[np.ndarray, np.ndarray]:
     """(orders, amplitudes) of a record of ``periods`` whole mesh periods of uniform samples (mean removed)."""
     x = np.asarray(signal, float)
     window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(x.size) / x.size)  # periodic Hann: exact on a bin
@@ -49,7 +57,7 @@ def amplitude_spectrum(signal, periods):
     return np.arange(amp.size) / periods, amp
 
 
-def start_states(f):
+def start_states(f: Any) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """(rows, states): the last Γn state of every row of a sweep file that has one, and the rows without one."""
     sec = f.sections["time"]
     rows, states, missing = [], [], []
@@ -63,7 +71,9 @@ def start_states(f):
     return np.array(rows, dtype=np.int64), np.array(states).reshape(-1, ly.N_STATE), missing
 
 
-def sweep_spectra(cfg, parameter, values, states, *, rows=None, signal="dte", periods=64, samples_per_period=32):
+def sweep_spectra(cfg: Config, parameter: str, values: Sequence[float], states: np.ndarray, *,
+                  rows: Sequence[int] | None = None, signal: str = "dte", periods: int = 64,
+                  samples_per_period: int = 32) -> Spectra:
     """The :class:`Spectra` of points of a sweep of ``parameter`` at ``values`` from ``states``.
 
     Parameters
@@ -102,7 +112,7 @@ def sweep_spectra(cfg, parameter, values, states, *, rows=None, signal="dte", pe
                    samples_per_period=samples_per_period, notes=tuple(notes))
 
 
-def file_spectra(f, *, signal="dte", periods=64, samples_per_period=32):
+def file_spectra(f: Any, *, signal: str = "dte", periods: int = 64, samples_per_period: int = 32) -> Spectra:
     """:func:`sweep_spectra` of every row of a sweep file (read with sections) that has a Γn to start from.
 
     A row without one (not computed, or failed before recording) is in ``notes``.

@@ -7,7 +7,10 @@ option record.  The parameter vector (:func:`pack_params`) and the tables (:func
 :mod:`bevelsweep.analysis.inputs`, which needs no numba, and are re-exported here.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +20,9 @@ from ..dynamics.status import BUFFER_FULL, SETTLED, Status
 from .inputs import (  # noqa: F401  (re-exported: the inputs the trajectory hands to the kernel)
     N_STATE, TORSIONAL_COLUMNS, active_columns, mesh_tables, model_tables, pack_params, unit_tangent,
 )
+
+if TYPE_CHECKING:
+    from ..config import Config
 
 IMPACT_BLOCK = 4096  # initial rows of the impact buffer; grown on demand
 EVENT_SAMPLES = 4    # interpolant samples per step for event detection (OPTIONS.nsub)
@@ -36,7 +42,7 @@ class SettleTest:
     max_period: int
 
 
-def pack_options(cfg, *, record, spp=0, settle=None):
+def pack_options(cfg: Config, *, record: int, spp: int = 0, settle: SettleTest | None = None) -> np.ndarray:
     """The kernel's option record (:data:`bevelsweep.dynamics.integrator.OPTIONS`), one element.
 
     ``settle`` (a :class:`SettleTest`) turns on the settle test of the kernel.
@@ -63,7 +69,7 @@ def pack_options(cfg, *, record, spp=0, settle=None):
     return o
 
 
-def add_work(total, more):
+def add_work(total: np.ndarray, more: np.ndarray) -> None:
     """Add the work counters of the :data:`~bevelsweep.dynamics.integrator.WORK` record ``more`` to ``total``."""
     for name in ig.WORK.names:
         total[name] += more[name]
