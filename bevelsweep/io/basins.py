@@ -22,6 +22,8 @@ The attractors are identified when the file is complete (:func:`fill_basins`, in
 identifies those of the starts done so far.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
@@ -56,7 +58,7 @@ class Grid:
         return (self.axes[0].size, self.axes[1].size)
 
 
-def create_basins(f, grid):
+def create_basins(f: h5py.File, grid: Grid) -> None:
     """Add the ``/basins`` group (every start not computed) to a new file of the sweep layout."""
     g = f.create_group(GROUP)
     g.attrs["description"] = (f"the starts on the grid of {grid.variables[0]} and {grid.variables[1]}, the other "
@@ -78,7 +80,7 @@ def create_basins(f, grid):
             description="the attractor the start reaches: a row of /attractors (-1: not computed)")
 
 
-def grid_of(f):
+def grid_of(f: h5py.File) -> Grid:
     """The :class:`Grid` of an open basin file."""
     g = f[GROUP]
     names = tuple(str(n) for n in g.attrs["variables"])
@@ -176,7 +178,7 @@ def _attractors(table, ids, found, strobe, orbit, columns):
         impacts=np.array([a.signature.impacts or (False, False) for a in found], dtype=bool).reshape(-1, 2), box=box)
 
 
-def attractor_mapper(b):
+def attractor_mapper(b: h5py.File) -> AttractorMapper:
     """An :class:`~bevelsweep.analysis.attractors.AttractorMapper` that knows the attractors of the basin file ``b``.
 
     ``mapper.match(signature)`` is then the id of the attractor a motion is on (−1: none of them), e.g. for a
@@ -200,7 +202,7 @@ def attractor_mapper(b):
     return mapper
 
 
-def fill_basins(f):
+def fill_basins(f: h5py.File) -> None:
     """Identify the attractors of a complete basin file and write ``/basins/attractor`` and ``/attractors``."""
     cfg = loads_config(str(f.attrs["config_toml"]))
     sw = f["sweep"]
@@ -218,7 +220,7 @@ def fill_basins(f):
     write_attractors(f, att)
 
 
-def write_attractors(f, att):
+def write_attractors(f: h5py.File, att: Attractors) -> None:
     """The ``/attractors`` group of an open file from :class:`Attractors`."""
     g = f.create_group(ATTRACTORS)
     g.attrs["description"] = ("the attractors reached from the starts, by decreasing basin; one entry per id of "
@@ -266,7 +268,7 @@ def write_attractors(f, att):
                         f"{REPRESENTATIVE_POINTS} of its first start's record (NaN beyond point_count)")
 
 
-def read_attractors(f):
+def read_attractors(f: h5py.File) -> Attractors:
     """The :class:`Attractors` of an open complete basin file."""
     g = f[ATTRACTORS]
     count = g["point_count"][()]
@@ -287,7 +289,7 @@ class BasinsFile(TableFile):
     attractors: Attractors = None
 
 
-def read_basins(path):
+def read_basins(path: str | Path) -> BasinsFile:
     """Read a basin file; for an incomplete one, identify the attractors of the starts done so far."""
     path = Path(path)
     with h5py.File(path, "r") as f:

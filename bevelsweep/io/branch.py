@@ -16,8 +16,11 @@ opens a branch and ``group="branches/0/special"`` its special points::
                                sections (special, section, state)
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -26,6 +29,11 @@ from ..version import __version__
 from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, dataset, file_kind, new_file
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..analysis.branch import Branch
+    from ..config import Config
 
 KIND = "branch"
 
@@ -130,7 +138,8 @@ def _write_special(g, br, parameter, n):
             scales=(ax["special"], ax["section"], ax["state"]))
 
 
-def write_branch(path, cfg, branches, *, start="", sweep_file="", overwrite=False):
+def write_branch(path: str | Path, cfg: Config, branches: Sequence[Branch], *, start: str = "", sweep_file: str = "",
+                 overwrite: bool = False) -> None:
     """Write a branch file: one group per branch (the continued one first), atomically.
 
     Parameters
@@ -191,7 +200,7 @@ def _group(g):
     return out
 
 
-def read_branch(path):
+def read_branch(path: str | Path) -> BranchFile:
     """Read a branch file.
 
     Raises

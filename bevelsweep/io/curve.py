@@ -19,8 +19,11 @@ opens a curve::
         condition, others, n, p, q, c, label, residual, iterations, arclength   (point)
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -29,6 +32,11 @@ from ..version import __version__
 from ..config import STATE_NAMES, loads_config
 from ..errors import BevelsweepError, ConfigError
 from .files import STR, dataset, new_file
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..analysis.curves import Curve
+    from ..config import Config
 
 KIND = "curve"
 
@@ -90,7 +98,8 @@ def _write_curve(g, curve):
             description="n-p-q signature of the orbit", scales=(point,)).attrs.update(coords)
 
 
-def write_curves(path, cfg, curve_toml, curves, *, branch_file="", start="", overwrite=False):
+def write_curves(path: str | Path, cfg: Config, curve_toml: str, curves: Sequence[Curve], *, branch_file: str = "",
+                 start: str = "", overwrite: bool = False) -> None:
     """Write a curve file, atomically: one group per curve.
 
     Parameters
@@ -146,7 +155,7 @@ class CurveFile:
     curves: list
 
 
-def read_curves(path):
+def read_curves(path: str | Path) -> CurveFile:
     """Read a curve file.
 
     Raises

@@ -8,10 +8,17 @@ value given twice in ``[sweep] values`` keeps its later row.  Made in the rebuil
 rebuilding it, and filled when it is complete.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .files import dataset
 from .layout import DIRECTION_DESCRIPTION, coordinate_name, empty_field, field_dataset, read_field, value_dataset
+
+if TYPE_CHECKING:
+    import h5py
 
 GROUP = "grid"
 GRID_FIELDS = ("label", "n", "p", "q", "motion", "status", "tle", "tle_error", "margin", "floquet_modulus",
@@ -20,13 +27,13 @@ GRID_FIELDS = ("label", "n", "p", "q", "motion", "status", "tle", "tle_error", "
                "free_fraction", "back_fraction", "impacts_per_period")
 
 
-def write_grid(f):
+def write_grid(f: h5py.File) -> None:
     """Write ``/grid`` of the open, complete sweep file ``f`` from its ``/sweep`` rows."""
     create_grid(f)
     fill_grid(f)
 
 
-def create_grid(f):
+def create_grid(f: h5py.File) -> None:
     """Make ``/grid`` of the open sweep file ``f``, its axes, row map and fields, the fields not filled yet
     (:func:`fill_grid`): what a rebuild makes while the sweep runs, so that the file is complete sooner after
     its last point (30 datasets and their attributes, 45 ms)."""
@@ -57,7 +64,7 @@ def create_grid(f):
             field_dataset(g, key, empty_field(key, row.size).reshape(row.shape), scales=scales)
 
 
-def fill_grid(f):
+def fill_grid(f: h5py.File) -> None:
     """Fill the fields of ``/grid`` (:func:`create_grid`) of the open, complete sweep file ``f`` from its ``/sweep``
     rows."""
     sw, g = f["sweep"], f[GROUP]

@@ -9,6 +9,10 @@ its own), so that ``xarray.open_dataset(path, group=..., engine="h5netcdf")`` re
     /tables           breakpoints (breakpoint,), coef (side, segment, quantity, degree), attrs with the summary numbers
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import h5py
 import numpy as np
 
@@ -19,6 +23,11 @@ from ..gear.stiffness import QUADRATURE_POINTS, mesh_stiffness
 from ..gear.tables import QUANTITIES, MeshTables
 from .files import STR, dataset, new_file
 from .output import claim
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from pathlib import Path
+    from ..gear.geometry import PairGeometry
 
 GRID_POINTS = 1001  # phases of the fine grid, 0 and 1 included
 _SIDES = {DRIVE: "drive", BACK: "back"}
@@ -44,8 +53,9 @@ def _phase(group, phase):
                   long_name="mesh phase")
 
 
-def write_mesh(path, tables, geom, *, config_toml=None, quadrature_points=QUADRATURE_POINTS, overwrite=False,
-               grid_points=GRID_POINTS, protect=()):
+def write_mesh(path: str | Path, tables: MeshTables, geom: PairGeometry, *, config_toml: str | None = None,
+               quadrature_points: int = QUADRATURE_POINTS, overwrite: bool = False, grid_points: int = GRID_POINTS,
+               protect: Sequence[str | Path] = ()) -> None:
     """Write a mesh file, atomically; an existing bevelsweep file is replaced only with ``overwrite``, and a
     file that is not a bevelsweep file never is (:func:`bevelsweep.io.output.claim`)."""
     with claim(path, overwrite=overwrite, protect=protect), new_file(path) as f:
@@ -127,14 +137,14 @@ def _write_geometry(g, geom):
                 description=f"{what} of the virtual spur gear of each member in each slice")
 
 
-def read_config_toml(path):
+def read_config_toml(path: str | Path) -> str | None:
     """The resolved configuration text stored in a bevelsweep file (None if it holds none)."""
     with h5py.File(path, "r") as f:
         toml = f.attrs.get("config_toml")
     return None if toml is None else str(toml)
 
 
-def read_attributes(path):
+def read_attributes(path: str | Path) -> tuple[dict, dict, str | None, str]:
     """The summary a mesh file carries as attributes: ``(tables, geometry, config_toml, version)``, the first two
     as plain dicts (what ``bevelsweep info`` shows without rebuilding the tables)."""
     with h5py.File(path, "r") as f:
@@ -143,7 +153,7 @@ def read_attributes(path):
                 str(f.attrs.get("bevelsweep_version", "")))
 
 
-def read_tables(path):
+def read_tables(path: str | Path) -> MeshTables:
     """Rebuild the :class:`MeshTables` stored in a mesh file."""
     with h5py.File(path, "r") as f:
         if f.attrs.get("kind") != "mesh":

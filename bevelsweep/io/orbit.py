@@ -1,6 +1,9 @@
 """Orbit files (``kind = "orbit"``): the sweep layout with one row, plus ``/trajectory``, the dense samples."""
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,8 +13,14 @@ from .files import dataset, new_file
 from .output import claim, config_file
 from .layout import create_layout, label_axes, point_rows, put_rows, names_scale
 
+if TYPE_CHECKING:
+    from ..analysis.result import PointResult
+    from ..config import Config
+    from ..gear.tables import MeshTables
 
-def write_orbit(path, cfg, result, *, value, tables, overwrite=False):
+
+def write_orbit(path: str | Path, cfg: Config, result: PointResult, *, value: float, tables: MeshTables,
+                overwrite: bool = False) -> None:
     """Write the orbit file of one point: the sweep layout with one row, plus ``/trajectory``.
 
     An existing bevelsweep file is replaced only with ``overwrite``; a file that is not a bevelsweep file

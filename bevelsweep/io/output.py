@@ -23,6 +23,8 @@ The lock is re-entrant within a thread, so the library writers (:func:`bevelswee
 and protect a library caller as well as a command.
 """
 
+from __future__ import annotations
+
 import datetime
 import errno
 import json
@@ -33,10 +35,15 @@ import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import BevelsweepError
 from ..runtime.signals import deferred
 from .files import cannot_write, file_kind
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator, Sequence
+    from ..config import Config
 
 try:
     import fcntl
@@ -64,7 +71,7 @@ def lock_path(path: str | os.PathLike) -> Path:
 
 # --- the target -----------------------------------------------------------------------------------
 
-def check_target(path, *, protect=()):
+def check_target(path: str | Path, *, protect: Sequence[str | Path] = ()) -> None:
     """Refuse an output path that cannot be written as a bevelsweep file.
 
     Parameters
@@ -215,7 +222,7 @@ def _give_back(lock, fd):
 
 
 @contextmanager
-def output_lock(path, *, note=None):
+def output_lock(path: str | Path, *, note: Callable[[str], None] | None = None) -> Iterator[None]:
     """Hold the exclusive lock of the output ``path`` for the block (re-entrant within a thread).
 
     Parameters
@@ -262,7 +269,7 @@ def output_lock(path, *, note=None):
             _give_back(lock, fd)
 
 
-def writer(path):
+def writer(path: str | Path) -> str | None:
     """Who holds the lock of ``path`` by its lock file, for readers: "PID n on host (...)", or None.
 
     Read without locking (a reader must never stand in a writer's way), so a lock file is believed when
@@ -283,7 +290,7 @@ def writer(path):
 
 # --- the overwrite policy -------------------------------------------------------------------------
 
-def existing_kind(path):
+def existing_kind(path: str | Path) -> str | None:
     """What is at ``path``: None (nothing), "" (a file that is not a bevelsweep file), or a bevelsweep kind."""
     path = Path(path)
     if not path.exists():
@@ -298,7 +305,7 @@ def existing_kind(path):
     return kind or ""
 
 
-def decide(path, *, overwrite, resumes=()):
+def decide(path: str | Path, *, overwrite: bool, resumes: Sequence[str] = ()) -> str:
     """What to do with the output ``path``: NEW (nothing there), RESUME (a file of a kind in ``resumes``,
     no ``overwrite``) or REPLACE (a bevelsweep file, ``overwrite``); anything else is refused.
 
@@ -323,7 +330,8 @@ def decide(path, *, overwrite, resumes=()):
 
 
 @contextmanager
-def claim(path, *, overwrite=False, resumes=(), protect=(), note=None, room=None):
+def claim(path: str | Path, *, overwrite: bool = False, resumes: Sequence[str] = (), protect: Sequence[str | Path] = (),
+          note: Callable[[str], None] | None = None, room: tuple[int, int, str] | None = None) -> Iterator[str]:
     """Own the output ``path`` for the block: the target checked, the lock held, the overwrite policy applied.
 
     Parameters
@@ -355,7 +363,7 @@ def claim(path, *, overwrite=False, resumes=(), protect=(), note=None, room=None
 
 # --- room: memory and disk ------------------------------------------------------------------------
 
-def physical_memory():
+def physical_memory() -> int | None:
     """Bytes of memory this process may use: the machine's, or its cgroup's limit when lower (None: unknown)."""
     try:
         total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
@@ -377,7 +385,7 @@ def _size(n):
     return f"{n / 1e3:.3g} kB"
 
 
-def check_room(path, *, memory, disk, what):
+def check_room(path: str | Path, *, memory: int, disk: int, what: str) -> None:
     """Refuse a job that cannot fit, before anything is allocated or written.
 
     Parameters
@@ -406,7 +414,7 @@ def check_room(path, *, memory, disk, what):
                               "make it smaller, or write it elsewhere")
 
 
-def config_file(cfg):
+def config_file(cfg: Config) -> Path | None:
     """The configuration file a Config was read from, or None (defaults, code)."""
     source = getattr(cfg, "source", None)
     return source if source and Path(source).is_file() else None

@@ -9,11 +9,14 @@ is rebuilt from them (:func:`bevelsweep.io.sweep.finish_sweep`) and the parts ar
 merge the parts of a sweep still running or interrupted (:func:`sources`).
 """
 
+from __future__ import annotations
+
 import errno
 import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -23,21 +26,24 @@ from ..errors import BevelsweepError
 from ..runtime.signals import deferred
 from .files import STR, new_file
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
 PARTS_SUFFIX = ".parts"  # the folder of the finished chunks of a sweep not yet complete
 KINDS = ("rows", "repair")  # part files: speculative (or final) rows of a chunk, and the repairs that validate chunks
 
 
-def parts_dir(path):
+def parts_dir(path: str | Path) -> Path:
     path = Path(path)
     return path.with_name(path.name + PARTS_SUFFIX)
 
 
-def part_path(path, start, stop, kind="rows"):
+def part_path(path: str | Path, start: int, stop: int, kind: str = "rows") -> Path:
     """The part file of kind ``kind`` holding rows ``start`` to ``stop - 1`` of the sweep file ``path``."""
     return parts_dir(path) / f"{kind}_{start:09d}_{stop:09d}.h5"
 
 
-def remove_parts(path, *, strict=True):
+def remove_parts(path: str | Path, *, strict: bool = True) -> None:
     """Remove the part files of the sweep file ``path`` and their folder; anything else there stays.
 
     Raises
@@ -66,7 +72,7 @@ def remove_parts(path, *, strict=True):
 _PART_NAME = re.compile(r"(rows|repair)_\d+_\d+\.h5(\.\w+\.partial)?")  # a part, or one being written
 
 
-def parts(path, kind="rows"):
+def parts(path: str | Path, kind: str = "rows") -> dict[tuple[int, int], Path]:
     """The part files of ``path`` of kind ``kind``: {(start, stop): file}, from their names."""
     found = {}
     folder = parts_dir(path)
@@ -80,7 +86,7 @@ def parts(path, kind="rows"):
     return found
 
 
-def tiling(found):
+def tiling(found: Mapping[tuple[int, int], Path]) -> list[tuple[int, int, Path]]:
     """Non-overlapping part files in row order, [(start, stop, file)], the longest first at a start."""
     out, covered = [], 0
     for (start, stop), part in sorted(found.items(), key=lambda item: (item[0][0], -item[0][1])):
@@ -90,7 +96,7 @@ def tiling(found):
     return out
 
 
-def sources(path):
+def sources(path: str | Path) -> list[tuple[Path, int, int]]:
     """Where each done row of ``path`` is read from, in row order: [(file, first row, row after)].
 
     A repair replaces the speculative rows it covers; the rest of a speculative part stays.
@@ -109,7 +115,7 @@ def sources(path):
     return sorted(out, key=lambda s: s[1])
 
 
-def rows_done(path, rows, kind=None):
+def rows_done(path: str | Path, rows: int, kind: str | None = None) -> np.ndarray:
     """Which of the ``rows`` rows of the sweep file ``path`` are in part files (of ``kind``, default any)."""
     done = np.zeros(rows, dtype=bool)
     for k in (KINDS if kind is None else (kind,)):
@@ -118,13 +124,14 @@ def rows_done(path, rows, kind=None):
     return done
 
 
-def validated(path, chunk_start):
+def validated(path: str | Path, chunk_start: np.ndarray) -> np.ndarray:
     """Which chunks (by their first rows ``chunk_start``) have a repair file starting at their first row."""
     starts = {start for start, _ in parts(path, "repair")}
     return np.array([int(s) in starts for s in chunk_start], dtype=bool)
 
 
-def write_part(path, start, rows, states, kind="rows"):
+def write_part(path: str | Path, start: int, rows: Mapping[str, np.ndarray], states: np.ndarray,
+               kind: str = "rows") -> None:
     """The part file of finished consecutive points: their rows and final states, written atomically.
 
     ``rows`` are the datasets of :func:`bevelsweep.io.layout.point_rows`; they are stored packed (:func:`pack`).
@@ -147,7 +154,7 @@ _SECTION_ROWS = "sections/rows"  # the state and time columns of every section, 
 _SECTION_POINT = "sections/point"
 
 
-def pack(rows):
+def pack(rows: Mapping[str, np.ndarray]) -> dict[str, tuple[np.ndarray, dict]]:
     """The datasets of a part file for the rows of :func:`bevelsweep.io.layout.point_rows`: {path: (data, attrs)}.
 
     An HDF5 dataset costs far more to create and open than to fill, so a part file holds few: the
@@ -180,7 +187,7 @@ def pack(rows):
     return out
 
 
-def unpack(g):
+def unpack(g: h5py.Group) -> dict[str, np.ndarray]:
     """{key: rows} of an open part file, the keys of :func:`bevelsweep.io.layout.point_rows` (and ``resume/*``).
 
     Raises KeyError or ValueError for a file whose packed datasets are missing or do not fit together
@@ -221,7 +228,7 @@ def unpack(g):
     return rows
 
 
-def damaged(part, detail):
+def damaged(part: Path, detail: str) -> BevelsweepError:
     """The error for a part file that cannot be read: it names the file, its rows and what to do."""
     part = Path(part)
     try:
@@ -241,7 +248,7 @@ class PartGone(BevelsweepError):
     """A part file vanished as it was to be read: the run writing the sweep finished and removed it."""
 
 
-def load_part(part):
+def load_part(part: Path) -> tuple[int, dict[str, np.ndarray]]:
     """(first row, {key: rows}) of a part file, every key of :func:`unpack`, its rows checked against its name.
 
     Raises
@@ -279,7 +286,7 @@ def load_part(part):
     return start, rows
 
 
-def read_part(part, lo=None, hi=None):
+def read_part(part: Path, lo: int | None = None, hi: int | None = None) -> tuple[int, dict[str, np.ndarray]]:
     """(first row, {dataset path: rows}) of a part file (the rows that go into the sweep file).
 
     With ``lo``/``hi`` only the rows of points ``lo`` <= row < ``hi`` (and their section and history rows).
@@ -291,7 +298,8 @@ def read_part(part, lo=None, hi=None):
     return rows_between(start, rows, lo, hi)
 
 
-def rows_between(start, rows, lo, hi):
+def rows_between(start: int, rows: Mapping[str, np.ndarray], lo: int | None,
+                 hi: int | None) -> tuple[int, dict[str, np.ndarray]]:
     """The rows ``lo`` <= row < ``hi`` of what :func:`read_part` read (first row ``start``): (first row, rows)."""
     n = len(rows["sweep/status"])
     lo, hi = max(lo, start), min(hi, start + n)
@@ -320,7 +328,7 @@ class RowRecords:
     strobe: dict             # row -> (m, 14) stroboscopic points
 
 
-def row_records(path, rows, kind, *, strobe=True):
+def row_records(path: str | Path, rows: int, kind: str, *, strobe: bool = True) -> RowRecords:
     """The :class:`RowRecords` of the part files of ``kind`` (speculative rows, or repairs); the Γn points only
     with ``strobe``."""
     out = RowRecords(status=np.full(rows, -1, dtype=np.int64), final_state=np.full((rows, len(STATE_NAMES)), np.nan),
@@ -341,12 +349,13 @@ def row_records(path, rows, kind, *, strobe=True):
     return out
 
 
-def chunks_covered(row_done, chunk_start, chunk_stop):
+def chunks_covered(row_done: np.ndarray, chunk_start: np.ndarray, chunk_stop: np.ndarray) -> np.ndarray:
     """Which chunks have every row done."""
     return np.array([bool(np.all(row_done[a:b])) for a, b in zip(chunk_start, chunk_stop)], dtype=bool)
 
 
-def chunks_final(path, row_done, chunk_start, chunk_stop, chunk_chain, validate):
+def chunks_final(path: str | Path, row_done: np.ndarray, chunk_start: np.ndarray, chunk_stop: np.ndarray,
+                 chunk_chain: np.ndarray, validate: bool) -> np.ndarray:
     """Which chunks are final: every row in a part file and, when ``validate``, a repair for each chunk that
     does not open its chain of continuation (its first row ``chunk_start`` is not ``chunk_chain``)."""
     done = chunks_covered(row_done, chunk_start, chunk_stop)
@@ -356,7 +365,7 @@ def chunks_final(path, row_done, chunk_start, chunk_stop, chunk_chain, validate)
     return done
 
 
-def chunk_chains(f):
+def chunk_chains(f: h5py.File) -> np.ndarray:
     """The first row of the chain of each chunk of an open file (a file without ``/chunks/chain``: one chain)."""
     ch = f["chunks"]
     return ch["chain"][()] if "chain" in ch else np.zeros(ch["start"].shape[0], dtype=np.int64)

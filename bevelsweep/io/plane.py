@@ -15,8 +15,11 @@ The grid view is written when the file is complete (:func:`fill_plane`); until t
 "not computed" and :func:`read_plane` builds them from the merged rows.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -24,6 +27,9 @@ import numpy as np
 from .files import dataset
 from .layout import DIRECTION_DESCRIPTION, empty_field, field_dataset, read_field, value_dataset
 from .read import TableFile, read_sweep
+
+if TYPE_CHECKING:
+    from .read import SweepFile
 
 GROUP = "plane"
 # the /sweep fields shown on the grid
@@ -47,7 +53,7 @@ class Grid:
         return self.row.shape
 
 
-def create_plane(f, grid):
+def create_plane(f: h5py.File, grid: Grid) -> None:
     """Add ``/sweep/outer`` and the ``/plane`` group (fields not computed) to a new file of the sweep layout.
 
     ``grid`` has ``outer_parameter``, ``outer``, ``inner``, ``directions`` and ``row`` (a PlaneGrid).
@@ -83,7 +89,7 @@ def create_plane(f, grid):
         field_dataset(g, name, empty_field(name, row.size).reshape(row.shape), scales=scales)
 
 
-def grid_of(f):
+def grid_of(f: h5py.File) -> Grid:
     """The :class:`Grid` of an open plane file."""
     g = f[GROUP]
     outer, inner = str(f.attrs["outer_parameter"]), str(f.attrs["parameter"])
@@ -91,7 +97,7 @@ def grid_of(f):
                 directions=g["direction"][()], row=g["row"][()])
 
 
-def fill_plane(f):
+def fill_plane(f: h5py.File) -> None:
     """Write the grid view of a complete plane file from its ``/sweep`` rows (when the file is rebuilt)."""
     g = f[GROUP]
     row = g["row"][()]
@@ -112,7 +118,7 @@ class PlaneFile(TableFile):
         return np.asarray(values)[self.grid.row]
 
 
-def read_plane(path, *, sections=False):
+def read_plane(path: str | Path, *, sections: bool = False) -> PlaneFile:
     """Read a plane file (merging the part files of an incomplete run).
 
     Parameters
@@ -131,7 +137,7 @@ def read_plane(path, *, sections=False):
     return PlaneFile(table=table, grid=grid, outer_value=outer_value)
 
 
-def read_plane_row(path, value):
+def read_plane_row(path: str | Path, value: float) -> tuple[float, SweepFile]:
     """The outer row of a plane file nearest ``value``, as a sweep file of its own (with its sections).
 
     Returns

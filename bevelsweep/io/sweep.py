@@ -5,8 +5,11 @@ Each point is written once and read once, whatever the number of points or chunk
 made with the file and filled when it is rebuilt complete (:data:`KIND_GROUPS`).
 """
 
+from __future__ import annotations
+
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -18,6 +21,11 @@ from .kinds import kind_groups
 from .layout import APPENDED, VALUE_AXIS, append, create_layout, label_axes, point_rows, value_dataset
 from .parts import KINDS, chunk_chains, chunks_final, parts, read_part, remove_parts, rows_done, sources, write_part
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from typing import Any
+    from ..analysis.result import PointResult
+
 # the groups a kind adds to the sweep layout: (create(f, grid), grid_of(f), fill(f) when the file is complete)
 KIND_GROUPS = kind_groups()
 
@@ -25,7 +33,7 @@ KIND_GROUPS = kind_groups()
 FLUSH_BYTES = 4 * 2**20  # the section and history rows the rebuild holds before it writes them
 
 
-def create_sweep(path, *, kind="sweep", grid=None, **layout):
+def create_sweep(path: str | Path, *, kind: str = "sweep", grid: Any = None, **layout: Any) -> None:
     """Write a new sweep (plane, basins) file with every point not computed yet (replaces any file at ``path``).
 
     ``layout`` are the arguments of :func:`bevelsweep.io.layout.create_layout` (``validate``: every chunk
@@ -38,7 +46,7 @@ def create_sweep(path, *, kind="sweep", grid=None, **layout):
             KIND_GROUPS[kind][0](f, grid)
 
 
-def discard_unstarted(path):
+def discard_unstarted(path: str | Path) -> bool:
     """Remove the sweep file ``path`` if it holds no computed point (its run stopped before the first piece).
 
     Returns
@@ -64,7 +72,8 @@ def _progress(path, rows, chunk_start, chunk_chain, validate):
     return done, chunk_ok, bool(np.all(done) and np.all(chunk_ok))
 
 
-def write_points(path, start, points, omegas, *, repair=False, rebuild=None):
+def write_points(path: str | Path, start: int, points: Sequence[PointResult], omegas: Sequence[float], *,
+                 repair: bool = False, rebuild: Rebuild | None = None) -> bool:
     """Write consecutive points, rows ``start``.., to their part file; complete the file if all are done.
 
     Which rows are final is read from the part files (a run knows it: :meth:`Rebuild.write`).
@@ -113,7 +122,7 @@ def _write(path, start, points, omegas, repair, history):
                "repair" if repair else "rows")
 
 
-def finish_sweep(path):
+def finish_sweep(path: str | Path) -> None:
     """Rebuild a sweep file whose rows are all in part files (and whose chunks are validated), in row order.
 
     The sources of the rows (:func:`bevelsweep.io.parts.sources`: a repair before the speculative rows
@@ -273,7 +282,7 @@ class Rebuild:
         remove_parts(path, strict=False)
 
 
-def final_rows(chunk_ok, chunk_start, rows):
+def final_rows(chunk_ok: np.ndarray, chunk_start: np.ndarray, rows: int) -> int:
     """The rows before the first chunk that is not final (``chunk_ok``: every row done, validated when it must be)."""
     first = int(np.argmin(np.append(chunk_ok, False)))
     return int(chunk_start[first]) if first < len(chunk_start) else rows
