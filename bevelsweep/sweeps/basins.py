@@ -12,11 +12,18 @@ identifies the attractors in row order (:func:`bevelsweep.analysis.attractors.id
 criteria in docs/model.md §12), so the result depends on the configuration alone.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .plan import plan_basins
 from .run import run_plan
+
+if TYPE_CHECKING:
+    from typing import Any
+    from ..config import Config
 
 
 @dataclass(frozen=True)
@@ -45,7 +52,7 @@ class BasinsReport:
                                for label, fraction, count in self.attractors]}
 
 
-def run_basins(cfg, *, path, **kw):
+def run_basins(cfg: Config, *, path: str | Path, **kw: Any) -> BasinsReport:
     """Run (or resume) the basin map of ``cfg`` into the HDF5 file ``path``.
 
     Parameters

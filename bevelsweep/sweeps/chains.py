@@ -33,6 +33,10 @@ A plane (``[plane]``) is a chain per outer row; a basin map's starts are indepen
 (:func:`run_starts`).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 from ..analysis.attractors import BOX_OVERLAP, SAME_ORBIT, Signature, same_attractor, signature_of  # noqa: F401
 from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.inputs import active_columns, model_tables
@@ -40,15 +44,22 @@ from ..config import dimensionless_axis
 from ..gear.physical import resolve
 from ..errors import Status
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    import numpy as np
+    from ..analysis.result import PointResult
+    from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
+
 TABLE_PARAMETERS = ("mu_d", "mu_k")  # swept parameters that change the mesh tables
 
 
-def signature(result, cfg):
+def signature(result: PointResult, cfg: Config) -> Signature:
     """The :class:`~bevelsweep.analysis.attractors.Signature` of a :class:`PointResult` (no impact signature)."""
     return signature_of(result.status, result.motion, result.label, result.n, result.strobe, active_columns(cfg))
 
 
-def rejoins(a, b):
+def rejoins(a: Signature, b: Signature) -> bool:
     """Whether a repaired point has rejoined the speculative run: the same *settled periodic* attractor.
 
     A match on a chaotic or quasi-periodic attractor is not enough: the two runs then continue from
@@ -58,7 +69,7 @@ def rejoins(a, b):
     return a.motion == Motion.PERIODIC and same_attractor(a, b)
 
 
-def after(results, state, code):
+def after(results: Sequence[PointResult], state: np.ndarray | None, code: int) -> tuple[np.ndarray | None, int]:
     """The (state, start code) the point after ``results`` starts from, given the (state, code) they started from.
 
     The final state of the last point that ran without failure; START_RESTART after a failed point,
@@ -67,7 +78,8 @@ def after(results, state, code):
     return after_rows([r.status for r in results], [r.final_state for r in results], state, code)
 
 
-def after_rows(status, final_states, state, code):
+def after_rows(status: Sequence[int], final_states: Sequence[np.ndarray], state: np.ndarray | None,
+               code: int) -> tuple[np.ndarray | None, int]:
     """:func:`after` for rows given by their statuses and final states."""
     for s, final in zip(status, final_states):
         if s == Status.OK:
@@ -101,7 +113,8 @@ def _point(cfg, value, state, code, tables):
     return r
 
 
-def run_points(cfg, values, state=None, code=START_INITIAL, *, tables=None):
+def run_points(cfg: Config, values: np.ndarray, state: np.ndarray | None = None, code: int = START_INITIAL, *,
+               tables: KernelTables | None = None) -> list[PointResult]:
     """Consecutive points of the sweep of ``cfg``, a chain: each from its predecessor (``[sweep] continuation``).
 
     Parameters
@@ -127,7 +140,8 @@ def run_points(cfg, values, state=None, code=START_INITIAL, *, tables=None):
     return results
 
 
-def repair(cfg, values, state, code, signatures, *, tables=None):
+def repair(cfg: Config, values: np.ndarray, state: np.ndarray | None, code: int, signatures: Sequence[Signature], *,
+           tables: KernelTables | None = None) -> list[PointResult]:
     """Re-run the points of a speculative chunk from its predecessor's state until one rejoins the chunk.
 
     Runs ``values`` in order from (``state``, ``code``), as :func:`run_points` does, and stops after the
@@ -148,7 +162,9 @@ def repair(cfg, values, state, code, signatures, *, tables=None):
     return results
 
 
-def repair_chain(cfgs, values, state, code, signatures, speculative, *, tables=None, points=None):
+def repair_chain(cfgs: Sequence[Config], values: Sequence[np.ndarray], state: np.ndarray | None, code: int,
+                 signatures: Sequence[Sequence[Signature]], speculative: Sequence[tuple[np.ndarray, np.ndarray]], *,
+                 tables: KernelTables | None = None, points: int | None = None) -> list[list[PointResult]]:
     """Repair consecutive chunks of one chain, each from the final state of the one before (:func:`repair`).
 
     Chunk i (``cfgs[i]``, ``values[i]``, its speculative twins' ``signatures[i]``) is repaired from
@@ -174,7 +190,7 @@ def repair_chain(cfgs, values, state, code, signatures, speculative, *, tables=N
     return out
 
 
-def run_starts(cfg, starts, *, tables=None):
+def run_starts(cfg: Config, starts: np.ndarray, *, tables: KernelTables | None = None) -> list[PointResult]:
     """Independent points at the parameter point of ``cfg``, each from its own initial state (a basin map).
 
     Parameters

@@ -20,9 +20,16 @@ no chain: each row starts from its own state.  The rows are cut into ``[basins] 
 contiguous blocks, which never change the results.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..config import Config, PlaneConfig, SweepConfig
 
 UP, DOWN = 1, -1  # /sweep/direction values
 START_AXIS = "start"  # the name of the row axis of a basin map's /sweep table (the index of each start)
@@ -146,7 +153,7 @@ def _chains(grid, runs, n_chunks, start, index, outer=None):
 RUNS = {"up": (UP,), "down": (DOWN,), "both": (UP, DOWN)}  # the directions of [sweep] direction, in run order
 
 
-def plan_sweep(sweep, plane=None):
+def plan_sweep(sweep: SweepConfig, plane: PlaneConfig | None = None) -> SweepPlan:
     """The rows and chunks of ``[sweep]``, and of every outer row of ``[plane]`` when it is enabled.
 
     Parameters
@@ -185,7 +192,7 @@ def plan_sweep(sweep, plane=None):
                                                directions=np.array(runs, dtype=np.int8), row=row))
 
 
-def plan_basins(cfg):
+def plan_basins(cfg: Config) -> SweepPlan:
     """The starts of ``[basins]`` at the parameter point of ``cfg``, cut into ``[basins] chunks`` blocks.
 
     ``values`` holds the index of each start (row i·N₂ + j), :data:`START_AXIS` the name of that axis.
@@ -204,12 +211,12 @@ def plan_basins(cfg):
                      parameter=START_AXIS, chained=False, basins=grid)
 
 
-def plan_of(cfg):
+def plan_of(cfg: Config) -> SweepPlan:
     """The plan of ``bevelsweep run`` for ``cfg``: a sweep, or a plane when ``[plane] parameter`` is set."""
     return plan_sweep(cfg.sweep, cfg.plane)
 
 
-def chunk_config(cfg, plan, chunk):
+def chunk_config(cfg: Config, plan: SweepPlan, chunk: Chunk) -> Config:
     """The configuration of the points of ``chunk``: ``cfg`` with the outer parameter of a plane set."""
     if plan.plane is None:
         return cfg
@@ -221,7 +228,7 @@ ROW_FILE = 400     # bytes of the file per row (/sweep)
 PERIOD_FILE = 144  # bytes of the file per recorded period of a point (a Γn row: 14 states, row, time; its TLE)
 
 
-def plan_size(cfg, rows, piece_points):
+def plan_size(cfg: Config, rows: int, piece_points: int) -> tuple[int, int]:
     """(bytes in memory, bytes on disk) a run of ``rows`` points of ``cfg`` needs, estimated before anything is
     allocated.
 
@@ -238,7 +245,7 @@ def plan_size(cfg, rows, piece_points):
     return memory, disk
 
 
-def swept_omegas(cfg, values):
+def swept_omegas(cfg: Config, values: Sequence[float]) -> np.ndarray:
     """ω at each of the swept ``values`` (the value itself in a sweep of ω; mapped in a sweep of physical inputs)."""
     from ..gear.physical import resolve
 
@@ -250,7 +257,7 @@ def swept_omegas(cfg, values):
     return np.full(len(values), resolve(cfg).parameters.omega)
 
 
-def plan_omegas(cfg, plan):
+def plan_omegas(cfg: Config, plan: SweepPlan) -> np.ndarray:
     """ω at every row of ``plan``."""
     if plan.plane is not None and plan.plane.outer_parameter == "omega":
         return np.repeat(plan.plane.outer, plan.rows // plan.plane.outer.size)

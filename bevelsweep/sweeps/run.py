@@ -11,10 +11,13 @@ every chunk from its stored final states, repairs what is left to repair, and en
 uninterrupted run.
 """
 
+from __future__ import annotations
+
 import sys
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +30,12 @@ from ..runtime.signals import checkpoint, deferred
 from .chains import TABLE_PARAMETERS, repair_chain, run_points, run_starts, signature, signature_of
 from .plan import chunk_config, plan_of, plan_size, swept_omegas
 from .schedule import PIECE_POINTS, Piece, Schedule, point_weights
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from typing import Any
+    from ..config import Config
+    from .plan import SweepPlan
 
 
 def _piece_task(cfg, values, state, code, tables):
@@ -96,7 +105,7 @@ def _report(path, plan, ran, skipped):
     )
 
 
-def run_sweep(cfg, *, path, **kw):
+def run_sweep(cfg: Config, *, path: str | Path, **kw: Any) -> SweepReport:
     """Run the sweep of ``cfg`` (a plane when ``[plane] parameter`` is set) into the HDF5 file ``path``.
 
     The keywords are those of :func:`run_plan`; an existing file of the same configuration is resumed.
@@ -112,8 +121,9 @@ def _tables(cfg, plan):
     return None if any(name in TABLE_PARAMETERS for name in swept) else model_tables(cfg)
 
 
-def run_plan(cfg, plan, *, path, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
-             on_chunk=None, note=None):
+def run_plan(cfg: Config, plan: SweepPlan, *, path: str | Path, jobs: int = -1, backend: str = "loky",
+             scheduler: str | None = None, progress: bool = True, overwrite: bool = False,
+             on_chunk: Callable[[int], None] | None = None, note: Callable[[str], None] | None = None) -> SweepReport:
     """Run ``plan`` (:mod:`bevelsweep.sweeps.plan`) for ``cfg`` into the HDF5 file ``path``, resuming it if it exists.
 
     Parameters

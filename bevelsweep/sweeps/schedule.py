@@ -19,7 +19,10 @@ on the critical path.  Pieces are taken from the chunk with the most estimated w
 self-scheduling; the estimate of a point's cost is :func:`point_weights`.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,10 +30,15 @@ from ..analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
 from ..errors import Status
 from .plan import Chunk, plan_omegas
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..config import Config
+    from .plan import SweepPlan
+
 PIECE_POINTS = 64  # most points in one task (a chunk runs as consecutive pieces; never changes the results)
 
 
-def point_weights(cfg, plan):
+def point_weights(cfg: Config, plan: SweepPlan) -> np.ndarray:
     """The estimated relative cost of each row of ``plan``: its mesh periods / ω.
 
     The step size is bounded by the system's own, ω-independent, time scales, so the steps of a
@@ -44,14 +52,15 @@ def point_weights(cfg, plan):
     return periods / np.abs(plan_omegas(cfg, plan))
 
 
-def piece_stop(weights, row, stop, target, limit):
+def piece_stop(weights: np.ndarray, row: int, stop: int, target: float, limit: int) -> int:
     """The row after the next piece of a chunk: the fewest points from ``row`` whose weight reaches
     ``target``, at least one, at most ``limit``, and not past ``stop``."""
     cum = np.cumsum(weights[row:min(stop, row + limit)])
     return row + min(int(np.searchsorted(cum, target)) + 1, cum.size)
 
 
-def last_good(status, states, stop, floor=0):
+def last_good(status: Sequence[int], states: Sequence[np.ndarray], stop: int,
+              floor: int = 0) -> tuple[np.ndarray | None, int]:
     """(state, code) after rows ``floor`` .. ``stop − 1`` of a chain: the last successful row's final state."""
     for row in range(stop - 1, floor - 1, -1):
         if status[row] == Status.OK:
