@@ -12,16 +12,22 @@ next run of the process; :func:`release` stops them (a command ends there).  ``j
 can run together (``tasks``: a sweep's chunks).
 """
 
+from __future__ import annotations
+
 import logging
 import os
 import pickle
 from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..errors import BevelsweepError, Fault, WorkerLost
 from .signals import blocked, deferred
 from .worker import ONE_THREAD, worker_setup
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
@@ -30,7 +36,7 @@ LOCALHOST = "127.0.0.1"  # where a local cluster listens: never on every interfa
 SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # the comm protocols of dask.distributed addresses
 
 
-def check_address(address):
+def check_address(address: str) -> None:
     """Refuse, in one line, a ``--scheduler`` that is no dask address: ``[scheme://]host:port``, a known scheme,
     a host and a port number (``notaurl``, ``tcp://`` and ``foo://h:1`` reached the comm layer as tracebacks)."""
     scheme, sep, rest = str(address).rpartition("://")
@@ -140,7 +146,7 @@ def _stop(executor):
             _EXECUTORS.remove(executor)
 
 
-def release():
+def release() -> None:
     """Stop the loky workers this process started (a command ends here; a library caller keeps them)."""
     for executor in list(_EXECUTORS):
         _stop(executor)
@@ -198,7 +204,7 @@ class Dask:
         self._client.close()
 
 
-def count_jobs(jobs, available, what="cores"):
+def count_jobs(jobs: int, available: int, what: str = "cores") -> int:
     """The number of workers ``jobs`` asks for, out of ``available``: joblib's rule for every backend.
 
     ``jobs`` >= 1 is that many; -1 is all ``available``, -2 all but one, and so on (``available + 1 + jobs``).
@@ -258,7 +264,8 @@ def _dask(scheduler, jobs, tasks):
 
 
 @contextmanager
-def workers(backend="loky", jobs=-1, scheduler=None, *, tasks=None, note=None):
+def workers(backend: str = "loky", jobs: int = -1, scheduler: str | None = None, *, tasks: int | None = None,
+            note: Callable[[str], None] | None = None) -> Iterator[InProcess | Dask]:
     """The workers of a run: this process (jobs = 1), a loky process pool, or a dask.distributed cluster.
 
     ``backend = "dask"`` connects a ``dask.distributed.Client`` to ``scheduler`` (an address such as

@@ -14,12 +14,18 @@ The group then prints :func:`stop_line` and exits with :func:`exit_status`: 130 
 Only the main thread, where Python runs signal handlers, defers; elsewhere every function here is a no-op.
 """
 
+from __future__ import annotations
+
 import signal
 import sys
 import threading
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
 from ..errors import Terminated
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT   # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM   # 143
@@ -56,7 +62,7 @@ def _handler(signum, frame):
 
 
 @contextmanager
-def deferred():
+def deferred() -> Iterator[None]:
     """Run the block to its end; a Ctrl-C or SIGTERM that arrives meanwhile is raised when it ends."""
     if not _main_thread():
         yield
@@ -71,7 +77,7 @@ def deferred():
 
 
 @contextmanager
-def blocked():
+def blocked() -> Iterator[None]:
     """Ctrl-C and SIGTERM blocked in this thread while the block runs: the threads and processes it starts inherit
     the blocked set (through fork and exec), so that a stop sent to the whole process group as the workers start
     reaches this process only, not a worker that has not yet set itself up to ignore it.  One that arrives meanwhile
@@ -86,24 +92,24 @@ def blocked():
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
-def checkpoint():
+def checkpoint() -> None:
     """Raise the stop asked for, if any, where its exception cannot be on its way already: the top of a loop it
     would have left, the end of the command.  Reaching a checkpoint after a stop means the stop was lost."""
     if _request.exc is not None and not _request.depth and _main_thread():
         _raise()
 
 
-def stop_requested():
+def stop_requested() -> bool:
     """Whether Ctrl-C or SIGTERM asked the command to stop."""
     return _request.exc is not None
 
 
-def exit_status(exc):
+def exit_status(exc: BaseException) -> int:
     """The exit status of a command stopped by ``exc`` (a KeyboardInterrupt or a Terminated)."""
     return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
 
 
-def stop_line(exc):
+def stop_line(exc: BaseException) -> str:
     """The one line that says what stopped the command, and what the command's notes say it left."""
     what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
     notes = "; ".join(getattr(exc, "__notes__", ()))
@@ -111,7 +117,7 @@ def stop_line(exc):
 
 
 @contextmanager
-def stop_signals():
+def stop_signals() -> Iterator[None]:
     """Ctrl-C and SIGTERM stop the command while the block runs; the handlers before are restored after.
 
     A signal whose disposition is "ignore" when the block starts (``nohup``, a background job of a script) stays

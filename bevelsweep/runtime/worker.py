@@ -8,9 +8,15 @@ that started the worker ends: loky starts workers from the thread that submits, 
 both of which last as long as the pool.)
 """
 
+from __future__ import annotations
+
 import os
 import signal
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..analysis.result import PointResult
 
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): the signal a process gets when its parent dies
 ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
@@ -19,7 +25,7 @@ WARM_UP = ("model.stiffness=constant", "model.dofs=torsional", "lyapunov.enabled
 BLAS_PROBE = "scipy.linalg.cython_blas"  # what numba imports to learn whether np.dot and np.linalg can compile
 
 
-def worker_setup(parent):
+def worker_setup(parent: int) -> None:
     """The initializer of every worker process (``parent``: the pid of the process that runs the sweep).
 
     Ignores Ctrl-C and SIGTERM, dies with ``parent`` (:func:`die_with_parent`), skips numba's BLAS probe
@@ -33,7 +39,7 @@ def worker_setup(parent):
     warm_up()
 
 
-def die_with_parent():
+def die_with_parent() -> bool:
     """Ask the kernel to SIGKILL this process when its parent dies; False where that cannot be asked."""
     if not sys.platform.startswith("linux"):
         return False
@@ -46,7 +52,7 @@ def die_with_parent():
         return False
 
 
-def skip_blas_probe():
+def skip_blas_probe() -> None:
     """Keep numba from importing scipy.linalg in this process (a worker's, or the console script's).
 
     The first time numba compiles or loads a kernel it imports :data:`BLAS_PROBE` when scipy is installed (with
@@ -58,7 +64,7 @@ def skip_blas_probe():
         sys.modules.setdefault(BLAS_PROBE, None)
 
 
-def warm_up():
+def warm_up() -> PointResult:
     """Import the kernels and load their compiled code: a one-period run of the lumped model (:data:`WARM_UP`).
 
     The one period loads every kernel a sweep's point runs (the settling test and the monodromy matrix of a
