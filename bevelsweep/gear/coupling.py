@@ -5,16 +5,22 @@ x_n is the relative displacement of the teeth along the line of action; its equa
 docs/model.md §5 states both readings.
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .geometry import pitch_angles
 
+if TYPE_CHECKING:
+    from typing import Any
+
 READINGS = ("consistent", "as-printed")  # [model] coupling
 
 
-def coupling_vector(gear, reading):
+def coupling_vector(gear: Any, reading: str) -> np.ndarray:
     """Kinematic coupling c on q = (x_p, y_p, z_p, x_g, y_g, z_g) (docs/model.md §5).
 
     ``"consistent"``: x_n is the projection of the motion on the line of action along which

@@ -19,11 +19,17 @@ mean pitch circle of the pinion, F_t = T_1 / r_m1, r_m1 = (R_e − b/2) sin δ_1
 the config is the load).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .geometry import pair_geometry
 from .physical import RPM, physical_values, resolve, scales
+
+if TYPE_CHECKING:
+    from typing import Any
 
 MAIN_RESONANCE_TOP = 1.15   # N: upper end of the main resonance range
 SUPERCRITICAL = 1.5         # N: start of the supercritical range
@@ -32,26 +38,27 @@ LOW_LOAD_N_PER_MM = 100.0
 RANGES = ("subcritical", "main resonance", "intermediate", "supercritical")
 
 
-def resonance_speed_rpm(z1, c_gamma_alpha, m_red):
+def resonance_speed_rpm(z1: int, c_gamma_alpha: float, m_red: float) -> float:
     """n_E1 in min⁻¹ (Eq. 6): ``c_gamma_alpha`` in N/(mm·µm), ``m_red`` in kg/mm."""
     return 30000.0 / (math.pi * z1) * math.sqrt(c_gamma_alpha / m_red)
 
 
-def reduced_mass(inertia_kg_m2, base_radius_mm, face_width_mm):
+def reduced_mass(inertia_kg_m2: tuple[float, float], base_radius_mm: tuple[float, float],
+                 face_width_mm: float) -> float:
     """m_red in kg/mm of inertias about the gear axes and base radii, per unit face width."""
     j1, j2 = (i * 1e6 / face_width_mm for i in inertia_kg_m2)  # kg mm² per mm of face width
     r1, r2 = base_radius_mm
     return j1 * j2 / (j1 * r2 ** 2 + j2 * r1 ** 2)
 
 
-def main_resonance_start(load_per_width):
+def main_resonance_start(load_per_width: float | None) -> float:
     """N_S (Eqs. 11, 12) for the specific load F_t K_A / b in N/mm (None: unknown, the high-load 0.85)."""
     if load_per_width is None or not math.isfinite(load_per_width) or load_per_width >= LOW_LOAD_N_PER_MM:
         return N_S_HIGH_LOAD
     return 0.5 + 0.35 * math.sqrt(abs(load_per_width) / LOW_LOAD_N_PER_MM)
 
 
-def regime(N, n_s):
+def regime(N: float, n_s: float) -> str:
     """The name of the range of the resonance ratio ``N`` (one of :data:`RANGES`)."""
     if N <= n_s:
         return RANGES[0]
@@ -91,7 +98,7 @@ class ResonanceRegimes:
         return [(name, edges[i], edges[i + 1]) for i, name in enumerate(RANGES)]
 
 
-def resonance_regimes(cfg):
+def resonance_regimes(cfg: Any) -> ResonanceRegimes:
     """The :class:`ResonanceRegimes` of ``cfg``: its k_av, inertias, base radii and mean torque."""
     sc = scales(cfg)
     geom = pair_geometry(cfg.gear)
@@ -118,7 +125,7 @@ def resonance_regimes(cfg):
                             operating_N=None if speed is None else speed / n_e1)
 
 
-def regimes_report(cfg):
+def regimes_report(cfg: Any) -> dict[str, Any]:
     """:func:`resonance_regimes` as a JSON-ready dict (``bevelsweep units``); an open upper end is None."""
     r = resonance_regimes(cfg)
 

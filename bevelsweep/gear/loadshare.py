@@ -18,21 +18,29 @@ read as normalised::
     J_o = R_bpo / sum_o R_bpo,    sum_o J_o = 1.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .geometry import PINION
 from .stiffness import COMPONENTS
 
+if TYPE_CHECKING:
+    from .geometry import PairGeometry
+    from .stiffness import MeshStiffness
+
 _POTENTIAL = [COMPONENTS.index(c) for c in ("bending", "axial", "shear")]  # terms of Eqs. 6-8
 
 
-def face_load(geom):
+def face_load(geom: PairGeometry) -> np.ndarray:
     """Slice load weights J_o (Eq. 13), shape (N,), summing to 1."""
     rb = geom.base_radius_mm[PINION]
     return rb / rb.sum()
 
 
-def inverse_unitary_potential(ms):
+def inverse_unitary_potential(ms: MeshStiffness) -> np.ndarray:
     """Inverse unitary potential of each pair summed over the slices, N/m, shape (2, P).
 
     ``ms`` is a :class:`bevelsweep.gear.stiffness.MeshStiffness`; pairs out of contact give 0.
@@ -41,7 +49,7 @@ def inverse_unitary_potential(ms):
     return np.where(ms.contact, (1.0 / c).sum(axis=-1), 0.0)
 
 
-def load_shares(ms):
+def load_shares(ms: MeshStiffness) -> np.ndarray:
     """Load share L_i of each pair (Eq. 11), shape (2, P): pair 0 entering, pair 1 leaving."""
     v = inverse_unitary_potential(ms)
     return v / v.sum(axis=0)

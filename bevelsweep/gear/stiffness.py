@@ -39,11 +39,18 @@ Sainsot, Velex & Duverger, J. Mech. Des. 126 (2004) 748-752; Chen & Shao, Eng. F
 (2011) 2149-2164; Gou, Li & Zhu (2022) Eqs. 14-21.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .geometry import DRIVE, GEAR, PINION, contact_kinematics, pair_positions
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+    from .geometry import PairGeometry
 
 COMPONENTS = ("hertz", "bending", "shear", "axial", "foundation")  # order of the compliance axis
 QUADRATURE_POINTS = 48  # Gauss-Legendre points of each potential-energy integral (the [gear] quadrature_points default)
@@ -85,19 +92,21 @@ class MeshStiffness:
     compliance: np.ndarray
 
 
-def hertz_compliance(width_m, E, nu):
+def hertz_compliance(width_m: ArrayLike, E: float, nu: float) -> np.ndarray:
     """Eq. 14: 1/k_h = 4 (1 - nu^2) / (pi E b), m/N."""
     return 4.0 * (1.0 - nu**2) / (np.pi * E * np.asarray(width_m))
 
 
-def foundation_coefficients(h_f, theta_f):
+def foundation_coefficients(h_f: ArrayLike, theta_f: ArrayLike) -> np.ndarray:
     """Sainsot's L*, M*, P*, Q* at root/bore ratio ``h_f`` and root half angle ``theta_f``."""
     h, t = np.asarray(h_f, float), np.asarray(theta_f, float)
     basis = np.stack(np.broadcast_arrays(1 / t**2, h**2, h / t, 1 / t, h, np.ones_like(h * t)))
     return np.tensordot(SAINSOT, basis, axes=(1, 0))
 
 
-def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_points=QUADRATURE_POINTS, flank=False):
+def tooth_compliance(rb: ArrayLike, rf: ArrayLike, alpha2: float, alpha1: ArrayLike, width_m: ArrayLike, E: float,
+                     nu: float, r_int: ArrayLike, quadrature_points: int = QUADRATURE_POINTS,
+                     flank: bool = False) -> np.ndarray:
     """Bending, shear, axial and fillet-foundation compliance of one tooth, m/N.
 
     Parameters
@@ -151,7 +160,7 @@ def tooth_compliance(rb, rf, alpha2, alpha1, width_m, E, nu, r_int, quadrature_p
     return np.stack([bend, shear, axial, found]) / (E * np.asarray(width_m))
 
 
-def pair_compliance(geom, u, quadrature_points=QUADRATURE_POINTS):
+def pair_compliance(geom: PairGeometry, u: ArrayLike, quadrature_points: int = QUADRATURE_POINTS) -> np.ndarray:
     """Compliance components of a tooth pair at drive-equivalent positions ``u`` (base pitches).
 
     Returns
@@ -171,7 +180,8 @@ def pair_compliance(geom, u, quadrature_points=QUADRATURE_POINTS):
     return out
 
 
-def mesh_stiffness(geom, phi, side=DRIVE, *, quadrature_points=QUADRATURE_POINTS, state_phi=None):
+def mesh_stiffness(geom: PairGeometry, phi: ArrayLike, side: int = DRIVE, *, quadrature_points: int = QUADRATURE_POINTS,
+                   state_phi: ArrayLike | None = None) -> MeshStiffness:
     """Mesh stiffness over mesh phases ``phi`` of one contact side.
 
     Parameters
@@ -196,7 +206,7 @@ def mesh_stiffness(geom, phi, side=DRIVE, *, quadrature_points=QUADRATURE_POINTS
                          k_slice=k_slice, compliance=comp)
 
 
-def mean_stiffness(geom, *, quadrature_points=QUADRATURE_POINTS, points=32):
+def mean_stiffness(geom: PairGeometry, *, quadrature_points: int = QUADRATURE_POINTS, points: int = 32) -> float:
     """Mean drive-side mesh stiffness over one cycle, N/m (Gauss-Legendre on each zone)."""
     nodes, weights = np.polynomial.legendre.leggauss(points)
     total = 0.0
@@ -208,7 +218,7 @@ def mean_stiffness(geom, *, quadrature_points=QUADRATURE_POINTS, points=32):
     return total
 
 
-def component_stiffness(ms):
+def component_stiffness(ms: MeshStiffness) -> np.ndarray:
     """The mesh stiffness each compliance component alone would give, at each phase of a :class:`MeshStiffness`.
 
     Returns
@@ -220,7 +230,7 @@ def component_stiffness(ms):
     return np.where(c, 1.0 / ms.compliance, 0.0).sum(axis=(1, 3))
 
 
-def component_summary(ms):
+def component_summary(ms: MeshStiffness) -> dict[str, tuple[float, float]]:
     """Per-component summary of a :class:`MeshStiffness` on a uniform phase grid.
 
     Returns a dict ``{component: (stiffness_N_per_m, deflection_share)}``:  the mean over the
