@@ -55,7 +55,7 @@ def _phase(group, phase):
 
 def write_mesh(path: str | Path, tables: MeshTables, geom: PairGeometry, *, config_toml: str | None = None,
                quadrature_points: int = QUADRATURE_POINTS, overwrite: bool = False, grid_points: int = GRID_POINTS,
-               protect: Sequence[str | Path] = ()) -> None:
+               protect: Sequence[str | Path | None] = ()) -> None:
     """Write a mesh file, atomically; an existing bevelsweep file is replaced only with ``overwrite``, and a
     file that is not a bevelsweep file never is (:func:`bevelsweep.io.output.claim`)."""
     with claim(path, overwrite=overwrite, protect=protect), new_file(path) as f:

@@ -71,7 +71,7 @@ def lock_path(path: str | os.PathLike) -> Path:
 
 # --- the target -----------------------------------------------------------------------------------
 
-def check_target(path: str | Path, *, protect: Sequence[str | Path] = ()) -> None:
+def check_target(path: str | Path, *, protect: Sequence[str | Path | None] = ()) -> None:
     """Refuse an output path that cannot be written as a bevelsweep file.
 
     Parameters
@@ -330,8 +330,9 @@ def decide(path: str | Path, *, overwrite: bool, resumes: Sequence[str] = ()) ->
 
 
 @contextmanager
-def claim(path: str | Path, *, overwrite: bool = False, resumes: Sequence[str] = (), protect: Sequence[str | Path] = (),
-          note: Callable[[str], None] | None = None, room: tuple[int, int, str] | None = None) -> Iterator[str]:
+def claim(path: str | Path, *, overwrite: bool = False, resumes: Sequence[str] = (),
+          protect: Sequence[str | Path | None] = (), note: Callable[[str], None] | None = None,
+          room: tuple[int, int, str] | None = None) -> Iterator[str]:
     """Own the output ``path`` for the block: the target checked, the lock held, the overwrite policy applied.
 
     Parameters
