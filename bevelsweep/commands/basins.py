@@ -6,13 +6,23 @@ Example::
     bevelsweep basins configs/case_backside.toml --set basins.points=[61,61] -o backside_basins.h5
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import click
 
 from .options import config_options, load, progress_default, run_options
 from .run import run
 
+if TYPE_CHECKING:
+    from pathlib import Path
+    from typing import Any
+    from ..config import Config
+    from ..sweeps.basins import BasinsReport
 
-def basins(cfg, **kw):
+
+def basins(cfg: Config, **kw: Any) -> BasinsReport:
     """Run (or resume) the basin map of ``cfg`` and print the summary line (the attractors and their fractions).
 
     The keywords are those of :func:`bevelsweep.commands.run.run` (output, jobs, backend, scheduler, progress,
@@ -26,7 +36,8 @@ def basins(cfg, **kw):
 @click.command("basins")
 @config_options
 @run_options
-def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], output: Path | None, jobs: int, backend: str,
+            scheduler: str | None, progress: bool | None, overwrite: bool, as_json: bool) -> None:
     """Which attractor each initial state reaches: a grid of starts over two state variables ([basins]).
 
     Every start runs the transient and the record of [integration] at the point of [parameters], the state

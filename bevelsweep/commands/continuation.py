@@ -6,19 +6,29 @@ Example::
     bevelsweep continue configs/continue_omega.toml --from omega.h5 --at 2.1 -o branch.h5 --overwrite
 """
 
+from __future__ import annotations
+
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ..errors import BevelsweepError
 from .options import config_options, echo_err, echo_json, json_option, load
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    import numpy as np
+    from ..analysis.branch import Branch, SpecialPoint
+    from ..config import Config
+
 SAME_MODEL = ("gear", "model")  # sections a sweep file must share with the config (and [parameters] but the
                                 # continued one) to give it a start
 
 
-def sweep_start(cfg, path, *, at=None, row=None):
+def sweep_start(cfg: Config, path: Path, *, at: float | None = None,
+                row: int | None = None) -> tuple[Config, np.ndarray, int, str]:
     """(config at the row's value, state, period, description) of a row of the sweep file ``path``.
 
     The row is ``row``, or the computed row nearest to ``at`` with a period (n > 0).
@@ -68,8 +78,9 @@ def sweep_start(cfg, path, *, at=None, row=None):
     return point, strobe[-1], int(f.n[row]), text
 
 
-def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=False, echo=print, note=echo_err,
-              as_json=False):
+def continue_(cfg: Config, *, output: Path | None = None, source: Path | None = None, at: float | None = None,
+              row: int | None = None, overwrite: bool = False, echo: Callable[[str], None] = print,
+              note: Callable[[str], None] = echo_err, as_json: bool = False) -> list[Branch]:
     """Follow the branch of ``cfg``'s ``[continuation]``, write the branch file, print its special points.
 
     Parameters
@@ -109,12 +120,12 @@ def continue_(cfg, *, output=None, source=None, at=None, row=None, overwrite=Fal
     return branches
 
 
-def in_order(branch):
+def in_order(branch: Branch) -> list[SpecialPoint]:
     """The special points of a branch in increasing parameter (ties in branch order)."""
     return sorted(branch.special, key=lambda sp: sp.parameter)
 
 
-def summary_lines(branches, parameter):
+def summary_lines(branches: Sequence[Branch], parameter: str) -> list[str]:
     """The branches and their special points in parameter order, as lines of text."""
     lines = []
     for i, br in enumerate(branches):
@@ -127,7 +138,7 @@ def summary_lines(branches, parameter):
     return lines
 
 
-def summary(branches, parameter, path):
+def summary(branches: Sequence[Branch], parameter: str, path: Path) -> dict:
     """The branches, their ends and their special points in parameter order, as a JSON-ready dict."""
     out = []
     for br in branches:
@@ -140,7 +151,8 @@ def summary(branches, parameter, path):
     return {"file": str(path), "parameter": parameter, "branches": out}
 
 
-def special_line(kind, value, parameter, multiplier, bracket, note, located=None):
+def special_line(kind: str, value: float, parameter: str, multiplier: complex, bracket: float, note: str,
+                 located: bool | None = None) -> str:
     """One special point for people: kind, value, critical multiplier, location bracket, note.
 
     A point not located to the tolerance shows its bracket as "detected within", never "located to";
@@ -171,7 +183,8 @@ def special_line(kind, value, parameter, multiplier, bracket, note, located=None
 @click.option("--row", type=int, metavar="INDEX", help="With --from: this row of the sweep file.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing output file.")
 @json_option("the branches and their special points")
-def command(config, overrides, output, source, at, row, overwrite, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], output: Path | None, source: Path | None, at: float | None,
+            row: int | None, overwrite: bool, as_json: bool) -> None:
     """Follow a branch of periodic orbits in one parameter (the [continuation] section).
 
     The orbit is found by Newton on the n-period stroboscopic map (multiple shooting) and followed by

@@ -11,19 +11,29 @@ config file and ``--set curve.KEY=VALUE`` here, apart from the other sections, w
 loader as for every command.
 """
 
+from __future__ import annotations
+
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ..errors import BevelsweepError
 from .options import config_options, echo_err, echo_json, json_option
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    import numpy as np
+    from ..analysis.branch import Branch
+    from ..analysis.curves import Curve, CurveConfig
+    from ..config import Config
+
 SECTION = re.compile(r"^\s*\[\s*curve\s*\]\s*(#.*)?$")
 HEADER = re.compile(r"^\s*\[")
 
 
-def split_curve_section(text):
+def split_curve_section(text: str) -> tuple[str, str]:
     """(the TOML text without its ``[curve]`` table, the ``[curve]`` table's own lines)."""
     rest, own, inside = [], [], False
     for line in text.splitlines():
@@ -36,7 +46,8 @@ def split_curve_section(text):
     return "\n".join(rest) + "\n", "\n".join(own) + "\n"
 
 
-def load_curve_config(config, overrides, *, base_toml=None, source=None):
+def load_curve_config(config: Path | None, overrides: Sequence[str], *, base_toml: str | None = None,
+                      source: str | None = None) -> tuple[Config, CurveConfig, str]:
     """(Config, CurveConfig, the [curve] TOML text) from a config file (or ``base_toml``) and ``--set`` overrides.
 
     The ``curve.*`` overrides and the file's ``[curve]`` table make the CurveConfig; the rest is the
@@ -75,7 +86,8 @@ def _toml(value):
     return f'"{value}"' if isinstance(value, str) else repr(value)
 
 
-def pick_special(branches, parameter, *, point=None, branch=None, kind=None, near=None):
+def pick_special(branches: Sequence[Branch], parameter: str, *, point: int | None = None, branch: int | None = None,
+                 kind: str | None = None, near: float | None = None) -> tuple[str, np.ndarray, float, str, str]:
     """(kind, sections, value, note, text) of the special point chosen in ``branches`` (a file's or computed).
 
     ``point`` is a row of the special points of branch ``branch`` (default 0); else the point of ``kind``
@@ -134,8 +146,9 @@ def _computed_branches(branches, parameter):
     return out
 
 
-def curve(config, overrides, *, source=None, point=None, branch=None, kind=None, near=None, output=None,
-          overwrite=False, note=echo_err):
+def curve(config: Path | None, overrides: Sequence[str], *, source: Path | None = None, point: int | None = None,
+          branch: int | None = None, kind: str | None = None, near: float | None = None, output: Path | None = None,
+          overwrite: bool = False, note: Callable[[str], None] = echo_err) -> tuple[list[Curve], Path]:
     """Follow the chosen special point in ``[curve] parameter``; write the curve file.
 
     Returns
@@ -175,7 +188,7 @@ def curve(config, overrides, *, source=None, point=None, branch=None, kind=None,
     return [c], path
 
 
-def summary(curves, path):
+def summary(curves: Sequence[Curve], path: Path) -> dict:
     """The curves as a JSON-ready dict."""
     out = []
     for c in curves:
@@ -189,7 +202,7 @@ def summary(curves, path):
     return {"file": str(path), "curves": out}
 
 
-def summary_lines(curves, path):
+def summary_lines(curves: Sequence[Curve], path: Path) -> list[str]:
     lines = []
     for i, c in enumerate(curves):
         v = c.values()
@@ -215,7 +228,8 @@ def summary_lines(curves, path):
               help="The curve file (default: <config stem>_curve.h5).")
 @click.option("--overwrite", is_flag=True, help="Replace an existing output file.")
 @json_option("the curves and why each ended")
-def command(config, overrides, source, point, branch, kind, near, output, overwrite, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], source: Path | None, point: int | None, branch: int | None,
+            kind: str | None, near: float | None, output: Path | None, overwrite: bool, as_json: bool) -> None:
     """Follow a fold, period doubling, Neimark-Sacker point or grazing in a second parameter ([curve]).
 
     Each point of the curve solves the periodic orbit and its defining condition together (a multiplier

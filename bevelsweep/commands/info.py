@@ -10,6 +10,8 @@ Example::
     bevelsweep info basins_backside.h5
 """
 
+from __future__ import annotations
+
 import math
 from collections import Counter
 from collections.abc import Callable
@@ -524,7 +526,7 @@ def public(d: dict) -> dict:
 @click.argument("file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--json", "as_json", is_flag=True,
               help="Print the description as one JSON object on stdout (the configuration included).")
-def command(file, as_json):
+def command(file: Path, as_json: bool) -> None:
     """What a sweep, orbit, mesh, branch, curve, plane or basin file holds: configuration, points done, labels.
 
     A sweep: the intervals of each label; an orbit: its label and sections; a mesh file: the contact ratio and

@@ -5,6 +5,8 @@
     bevelsweep init --list                      # the shipped examples, one a line
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 
 import click
@@ -56,7 +58,7 @@ def _table_note(text):
               help="The config file to write (default: stdout).")
 @click.option("--overwrite", is_flag=True, help="Replace an existing file.")
 @click.option("--list", "list_examples", is_flag=True, help="List the shipped example configs, one a line, and exit.")
-def command(name, output, overwrite, list_examples):
+def command(name: str, output: Path | None, overwrite: bool, list_examples: bool) -> None:
     """Write a config to start from: NAME is a shipped example (default: "default", every key at its default value
     with its meaning, unit and allowed values).
 

@@ -7,17 +7,26 @@ Example::
     bevelsweep mesh -o mesh.h5 --plot figs
 """
 
+from __future__ import annotations
+
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from .options import config_options, load
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from ..config import GearConfig
+    from ..gear.geometry import PairGeometry
+    from ..gear.meshtables import MeshTables
+
 _N_PER_MM_UM = 1e6  # N/m per N/(mm um) for each mm of face width
 
 
-def summary(cfg_gear, tables, geom):
+def summary(cfg_gear: GearConfig, tables: MeshTables, geom: PairGeometry) -> dict:
     """The numbers of the summary as a JSON-ready dict."""
     from ..gear.stiffness import COMPONENTS
 
@@ -75,8 +84,10 @@ def _text(s, cfg_gear):
     return "\n".join(lines)
 
 
-def run(cfg_gear, *, mu_d, mu_k, friction, friction_signs="consistent", output=None, plot_dir=None, as_json=False,
-        echo=print, config_toml=None, overwrite=False, protect=()):
+def run(cfg_gear: GearConfig, *, mu_d: float, mu_k: float, friction: bool, friction_signs: str = "consistent",
+        output: Path | None = None, plot_dir: Path | None = None, as_json: bool = False,
+        echo: Callable[[str], None] = print, config_toml: str | None = None, overwrite: bool = False,
+        protect: Sequence[Path | None] = ()) -> None:
     """Build the mesh tables of ``cfg_gear``; print a summary, optionally write HDF5 and PNGs.
 
     Parameters
@@ -142,7 +153,8 @@ def _run(cfg_gear, *, mu_d, mu_k, friction, friction_signs, output, plot_dir, as
               help="Write PNG figures of k(φ), its components and L(φ) into DIR.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of the summary.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing bevelsweep file at -o (never another file).")
-def command(config, overrides, output, plot_dir, as_json, overwrite):
+def command(config: Path | None, overrides: tuple[str, ...], output: Path | None, plot_dir: Path | None, as_json: bool,
+            overwrite: bool) -> None:
     """Mesh stiffness k(t) and load sharing L(t) of the gear pair (paper §2).
 
     \b

@@ -7,11 +7,17 @@ Example::
     bevelsweep modes --set model.dofs=torsional
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import click
 
 from .options import config_options, echo_json, json_option, load
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def _shape_text(mode):
@@ -27,7 +33,7 @@ def _shape_text(mode):
     return ", ".join(parts)
 
 
-def text_lines(report, source):
+def text_lines(report: dict, source: str) -> list[str]:
     """The readable table of :func:`bevelsweep.analysis.modes.modes_report`."""
     lin = report["linearisation"]
     mm = report["model"]
@@ -63,7 +69,7 @@ def text_lines(report, source):
 @click.command("modes")
 @config_options
 @json_option("the modes")
-def command(config, overrides, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], as_json: bool) -> None:
     """Natural frequencies, damping ratios and mode shapes of the model linearised at the mean mesh.
 
     The linearisation is taken about the static equilibrium in drive-side contact, with the mesh tables

@@ -4,12 +4,20 @@ Nothing here imports numpy, numba, h5py or matplotlib: the commands import the l
 functions, so that ``bevelsweep --version`` and ``--help`` answer at once.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ..config import parse_override
 from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from ..config import Config
+    from typing import Any
 
 EXIT_BAD_INPUT = 2  # exit status for bad input; click uses the same for usage errors
 
@@ -45,7 +53,7 @@ class KeyValue(click.ParamType):
         return [CompletionItem(k, type="plain") for k in keys if k.startswith(incomplete)]
 
 
-def config_options(command):
+def config_options(command: Callable) -> Callable:
     """The CONFIG argument and the repeatable ``--set`` option that every command on a config takes."""
     command = click.option(
         "--set", "overrides", type=KeyValue(), multiple=True, metavar="SECTION.KEY=VALUE",
@@ -54,7 +62,7 @@ def config_options(command):
     return click.argument("config", required=False, type=click.Path(dir_okay=False, path_type=Path))(command)
 
 
-def load(config, overrides):
+def load(config: Path | None, overrides: Sequence[str]) -> Config:
     """The checked config of a command (file, then ``--set``), with a note on stderr for each bearing triple
     given as one number (it sets all three directions) and for each key set that its modes leave unused."""
     from ..config import broadcast_keys, ignored_notes, load_config
@@ -67,12 +75,12 @@ def load(config, overrides):
     return cfg
 
 
-def echo_err(line):
+def echo_err(line: str) -> None:
     """One line for people, on stderr (stdout is data)."""
     click.echo(line, err=True)
 
 
-def run_options(command):
+def run_options(command: Callable) -> Callable:
     """The options of a command that runs points into a resumable file: output, jobs, backend, progress, overwrite."""
     for option in reversed([
         click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
@@ -96,20 +104,20 @@ def run_options(command):
     return command
 
 
-def json_option(what):
+def json_option(what: str) -> Callable[[Callable], Callable]:
     """``--json``: ``what`` as one JSON object on stdout instead of the lines for people."""
     return click.option("--json", "as_json", is_flag=True,
                         help=f"Print {what} as one JSON object on stdout (for scripts and pipes).")
 
 
-def progress_default(progress):
+def progress_default(progress: bool | None) -> bool:
     """``--progress/--no-progress`` as given, else whether stderr is a terminal."""
     import sys
 
     return sys.stderr.isatty() if progress is None else bool(progress)
 
 
-def echo_json(data):
+def echo_json(data: Any) -> None:
     """``data`` as one line of JSON on stdout (NaN and infinities as null, paths as text)."""
     import json
     import math

@@ -6,14 +6,22 @@ Example::
     bevelsweep orbit --set parameters.omega=1.8 -o orbit.h5
 """
 
+from __future__ import annotations
+
 import importlib.util
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from .options import config_options, json_option, load, tle_text
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from ..analysis.result import PointResult
+    from ..config import Config
 
 ORBIT_FILE = "orbit.h5"  # the file written into the plot directory when no output is given
 PLOT_MODULE = "bevelsweep.plotting.orbit"  # provides plot_orbit_file(path, out_dir)
@@ -21,7 +29,7 @@ SAMPLE_MEMORY = 400  # bytes of memory per trajectory sample (the state and forc
 SAMPLE_FILE = 180    # bytes of the file per trajectory sample
 
 
-def swept_value(cfg):
+def swept_value(cfg: Config) -> float:
     """The value of ``[sweep] parameter`` at the point (the first component of an (x, y, z) triple; NaN for a
     physical key that is not given)."""
     section, _, key = cfg.sweep.parameter.rpartition(".")
@@ -31,7 +39,7 @@ def swept_value(cfg):
     return float(value[0] if isinstance(value, tuple) else value)
 
 
-def summary_lines(result, cfg):
+def summary_lines(result: PointResult, cfg: Config) -> list[str]:
     """The summary of one point, as lines of text."""
     from ..analysis.classify import MOTION_NAMES, Motion
 
@@ -54,7 +62,7 @@ def summary_lines(result, cfg):
     return lines
 
 
-def point_data(result, cfg):
+def point_data(result: PointResult, cfg: Config) -> dict:
     """The results of one point as plain data (``orbit --json``)."""
     from ..analysis.classify import MOTION_NAMES, Motion
 
@@ -69,7 +77,8 @@ def point_data(result, cfg):
             "wall_time_s": result.wall_time}
 
 
-def orbit(cfg, *, output=None, plot_dir=None, overwrite=False, echo=print, as_json=False, start=None):
+def orbit(cfg: Config, *, output: Path | None = None, plot_dir: Path | None = None, overwrite: bool = False,
+          echo: Callable[[str], None] = print, as_json: bool = False, start: SweepStart | None = None) -> PointResult:
     """Simulate the point of ``cfg`` with its dense trajectory; print a summary, write the file, plot.
 
     Parameters
@@ -162,7 +171,8 @@ class SweepStart:
     text: str
 
 
-def sweep_point(path, overrides=(), *, at=None, row=None):
+def sweep_point(path: Path, overrides: Sequence[str] = (), *, at: float | None = None,
+                row: int | None = None) -> tuple[Config, SweepStart]:
     """(config, SweepStart) of a row of the sweep file ``path``: the row ``row``, or the one whose value is ``at``.
 
     The config is the sweep's own with the row's value (``overrides`` after it); the start state is the final
@@ -236,7 +246,8 @@ def sweep_point(path, overrides=(), *, at=None, row=None):
 @click.option("--at", type=float, metavar="VALUE", help="With --from: the point at this value of the swept parameter.")
 @click.option("--row", type=int, metavar="INDEX", help="With --from: this row of the sweep file.")
 @json_option("the results of the point (label, multipliers, TLE, impacts, the files written)")
-def command(config, overrides, output, plot_dir, overwrite, source, at, row, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], output: Path | None, plot_dir: Path | None,
+            overwrite: bool, source: Path | None, at: float | None, row: int | None, as_json: bool) -> None:
     """One operating point: trajectory, Poincaré sections, n-p-q label and TLE (paper §4).
 
     \b

@@ -15,6 +15,8 @@ Example::
     bevelsweep plot basins.h5                     # a basin map: basins.png
 """
 
+from __future__ import annotations
+
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -103,7 +105,9 @@ def plot(path: str | Path, *, out_dir: str | Path | None = None, fmt: str = "png
 @click.option("--ylim", type=float, nargs=2, metavar="LOW HIGH",
               help="Limits of the bifurcation diagram of a sweep or branch, of a plane's outer parameter, or of "
                    "dx_n in an orbit's phase portrait.")
-def command(file, out_dir, fmt, var, units, sweep, row, curves, waterfall, dpi, title, xlim, ylim):
+def command(file: Path, out_dir: Path | None, fmt: str, var: str | None, units: str | None, sweep: Path | None,
+            row: float | None, curves: tuple[Path, ...], waterfall: bool, dpi: int | None, title: bool,
+            xlim: tuple[float, float] | None, ylim: tuple[float, float] | None) -> None:
     """Figures of a sweep, orbit, mesh, branch, curve, plane or basin file; the kind is read from the file.
 
     A sweep: the n-p-q strip, the bifurcation diagram in Γn, the impact sections Γp and Γq and the TLE, in one
@@ -138,7 +142,7 @@ def command(file, out_dir, fmt, var, units, sweep, row, curves, waterfall, dpi, 
          style=style, curves=curves, waterfall=waterfall)
 
 
-def check_limits(name, lim):
+def check_limits(name: str, lim: tuple[float, float] | None) -> None:
     """Refuse axis limits that are not two finite numbers, low < high (matplotlib raised on NaN and Inf, and
     warned on equal limits)."""
     import math

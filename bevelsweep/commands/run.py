@@ -8,18 +8,27 @@ Example::
     bevelsweep run configs/load.toml --backend dask --scheduler tcp://scheduler-host:8786
 """
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from ..errors import WorkerLost
 from .options import config_options, load, echo_err, echo_json, progress_default, run_options
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from typing import Any
+    from ..config import Config
+
 
 NOTHING_YET = "no point was finished, and no file was written"  # what a run stopped before its first piece left
 
 
-def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
+def launch(runner: Callable[..., Any] | None, cfg: Config, *, output: Path | None = None,
+           echo: Callable[[str], None] = print, as_json: bool = False, **kw: Any) -> Any:
     """Run (or resume) ``runner(cfg, path=..., **kw)``, print its summary, and stop the workers after it.
 
     ``runner`` None is :func:`bevelsweep.sweeps.run.run_sweep`.
@@ -51,8 +60,9 @@ def launch(runner, cfg, *, output=None, echo=print, as_json=False, **kw):
     return report
 
 
-def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=True, overwrite=False,
-        echo=print, runner=None, as_json=False):
+def run(cfg: Config, *, output: Path | None = None, jobs: int = -1, backend: str = "loky", scheduler: str | None = None,
+        progress: bool = True, overwrite: bool = False, echo: Callable[[str], None] = print,
+        runner: Callable[..., Any] | None = None, as_json: bool = False) -> Any:
     """Run (or resume) the sweep or plane of ``cfg`` and print the summary line.
 
     Parameters
@@ -76,7 +86,8 @@ def run(cfg, *, output=None, jobs=-1, backend="loky", scheduler=None, progress=T
 @click.command("run")
 @config_options
 @run_options
-def command(config, overrides, output, jobs, backend, scheduler, progress, overwrite, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], output: Path | None, jobs: int, backend: str,
+            scheduler: str | None, progress: bool | None, overwrite: bool, as_json: bool) -> None:
     """Sweep one parameter (the [sweep] section) into a resumable HDF5 file; with [plane] parameter, a plane.
 
     Without CONFIG the default sweep runs: omega from 0.5 to 3, the paper's Fig. 13. With a second, outer,

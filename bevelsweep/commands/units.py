@@ -7,12 +7,20 @@ Example::
     bevelsweep units --set physical.speed_rpm=3000      # what 3000 rpm is for the Table 1 pair
 """
 
+from __future__ import annotations
+
 import json
 import math
+from typing import TYPE_CHECKING
 
 import click
 
 from .options import config_options, load
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from pathlib import Path
+    from ..config import Config
 
 
 def _num(v, digits=5):
@@ -25,7 +33,7 @@ def _num(v, digits=5):
     return f"{v:.{digits}g}"
 
 
-def text_lines(report, source):
+def text_lines(report: dict, source: str) -> list[str]:
     """The readable form of :func:`bevelsweep.gear.physical.units_report`."""
     s = report["scales"]
     m = report["mesh"]
@@ -65,7 +73,7 @@ def text_lines(report, source):
     return lines
 
 
-def iso_lines(iso):
+def iso_lines(iso: dict) -> list[str]:
     """The ISO 6336-1 resonance ranges of :func:`bevelsweep.gear.iso6336.regimes_report` (docs/model.md)."""
     load = iso["load_per_width_N_per_mm"]
     lines = [f"  ISO 6336-1 resonance ranges (Method B): c_gamma_alpha = {_num(iso['c_gamma_alpha_N_per_mm_um'])} "
@@ -81,7 +89,7 @@ def iso_lines(iso):
     return lines
 
 
-def units(cfg, *, as_json=False, echo=print):
+def units(cfg: Config, *, as_json: bool = False, echo: Callable[[str], None] = print) -> dict:
     """Print the conversion table of ``cfg`` (:func:`bevelsweep.gear.physical.units_report`).
 
     Returns
@@ -104,7 +112,7 @@ def units(cfg, *, as_json=False, echo=print):
 @click.command("units")
 @config_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout instead of the table.")
-def command(config, overrides, as_json):
+def command(config: Path | None, overrides: tuple[str, ...], as_json: bool) -> None:
     """The physical inputs, the scales derived from them and the dimensionless values they map to (paper §3.1).
 
     For every dynamics input: its physical value, its dimensionless value and where it was given ([physical] or
