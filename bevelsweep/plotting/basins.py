@@ -8,8 +8,11 @@ The starts and the Γn points lie in the same section (t = 0 modulo the mesh per
 attractor's points sit inside its own basin; a non-periodic attractor's points are drawn as small dots.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.colors import ListedColormap
@@ -20,6 +23,11 @@ from ..analysis.classify import Motion
 from ..config import STATE_NAMES
 from .common import DEFAULT_STYLE, axes_or_current, cell_edges, output_dir, save, share_text, state_label
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from ..io.basins import Attractors, BasinsFile
+    from .common import Style
+
 ATTRACTOR_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
                      "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94", "#f7b6d2")
 OUTCOME_COLOURS = {UNBOUNDED: "#000000", FAILED: "#7f7f7f"}
@@ -27,7 +35,7 @@ MISSING_COLOUR = "#ffffff"
 LEGEND_ENTRIES = 16  # attractors named in the legend (the rest as "others")
 
 
-def attractor_colours(att):
+def attractor_colours(att: Attractors) -> list:
     """One colour per attractor id: unbounded black, failed grey, the others in turn."""
     colours, k = [], 0
     for lab in att.label:
@@ -46,7 +54,7 @@ class BasinArtists(NamedTuple):
     colours: list    # the colour of each attractor id
 
 
-def plot_basins(b, *, ax=None):
+def plot_basins(b: BasinsFile, *, ax: Axes | None = None) -> BasinArtists:
     """The basin map of a :class:`~bevelsweep.io.basins.BasinsFile` with the attractors' Γn points.
 
     Returns
@@ -87,7 +95,7 @@ def plot_basins(b, *, ax=None):
     return BasinArtists(mesh, points, legend, colours)
 
 
-def title(b):
+def title(b: BasinsFile) -> str:
     cfg = b.table.config
     head = f"{Path(b.path).name}: basins of attraction"
     if cfg is not None:
@@ -100,7 +108,7 @@ def title(b):
     return head
 
 
-def basins_figure(b, *, style=DEFAULT_STYLE):
+def basins_figure(b: BasinsFile, *, style: Style = DEFAULT_STYLE) -> Figure:
     """The basin map with the attractors' Γn points; ``style``: title (or only the incomplete-file caption)."""
     fig = Figure(figsize=(9.0, 6.2), layout="constrained")
     ax = fig.subplots()
@@ -113,7 +121,8 @@ def basins_figure(b, *, style=DEFAULT_STYLE):
     return fig
 
 
-def write_basins_plots(b, out_dir, *, fmt="png", style=DEFAULT_STYLE):
+def write_basins_plots(b: BasinsFile, out_dir: str | Path, *, fmt: str = "png",
+                       style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write ``basins.<fmt>`` into ``out_dir``; returns the paths written."""
     out = output_dir(out_dir, fmt)
     return [save(basins_figure(b, style=style), out / f"basins.{fmt}", style)]

@@ -7,13 +7,22 @@ branch with the unit line.  Each ``plot_*`` draws on ``ax`` (pyplot's current ax
 returns its artists; :func:`write_branch_plots` writes the figure.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from ..config import STATE_NAMES
 from .common import DEFAULT_STYLE, axes_or_current, parameter_label, save, state_label
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from ..io.branch import BranchFile
+    from ..io.read import SweepFile
+    from .common import Style
 
 BRANCH_COLOURS = ("tab:blue", "tab:red", "tab:purple", "tab:brown", "tab:olive", "tab:cyan")  # branch 0, 1, ...
 SWEEP_COLOUR = "0.65"  # the brute-force Γn cloud underneath
@@ -46,7 +55,7 @@ def _lines(ax, x, ys, stable, colour, label):
     return out
 
 
-def plot_branches(f, *, sweep=None, var="x_n", ax=None):
+def plot_branches(f: BranchFile, *, sweep: SweepFile | None = None, var: str = "x_n", ax: Axes | None = None) -> list:
     """The branches' section points against the parameter, over the sweep's Γn cloud.
 
     Parameters
@@ -85,7 +94,7 @@ def plot_branches(f, *, sweep=None, var="x_n", ax=None):
     return out
 
 
-def plot_modulus(f, *, ax=None):
+def plot_modulus(f: BranchFile, *, ax: Axes | None = None) -> tuple[list, object]:
     """|μ_max| along each branch, stable solid, unstable dashed, with the unit line and the special points."""
     ax = axes_or_current(ax)
     lines = []
@@ -105,7 +114,8 @@ def plot_modulus(f, *, ax=None):
     return lines, unit
 
 
-def write_branch_plots(f, out_dir, *, sweep=None, fmt="png", var="x_n", style=DEFAULT_STYLE):
+def write_branch_plots(f: BranchFile, out_dir: str | Path, *, sweep: SweepFile | None = None, fmt: str = "png",
+                       var: str = "x_n", style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write ``branch.<fmt>`` (both panels) into ``out_dir``; returns the paths written.
 
     ``style``: resolution, title, and the limits of the parameter axis (xlim) and of ``var`` (ylim).

@@ -4,10 +4,19 @@ Nothing here imports matplotlib at module level (pyplot only inside :func:`axes_
 command line can read :data:`FORMATS` without loading it.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..config import STATE_NAMES
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    import numpy as np
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 FORMATS = ("png", "pdf", "svg")  # the file formats written
 DPI = 120  # resolution of PNG files
@@ -34,12 +43,12 @@ PARAMETER_LABELS = {
 }  # x-axis labels of the swept keys: [parameters] (dimensionless) and [physical]
 
 
-def parameter_label(name):
+def parameter_label(name: str) -> str:
     """The axis label of the swept parameter ``name``."""
     return PARAMETER_LABELS.get(name, name)
 
 
-def state_label(name):
+def state_label(name: str) -> str:
     """Mathtext for a state variable of :data:`STATE_NAMES`: ``x_n`` → $x_n$, ``dx_n`` → $\\dot{x}_n$."""
     if name not in STATE_NAMES:
         raise ValueError(f"unknown state variable {name!r}; one of {', '.join(STATE_NAMES)}")
@@ -48,7 +57,7 @@ def state_label(name):
     return f"${sym}_{{{sub}}}$"
 
 
-def axes_or_current(ax):
+def axes_or_current(ax: Axes | None) -> Axes:
     """``ax``, or the current axes of pyplot when None (the ``ax=None`` convention of every ``plot_*``)."""
     if ax is None:
         import matplotlib.pyplot as plt
@@ -76,7 +85,7 @@ class Style:
 DEFAULT_STYLE = Style()
 
 
-def cell_edges(values):
+def cell_edges(values: Sequence[float] | np.ndarray) -> np.ndarray:
     """The edges of the cells around grid values in increasing order (half a step beyond the ends), for pcolormesh."""
     import numpy as np
 
@@ -87,12 +96,12 @@ def cell_edges(values):
     return np.r_[v[0] - (mid[0] - v[0]), mid, v[-1] + (v[-1] - mid[-1])]
 
 
-def share_text(share):
+def share_text(share: float) -> str:
     """A share as a percentage for a legend: "42.6 %", "< 0.1 %" for a small one that is not zero."""
     return "< 0.1 %" if 0 < share < 0.0005 else f"{100 * share:.1f} %"
 
 
-def output_dir(out_dir, fmt):
+def output_dir(out_dir: str | Path, fmt: str) -> Path:
     """``out_dir`` as a Path, created if needed, after checking ``fmt`` (one of :data:`FORMATS`)."""
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
@@ -101,7 +110,7 @@ def output_dir(out_dir, fmt):
     return out
 
 
-def save(fig, path, style=DEFAULT_STYLE):
+def save(fig: Figure, path: str | Path, style: Style = DEFAULT_STYLE) -> Path:
     """Write ``fig`` to ``path`` (format from the suffix) at the style's resolution; returns the path."""
     path = Path(path)
     dpi = style.dpi or (DPI if path.suffix.lower() == ".png" else VECTOR_DPI)

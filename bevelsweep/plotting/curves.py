@@ -7,11 +7,23 @@ so the same curves go over any plane of the two parameters.  Each kind has one c
 each end that is a degenerate point (not the box, not the point limit) gets a marker.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from matplotlib.figure import Figure
 
 from .common import DEFAULT_STYLE, axes_or_current, output_dir, parameter_label, save
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from pathlib import Path
+    from types import SimpleNamespace
+    from matplotlib.axes import Axes
+    from ..io.curve import CurveFile
+    from .common import Style
 
 STYLES = {  # kind -> (colour, line style, legend text)
     "fold": ("black", "-", "fold (μ = +1)"),
@@ -30,7 +42,7 @@ def _columns(curve):
     raise TypeError("plot_curves draws bevelsweep.analysis.curves.Curve objects or curves_of(file) entries")
 
 
-def curves_of(curve_file):
+def curves_of(curve_file: CurveFile) -> list[SimpleNamespace]:
     """The curves of a curve file (:func:`bevelsweep.io.curve.read_curves`) in the form :func:`plot_curves` draws."""
     from types import SimpleNamespace
 
@@ -44,7 +56,8 @@ def curves_of(curve_file):
     return out
 
 
-def plot_curves(curves, ax=None, *, x=None, legend=True):
+def plot_curves(curves: Sequence[SimpleNamespace], ax: Axes | None = None, *, x: str | None = None,
+                legend: bool = True) -> list:
     """Draw ``curves`` on ``ax`` (default: the current axes) with ``x`` the horizontal parameter.
 
     Returns
@@ -76,7 +89,7 @@ def plot_curves(curves, ax=None, *, x=None, legend=True):
     return lines
 
 
-def curve_figure(curve_file, *, style=DEFAULT_STYLE):
+def curve_figure(curve_file: CurveFile, *, style: Style = DEFAULT_STYLE) -> Figure:
     """The curves of a curve file in the plane of its two parameters (first horizontal); ``style.xlim`` and
     ``style.ylim`` limit the first and second parameter."""
     fig = Figure(figsize=(6.4, 4.8), layout="constrained")
@@ -93,7 +106,8 @@ def curve_figure(curve_file, *, style=DEFAULT_STYLE):
     return fig
 
 
-def write_curve_plots(curve_file, out_dir, *, fmt="png", style=DEFAULT_STYLE):
+def write_curve_plots(curve_file: CurveFile, out_dir: str | Path, *, fmt: str = "png",
+                      style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write ``curves.<fmt>`` (:func:`curve_figure`) into ``out_dir``; returns [its path]."""
     return [save(curve_figure(curve_file, style=style), output_dir(out_dir, fmt) / f"curves.{fmt}", style)]
 

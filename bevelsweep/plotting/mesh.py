@@ -11,7 +11,10 @@ Each ``plot_*`` function draws on ``ax`` and returns its artists; :func:`write_m
 and writes the files.  The figures are :class:`matplotlib.figure.Figure` objects built without pyplot.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -21,13 +24,22 @@ from ..gear.loadshare import face_load, inverse_unitary_potential, load_shares
 from ..gear.stiffness import COMPONENTS, QUADRATURE_POINTS, component_stiffness, mesh_stiffness
 from .common import DEFAULT_STYLE, FORMATS, save
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from matplotlib.axes import Axes
+    from matplotlib.colors import Normalize
+    from ..gear.geometry import PairGeometry
+    from ..gear.meshtables import MeshTables
+    from .common import Style
+
 _POINTS = 600  # samples along one mesh cycle / along the path of contact
 COMPONENT_NAMES = {"hertz": "$k_h$ Hertz", "bending": "$k_b$ bending", "shear": "$k_s$ shear",
                    "axial": "$k_a$ axial compression", "foundation": "$k_f$ fillet foundation"}
 SIDE_NAMES = {DRIVE: "drive side", BACK: "back side"}
 
 
-def path_profile(geom, *, quadrature_points=QUADRATURE_POINTS, points=_POINTS):
+def path_profile(geom: PairGeometry, *, quadrature_points: int = QUADRATURE_POINTS,
+                 points: int = _POINTS) -> dict[str, np.ndarray]:
     """The mesh seen by one tooth pair travelling A -> D on the drive side.
 
     Returns a dict: ``u`` (base pitches from A), ``s_mm`` (mm along the mean slice's path),
@@ -60,7 +72,7 @@ def _cycle_phases(breakpoints):
     return np.sort(np.r_[phi, breakpoints - 1e-9, breakpoints + 1e-9].clip(0, 1))
 
 
-def plot_stiffness_cycle(tables, *, ax):
+def plot_stiffness_cycle(tables: MeshTables, *, ax: Axes) -> list:
     """k(φ) over one mesh cycle: total and per pair (drive side), in 1e8 N/m (Fig. 7)."""
     phi = _cycle_phases(tables.breakpoints)
     v = tables.evaluate(DRIVE, phi)
@@ -79,7 +91,8 @@ def plot_stiffness_cycle(tables, *, ax):
     return lines
 
 
-def plot_components(geom, tables, side, *, ax, quadrature_points=QUADRATURE_POINTS):
+def plot_components(geom: PairGeometry, tables: MeshTables, side: int, *, ax: Axes,
+                    quadrature_points: int = QUADRATURE_POINTS) -> list:
     """The stiffness each compliance component alone would give over one mesh cycle of ``side`` (log scale).
 
     Every component is summed over the pairs in contact and the slices as the total is (contacts in
@@ -112,7 +125,9 @@ def _pieces(u, geom):
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
-def plot_surface_map(x, y, z, *, ax, pieces, xlabel, ylabel, zlabel, title, surface=False, norm=None):
+def plot_surface_map(x: np.ndarray, y: np.ndarray, z: np.ndarray, *, ax: Axes, pieces: Sequence[slice], xlabel: str,
+                     ylabel: str, zlabel: str, title: str, surface: bool = False,
+                     norm: Normalize | None = None) -> list:
     """Map (``surface=False``) or 3-D surface of ``z[y, x]``, each smooth piece of x drawn on its own."""
     arts = []
     lo, hi = float(np.nanmin(z)), float(np.nanmax(z))
@@ -133,7 +148,7 @@ def plot_surface_map(x, y, z, *, ax, pieces, xlabel, ylabel, zlabel, title, surf
     return arts
 
 
-def plot_load_profile(geom, prof, *, axes):
+def plot_load_profile(geom: PairGeometry, prof: dict[str, np.ndarray], *, axes: Sequence[Axes]) -> list:
     """Inverse unitary potential and load share of a pair along the working depth (Fig. 4)."""
     s, pb = prof["s_mm"], prof["pb_mm"]
     a = axes[0].plot(s, prof["v"] / 1e8, "C0-")
@@ -149,7 +164,9 @@ def plot_load_profile(geom, prof, *, axes):
     return a + b
 
 
-def write_mesh_plots(geom, tables, plot_dir, *, quadrature_points=QUADRATURE_POINTS, fmt="png", style=DEFAULT_STYLE):
+def write_mesh_plots(geom: PairGeometry, tables: MeshTables, plot_dir: str | Path, *,
+                     quadrature_points: int = QUADRATURE_POINTS, fmt: str = "png",
+                     style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write the mesh figures into ``plot_dir`` (created if needed) in format ``fmt``; returns the paths.
 
     ``style``: its resolution and title apply (each figure's own title is its axes' title, kept); axis

@@ -10,9 +10,12 @@ Each ``plot_*`` function draws on ``ax`` (the current axes of pyplot when None) 
 artists; :func:`plot_orbit_file` writes the combined figure and each panel on its own.
 """
 
+from __future__ import annotations
+
 import math
 from pathlib import Path
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -20,6 +23,11 @@ from matplotlib.figure import Figure
 from ..analysis.classify import MOTION_NAMES, Motion
 from ..config import STATE_NAMES
 from .common import DEFAULT_STYLE, FORMATS, axes_or_current, parameter_label, save
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from ..io.read import SweepFile
+    from .common import Style
 
 X_N, DX_N = STATE_NAMES.index("x_n"), STATE_NAMES.index("dx_n")
 FORCE_PERIODS = 20  # mesh periods of the F_m time history (e): the last ones recorded
@@ -50,7 +58,7 @@ class PhaseArtists(NamedTuple):
     bounds: list        # the lines x_n = D and x_n = -D
 
 
-def plot_phase(f, *, ax=None, length_um=None):
+def plot_phase(f: SweepFile, *, ax: Axes | None = None, length_um: float | None = None) -> PhaseArtists:
     """Phase portrait (x_n, ẋ_n) of the recorded periods with the lines x_n = ±D (Figs. 10a–12a).
 
     Parameters
@@ -90,7 +98,7 @@ def _phase_labels(ax, length_um):
         ax.set_ylabel(r"relative velocity $\dot{x}_n$ [mm/s]")
 
 
-def plot_poincare(f, *, ax=None, length_um=None):
+def plot_poincare(f: SweepFile, *, ax: Axes | None = None, length_um: float | None = None) -> PoincareArtists:
     """The Poincaré map: the stroboscopic points Γn in (x_n, ẋ_n), one per recorded mesh period (the paper's "●").
 
     A periodic motion of period n shows n points, a quasi-periodic one a closed curve, a chaotic one a
@@ -142,7 +150,8 @@ class HistoryArtists(NamedTuple):
     bounds: list    # the lines x_n = ±D drawn
 
 
-def plot_history(f, *, periods=HISTORY_PERIODS, ax=None, length_um=None):
+def plot_history(f: SweepFile, *, periods: int = HISTORY_PERIODS, ax: Axes | None = None,
+                 length_um: float | None = None) -> HistoryArtists:
     """x_n(t) over the last ``periods`` mesh periods, with the contact boundaries x_n = ±D when near."""
     ax = axes_or_current(ax)
     tr = f.trajectory
@@ -167,7 +176,7 @@ class SpectrumArtists(NamedTuple):
     peaks: list    # the labels of the largest peaks
 
 
-def amplitude_spectrum(f):
+def amplitude_spectrum(f: SweepFile) -> tuple[np.ndarray, np.ndarray]:
     """(orders, amplitudes): the one-sided amplitude spectrum of x_n − mean over the recorded samples.
 
     The samples are uniform in time (``[output] trajectory_samples_per_period`` per mesh period), so bin
@@ -185,7 +194,8 @@ def amplitude_spectrum(f):
     return np.arange(amp.size) / periods, amp
 
 
-def plot_spectrum(f, *, orders=SPECTRUM_ORDERS, ax=None, length_um=None):
+def plot_spectrum(f: SweepFile, *, orders: int = SPECTRUM_ORDERS, ax: Axes | None = None,
+                  length_um: float | None = None) -> SpectrumArtists:
     """Amplitude spectrum of x_n against frequency in multiples of the mesh frequency (log scale)."""
     ax = axes_or_current(ax)
     order, amp = amplitude_spectrum(f)
@@ -234,7 +244,8 @@ class ForceArtists(NamedTuple):
     window: object  # the span of panel (c), or None
 
 
-def plot_force(f, *, periods=FORCE_PERIODS, zoom_periods=ZOOM_PERIODS, ax=None):
+def plot_force(f: SweepFile, *, periods: int = FORCE_PERIODS, zoom_periods: int = ZOOM_PERIODS,
+               ax: Axes | None = None) -> ForceArtists:
     """Time history of the total normal mesh force F_m over the last ``periods`` mesh periods (Figs. 10b–12b).
 
     The last ``zoom_periods`` periods, enlarged in :func:`plot_pair_forces`, are shaded
@@ -264,7 +275,7 @@ class PairArtists(NamedTuple):
     shares_ax: object  # the twin axis of the load shares
 
 
-def plot_pair_forces(f, *, periods=ZOOM_PERIODS, ax=None):
+def plot_pair_forces(f: SweepFile, *, periods: int = ZOOM_PERIODS, ax: Axes | None = None) -> PairArtists:
     """Normal forces F1 = L1 F_m, F2 = L2 F_m and F_m, and the load shares L1, L2, over the last few periods.
 
     The paper's Figs. 10c–12c: in the double-pair zones the force is shared, at the switching
@@ -293,7 +304,7 @@ def plot_pair_forces(f, *, periods=ZOOM_PERIODS, ax=None):
     return PairArtists(F1, F2, F_m, L1, L2, twin)
 
 
-def orbit_title(f):
+def orbit_title(f: SweepFile) -> str:
     """File, point, label, motion class and TLE of an orbit file."""
     motion = int(f.motion[0])
     name = MOTION_NAMES[Motion(motion)] if motion >= 0 else "not computed"
@@ -340,7 +351,7 @@ def _draw(f, stem, ax, length_um):
             _newtons([ax])
 
 
-def orbit_figure(f, *, style=DEFAULT_STYLE, length_um=None):
+def orbit_figure(f: SweepFile, *, style: Style = DEFAULT_STYLE, length_um: float | None = None) -> Figure:
     """The six panels: phase portrait and Poincaré map, x_n(t) and its spectrum, F_m and the pair forces.
 
     ``length_um``: the file is in physical units (:func:`.outputs.scaled_orbit`), b in µm.
@@ -357,7 +368,8 @@ def orbit_figure(f, *, style=DEFAULT_STYLE, length_um=None):
     return fig
 
 
-def plot_orbit_file(path, out_dir, *, fmt="png", units=None, style=DEFAULT_STYLE):
+def plot_orbit_file(path: str | Path, out_dir: str | Path, *, fmt: str = "png", units: str | None = None,
+                    style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write ``orbit.<fmt>`` (the six panels) and each panel on its own into ``out_dir``.
 
     Parameters
@@ -384,7 +396,8 @@ def plot_orbit_file(path, out_dir, *, fmt="png", units=None, style=DEFAULT_STYLE
     return write_orbit_plots(f, out_dir, fmt=fmt, units=units, style=style)
 
 
-def write_orbit_plots(f, out_dir, *, fmt="png", units=None, style=DEFAULT_STYLE):
+def write_orbit_plots(f: SweepFile, out_dir: str | Path, *, fmt: str = "png", units: str | None = None,
+                      style: Style = DEFAULT_STYLE) -> list[Path]:
     """:func:`plot_orbit_file` for an orbit file already read."""
     from .outputs import scaled_orbit, view
 

@@ -13,9 +13,12 @@ References
 Gou, Li & Zhu, Mech. Mach. Theory 171 (2022) 104779, §3.1 (the dimensionless quantities and their scales).
 """
 
+from __future__ import annotations
+
 import dataclasses
 import math
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -24,6 +27,11 @@ from ..config import STATE_NAMES
 from ..errors import BevelsweepError
 from ..io.layout import OUTPUT_FIELDS as OUTPUTS  # noqa: F401  (re-exported: the --var names of the outputs)
 from .common import parameter_label
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from matplotlib.axes import Axes
+    from ..io.read import SweepFile
 
 UNITS = ("physical", "dimensionless")
 FRACTION_COLOURS = {"drive_fraction": "tab:blue", "free_fraction": "0.75", "back_fraction": "tab:green"}
@@ -37,7 +45,7 @@ class View(NamedTuple):
     secondary: tuple      # (forward, inverse, label) of a secondary x axis, or None
 
 
-def has_physical(f):
+def has_physical(f: SweepFile) -> bool:
     """Whether the file's points carry the scales of physical inputs."""
     s = f.scale_length_um
     return s is not None and np.any(np.isfinite(s))
@@ -55,7 +63,7 @@ def _monotone(x, y):
     return None
 
 
-def view(f, units=None):
+def view(f: SweepFile, units: str | None = None) -> View:
     """The :class:`View` of ``f`` in ``units`` ("physical", "dimensionless", or None: physical when it can be).
 
     Raises
@@ -106,7 +114,7 @@ def _scaled(f):
     return dataclasses.replace(f, sections=sections, tle=f.tle * rate)
 
 
-def scaled_orbit(f):
+def scaled_orbit(f: SweepFile) -> SweepFile:
     """An orbit file in physical units: sections and trajectory states in µm and mm/s, forces in N.
 
     Returns (the scaled copy, the length unit b in µm); the TLE stays per unit dimensionless time.
@@ -130,12 +138,12 @@ def _column_scales():
     return [1 if name.startswith("d") else 0 for name in STATE_NAMES]
 
 
-def state_unit(var):
+def state_unit(var: str) -> str:
     """The physical unit of a state variable: µm or mm/s."""
     return "mm/s" if var.startswith("d") else "µm"
 
 
-def add_secondary(ax, v):
+def add_secondary(ax: Axes, v: View) -> Axes | None:
     """The secondary x axis of a view below ``ax`` (its lowest panel), or None."""
     if v.secondary is None:
         return None
@@ -147,7 +155,7 @@ def add_secondary(ax, v):
 
 # --- the engineering outputs ----------------------------------------------------------------------------------
 
-def output_values(f, name, physical):
+def output_values(f: SweepFile, name: str, physical: bool) -> tuple[np.ndarray, str]:
     """(values, unit label) of output ``name`` per row; physical: µm, N, 1/s where the output has a unit."""
     data = np.asarray(getattr(f, name), dtype=float)
     if not physical:
@@ -217,7 +225,7 @@ def _sweep_order(f, rows, sign):
     return rows[::-1] if sign == -1 else rows
 
 
-def jumps(x, y, labels=None):
+def jumps(x: np.ndarray, y: np.ndarray, labels: np.ndarray | None = None) -> np.ndarray:
     """Indices i of the steps (x[i], y[i]) → (x[i+1], y[i+1]) that are jumps of a curve in sweep order.
 
     A jump is a step larger than :data:`JUMP_FACTOR` times the median step and than :data:`JUMP_SHARE` of the
@@ -277,7 +285,8 @@ def _fractions(ax, f, xlim):
     return arts
 
 
-def plot_output(f, name, *, physical=False, ax=None, xlim=None):
+def plot_output(f: SweepFile, name: str, *, physical: bool = False, ax: Axes | None = None,
+                xlim: tuple[float, float] | None = None) -> list:
     """One engineering output against the swept parameter (the contact fractions: stacked).
 
     A sweep in both directions is drawn as two curves, up solid and down dashed, each in the order it ran,
@@ -296,7 +305,7 @@ def plot_output(f, name, *, physical=False, ax=None, xlim=None):
     return arts
 
 
-def regime_spans(f, physical):
+def regime_spans(f: SweepFile, physical: bool) -> list[tuple[str, float, float]]:
     """[(name, low, high)] of the ISO 6336-1 resonance ranges on the swept axis of ``f``, or [] when they have
     no place there (not a sweep of the speed or of ω, or no configuration)."""
     if f.config is None or not has_physical(f):
@@ -314,7 +323,8 @@ def regime_spans(f, physical):
 REGIME_SHADE = {"main resonance": ("tab:red", 0.10), "intermediate": ("tab:orange", 0.07)}
 
 
-def shade_regimes(axes, spans, *, legend_ax=None):
+def shade_regimes(axes: Sequence[Axes], spans: Sequence[tuple[str, float, float]], *,
+                  legend_ax: Axes | None = None) -> list:
     """Shade the main resonance and intermediate ranges in every axes; the spans of ``legend_ax`` carry the names
     of the ranges for its legend (which the caller draws, off the data)."""
     arts = []
@@ -347,7 +357,8 @@ def _finish(axes, f, *, physical, secondary, xlim):
         _legend(axes[0])
 
 
-def outputs_figure(f, *, physical=False, secondary=None, title="", xlim=None):
+def outputs_figure(f: SweepFile, *, physical: bool = False, secondary: tuple | None = None, title: str = "",
+                   xlim: tuple[float, float] | None = None) -> Figure:
     """The engineering outputs of a sweep: load factor, DTE (RMS and peak to peak), RMS mesh force, contact
     fractions and impact rate, one panel each on the swept axis (``xlim``: its limits)."""
     fig = Figure(figsize=(10.0, 10.0), layout="constrained")
@@ -369,7 +380,8 @@ def outputs_figure(f, *, physical=False, secondary=None, title="", xlim=None):
     return fig
 
 
-def output_figure(f, name, *, physical=False, secondary=None, title="", xlim=None):
+def output_figure(f: SweepFile, name: str, *, physical: bool = False, secondary: tuple | None = None, title: str = "",
+                  xlim: tuple[float, float] | None = None) -> Figure:
     """One engineering output on its own (``bevelsweep plot --var NAME``), on ``xlim`` when given."""
     fig = Figure(figsize=(10.0, 3.6), layout="constrained")
     ax = fig.subplots()

@@ -14,8 +14,11 @@ the region where the two differ (hysteresis: coexisting motions).  ``--row VALUE
 bifurcation diagram of one outer row with :mod:`bevelsweep.plotting.sweep`.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.colors import ListedColormap, TwoSlopeNorm
@@ -24,6 +27,12 @@ from matplotlib.figure import Figure
 from ..analysis.classify import Motion
 from ..sweeps.plan import DIRECTION_NAMES
 from .common import DEFAULT_STYLE, axes_or_current, cell_edges, output_dir, parameter_label, save, share_text
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from matplotlib.axes import Axes
+    from ..io.plane import PlaneFile
+    from .common import Style
 
 TOP_LABELS = 8  # periodic labels with a colour and a legend entry of their own
 LABEL_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#bcbd22", "#8c564b", "#e377c2", "#7f7f7f")
@@ -45,7 +54,7 @@ class Categories(NamedTuple):
     share: list       # share of the computed grid points in each category (over every direction)
 
 
-def categories(pf):
+def categories(pf: PlaneFile) -> Categories:
     """Group the labels of a plane into the categories of its n-p-q map (see the module description)."""
     label, motion, done = pf.on_grid("label"), pf.on_grid("motion"), pf.on_grid("done")
     periodic = done & (motion == Motion.PERIODIC)
@@ -93,7 +102,7 @@ def _failed_marks(ax, pf, direction):
     return line
 
 
-def hysteresis(pf):
+def hysteresis(pf: PlaneFile) -> np.ndarray | None:
     """(outer, inner) bool: the grid points whose up and down labels differ (None for one direction)."""
     if pf.grid.directions.size < 2:
         return None
@@ -109,7 +118,8 @@ class LabelMapArtists(NamedTuple):
     categories: Categories
 
 
-def plot_label_map(pf, *, direction=0, ax=None, cats=None):
+def plot_label_map(pf: PlaneFile, *, direction: int = 0, ax: Axes | None = None,
+                   cats: Categories | None = None) -> LabelMapArtists:
     """The n-p-q map of one sweep direction (index into ``pf.grid.directions``).
 
     Returns
@@ -148,7 +158,7 @@ def plot_label_map(pf, *, direction=0, ax=None, cats=None):
     return LabelMapArtists(mesh, legend, failed, outline, cats)
 
 
-def plot_tle_map(pf, *, direction=0, ax=None):
+def plot_tle_map(pf: PlaneFile, *, direction: int = 0, ax: Axes | None = None) -> tuple:
     """The TLE map of one direction on a diverging colour map centred on 0; returns (QuadMesh, Colorbar)."""
     ax = axes_or_current(ax)
     tle = pf.on_grid("tle")[direction].astype(float)
@@ -162,7 +172,7 @@ def plot_tle_map(pf, *, direction=0, ax=None):
     return mesh, bar
 
 
-def plot_back_map(pf, *, direction=0, ax=None):
+def plot_back_map(pf: PlaneFile, *, direction: int = 0, ax: Axes | None = None) -> tuple:
     """Back-side impacts per mesh period of one direction (white: none); returns (QuadMesh, Colorbar)."""
     ax = axes_or_current(ax)
     back, rec = pf.on_grid("back_impacts")[direction].astype(float), pf.on_grid("recorded")[direction].astype(float)
@@ -179,7 +189,7 @@ def plot_back_map(pf, *, direction=0, ax=None):
     return mesh, bar
 
 
-def title(pf):
+def title(pf: PlaneFile) -> str:
     head = f"{Path(pf.path).name}: plane of {parameter_label(pf.grid.outer_parameter)} × " \
            f"{parameter_label(pf.grid.inner_parameter)}"
     cfg = pf.table.config
@@ -217,7 +227,7 @@ def _curves_over(ax, pf, curves, legend=True):
         ax.set_ylim(*ylim)
 
 
-def plane_figure(pf, *, style=DEFAULT_STYLE, curves=()):
+def plane_figure(pf: PlaneFile, *, style: Style = DEFAULT_STYLE, curves: Sequence = ()) -> Figure:
     """The combined figure: n-p-q, TLE and back-side maps, one row of panels per sweep direction.
 
     ``style`` (:class:`~bevelsweep.plotting.common.Style`): xlim is the inner (swept) axis, ylim the outer.
@@ -241,7 +251,7 @@ PANELS = {"labels": plot_label_map, "tle": plot_tle_map, "back": plot_back_map} 
 CURVE_PANELS = ("labels", "tle")  # the maps curves are drawn over (the n-p-q and exponent maps)
 
 
-def panel_figure(pf, panel, *, style=DEFAULT_STYLE, curves=()):
+def panel_figure(pf: PlaneFile, panel: str, *, style: Style = DEFAULT_STYLE, curves: Sequence = ()) -> Figure:
     """One map on its own (every direction), the n-p-q and TLE maps with ``curves`` over them."""
     dirs = pf.grid.directions.size
     fig = Figure(figsize=(7.5 if panel == "labels" else 6.0, 4.6 * dirs), layout="constrained")
@@ -254,7 +264,8 @@ def panel_figure(pf, panel, *, style=DEFAULT_STYLE, curves=()):
     return fig
 
 
-def write_plane_plots(pf, out_dir, *, fmt="png", style=DEFAULT_STYLE, curves=()):
+def write_plane_plots(pf: PlaneFile, out_dir: str | Path, *, fmt: str = "png", style: Style = DEFAULT_STYLE,
+                      curves: Sequence = ()) -> list[Path]:
     """Write ``plane.<fmt>`` (the three maps) and each map on its own (labels, tle, back) into ``out_dir``;
     ``curves`` are drawn over the n-p-q and TLE maps."""
     out = output_dir(out_dir, fmt)

@@ -20,8 +20,11 @@ Dense sweeps (10⁶ section points) stay cheap to draw: every point cloud is one
 rasterised in vector formats (PDF, SVG), whose files would otherwise hold one path per point.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -34,6 +37,13 @@ from .common import (  # noqa: F401
     DEFAULT_STYLE, DPI, FORMATS, VECTOR_DPI, axes_or_current, parameter_label, save, state_label,
 )
 from .outputs import OUTPUTS, add_secondary, output_figure, outputs_figure, regime_spans, shade_regimes, state_unit, view
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from matplotlib.axes import Axes
+    from matplotlib.legend import Legend
+    from ..io.read import SweepFile
+    from .common import Style
 
 
 # --- how things look ---------------------------------------------------------------------------------------------
@@ -60,7 +70,7 @@ NARROW_WIDTH = 0.36
 TLE_MARKERS = 200  # the TLE line carries a marker per point up to this many points
 MAX_TRANSITION_LINES = 60  # above this many transitions the lower panels carry no transition lines
 
-def marker_size(count):
+def marker_size(count: int) -> float:
     """Marker size (points) for a cloud of ``count`` points: legible alone, not a blot when dense."""
     if count <= 2_000:
         return 2.5
@@ -106,7 +116,8 @@ def _outside_legend(ax, **kw):
                      **kw)
 
 
-def section_points(f, section, var="x_n", sign=None):
+def section_points(f: SweepFile, section: str, var: str = "x_n",
+                   sign: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(parameter value, state variable) of every point of one section, for one sweep direction.
 
     Parameters
@@ -123,7 +134,7 @@ def section_points(f, section, var="x_n", sign=None):
     return f.value[sec.point[keep]], sec.state[keep, col]
 
 
-def plot_bifurcation(f, *, var="x_n", ax=None):
+def plot_bifurcation(f: SweepFile, *, var: str = "x_n", ax: Axes | None = None) -> list:
     """Bifurcation diagram in Γn: ``var`` of every stroboscopic point against the swept parameter.
 
     Parameters
@@ -149,7 +160,7 @@ def plot_bifurcation(f, *, var="x_n", ax=None):
     return lines
 
 
-def plot_impacts(f, *, ax=None):
+def plot_impacts(f: SweepFile, *, ax: Axes | None = None) -> list:
     """Impact sections: ẋ_n at drive-side (Γp, blue) and back-side (Γq, green) impacts against the parameter.
 
     Returns
@@ -181,7 +192,7 @@ class TleArtists(NamedTuple):
     zero: object  # the zero line
 
 
-def plot_tle(f, *, ax=None):
+def plot_tle(f: SweepFile, *, ax: Axes | None = None) -> TleArtists:
     """Top Lyapunov exponent against the swept parameter, with the zero line.
 
     Rows not computed (and points whose TLE was not computed) are NaN: gaps in the line.
@@ -210,7 +221,7 @@ KIND_STYLE = {1: ("^", "tab:blue", "real +: toward a fold"), -1: ("v", "tab:red"
               2: ("o", "tab:green", "complex pair: toward Neimark–Sacker")}  # critical-multiplier kinds
 
 
-def plot_floquet(f, *, ax=None):
+def plot_floquet(f: SweepFile, *, ax: Axes | None = None) -> FloquetArtists:
     """|μ_max| of every settled periodic orbit along the sweep, marked by the kind of its critical multiplier.
 
     The stability margin is 1 − |μ_max|: a point near the line |μ| = 1 is near a bifurcation, whose kind
@@ -251,7 +262,7 @@ class Band(NamedTuple):
     done: bool   # computed (False: rows not on disk yet)
 
 
-def label_bands(value, label, motion, done):
+def label_bands(value: np.ndarray, label: np.ndarray, motion: np.ndarray, done: np.ndarray) -> list[Band]:
     """The runs of one label along the grid, in increasing parameter order.
 
     Parameters
@@ -278,7 +289,7 @@ def label_bands(value, label, motion, done):
             for a, b in label_runs(lab, dn)]
 
 
-def band_colours(bands):
+def band_colours(bands: Sequence[Band]) -> dict:
     """{label: colour}: one pale colour per periodic label while there are at most 10, else by motion class."""
     periodic = list(dict.fromkeys(b.label for b in bands if b.done and b.motion == Motion.PERIODIC))
     colours = {}
@@ -318,7 +329,7 @@ class StripArtists(NamedTuple):
     key: list          # (name, colour) of the bands without text, for a legend (see strip_key)
 
 
-def plot_strip(f, *, ax=None, xlim=None):
+def plot_strip(f: SweepFile, *, ax: Axes | None = None, xlim: tuple[float, float] | None = None) -> StripArtists:
     """The n-p-q strip: each interval of one label as a band with its label; transitions marked.
 
     One row per sweep direction (up above down).  Bands are coloured by label (by motion class
@@ -402,7 +413,7 @@ def _key(bands, texts, colours):
     return key
 
 
-def strip_key(fig, strip):
+def strip_key(fig: Figure, strip: StripArtists) -> Legend | None:
     """A legend below the figure for the bands too narrow to carry their label; None when there are none."""
     from matplotlib.patches import Patch
 
@@ -440,7 +451,7 @@ def _x_limits(f):
 # --- what is missing --------------------------------------------------------------------------------------------
 
 
-def missing_caption(f):
+def missing_caption(f: SweepFile) -> str:
     """'' for a complete file, else what is missing, e.g. "412 of 1000 points computed; not yet: ω 1.2–1.9"."""
     done = f.done
     if f.complete or done.all():
@@ -460,7 +471,7 @@ def missing_caption(f):
     return text
 
 
-def title(f, *, name=None):
+def title(f: SweepFile, *, name: str | None = None) -> str:
     """The figure title: file, swept parameter and the model, plus the missing-points caption."""
     head = f"{name or Path(f.path).name}: sweep of the {parameter_label(f.parameter)}"
     cfg = f.config
@@ -495,7 +506,8 @@ def _physical_labels(axes, var, physical):
         tle.set_ylabel("TLE λ₁ [1/s]")
 
 
-def sweep_figure(f, *, var="x_n", figsize=(10.0, 11.5), units=None, style=DEFAULT_STYLE):
+def sweep_figure(f: SweepFile, *, var: str = "x_n", figsize: tuple[float, float] = (10.0, 11.5),
+                 units: str | None = None, style: Style = DEFAULT_STYLE) -> Figure:
     """The combined figure: strip, bifurcation diagram, impact sections, TLE and |μ_max| on one parameter axis.
 
     ``units``: "physical" (a physical sweep's axis in its unit, with the dimensionless value on a secondary
@@ -548,7 +560,8 @@ PANELS = {  # file stem: (drawing function (file, axes, variable, x limits), hei
 }
 
 
-def panel_figure(f, panel, *, var="x_n", units=None, style=DEFAULT_STYLE):
+def panel_figure(f: SweepFile, panel: str, *, var: str = "x_n", units: str | None = None,
+                 style: Style = DEFAULT_STYLE) -> Figure:
     """One panel of the combined figure on its own."""
     v = view(f, units)
     f = v.file
@@ -574,7 +587,8 @@ def panel_figure(f, panel, *, var="x_n", units=None, style=DEFAULT_STYLE):
     return fig
 
 
-def write_sweep_plots(f, out_dir, *, fmt="png", var="x_n", units=None, style=DEFAULT_STYLE):
+def write_sweep_plots(f: SweepFile, out_dir: str | Path, *, fmt: str = "png", var: str = "x_n",
+                      units: str | None = None, style: Style = DEFAULT_STYLE) -> list[Path]:
     """Write the combined figure ``sweep.<fmt>``, each panel on its own and the engineering outputs into ``out_dir``.
 
     Parameters

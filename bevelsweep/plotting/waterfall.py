@@ -8,14 +8,25 @@ frequency is in Hz and a speed sweep in rpm; otherwise the frequency is in units
 of a point is then its ω).  Where a point has no spectrum the figure says so in its caption.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
 from typing import NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from .common import DEFAULT_STYLE, axes_or_current, output_dir, parameter_label, save
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from typing import Any
+    from matplotlib.axes import Axes
+    from ..analysis.spectrum import Spectra
+    from ..io.read import SweepFile
+    from .common import Style
 
 ORDERS = (0.5, 1.0, 2.0, 3.0)  # mesh-order lines
 AXIS_LABELS = {"physical.speed_rpm": r"pinion speed $n_p$ [rpm]", "omega": r"mesh frequency $\omega$",
@@ -61,7 +72,9 @@ class WaterfallArtists(NamedTuple):
     caption: object     # the Text naming the points without a spectrum, or None
 
 
-def waterfall(path_or_data, var="dte", ax=None, *, spectra=None, periods=64, samples_per_period=32, modes=True):
+def waterfall(path_or_data: str | Path | SweepFile, var: str = "dte", ax: Axes | None = None, *,
+              spectra: Spectra | None = None, periods: int = 64, samples_per_period: int = 32,
+              modes: bool = True) -> WaterfallArtists:
     """Draw the waterfall of a sweep file (a path or a SweepFile read with sections) on ``ax``.
 
     ``var``: "dte" (x_n, the dynamic transmission error) or "F_m".  A sweep in both directions is drawn from its
@@ -163,7 +176,8 @@ def _caption(ax, f, spectra):
                    transform=ax.transAxes, fontsize=7, color="tab:red", va="top")
 
 
-def waterfall_figure(path_or_data, var="dte", *, title=None, **kw):
+def waterfall_figure(path_or_data: str | Path | SweepFile, var: str = "dte", *, title: str | None = None,
+                     **kw: Any) -> tuple[Figure, WaterfallArtists]:
     """A figure holding the waterfall of a sweep file, with a title naming the file and the signal."""
     f = _sweep_file(path_or_data)
     fig = Figure(figsize=(9.0, 5.6), layout="constrained")
@@ -175,7 +189,8 @@ def waterfall_figure(path_or_data, var="dte", *, title=None, **kw):
     return fig, art
 
 
-def write_waterfall(path_or_data, out_dir, *, var="dte", fmt="png", style=DEFAULT_STYLE, warn=None, **kw):
+def write_waterfall(path_or_data: str | Path | SweepFile, out_dir: str | Path, *, var: str = "dte", fmt: str = "png",
+                    style: Style = DEFAULT_STYLE, warn: Callable[[str], None] | None = None, **kw: Any) -> Path:
     """Write ``waterfall_<var>.<fmt>`` into ``out_dir`` (``bevelsweep plot --waterfall``); returns its path.
 
     ``style.xlim`` limits the swept axis, ``style.ylim`` the frequency axis; ``warn`` receives the caption line
