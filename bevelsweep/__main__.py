@@ -1,7 +1,9 @@
 """The ``bevelsweep`` console script, and ``python -m bevelsweep``: :func:`entry`."""
 
+from __future__ import annotations
 
-def entry():
+
+def entry() -> None:
     """:func:`bevelsweep.cli.main` in a process that runs only bevelsweep: numba's BLAS probe is skipped (0.3 s of
     CPU off every command that runs a kernel, :func:`bevelsweep.runtime.worker.skip_blas_probe`), and the workers
     a command started are stopped when it ends (:func:`bevelsweep.runtime.pool.release`).  ``main`` itself, which

@@ -15,6 +15,8 @@ at the end inherits it:
 * ``--debug``, before or after the command's name, adds the traceback of an error.
 """
 
+from __future__ import annotations
+
 import errno
 import os
 import sys
@@ -94,7 +96,7 @@ def _debug_option():
 @click.version_option(__version__, "-V", "--version", prog_name="bevelsweep")
 @click.option("--debug", is_flag=True, expose_value=False, callback=_set_debug,
               help="Show the full traceback of an error.")
-def main():
+def main() -> None:
     """Multi-state meshing dynamics of straight bevel gear drives (Gou, Li & Zhu, MMT 171 (2022) 104779).
 
     Every command takes an optional CONFIG file (TOML; `bevelsweep init -o FILE` writes one with every key, its
