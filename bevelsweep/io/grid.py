@@ -36,7 +36,7 @@ def write_grid(f: h5py.File) -> None:
 def create_grid(f: h5py.File) -> None:
     """Make ``/grid`` of the open sweep file ``f``, its axes, row map and fields, the fields not filled yet
     (:func:`fill_grid`): what a rebuild makes while the sweep runs, so that the file is complete sooner after
-    its last point (30 datasets and their attributes, 45 ms)."""
+    its last point (making its datasets costs more than filling them)."""
     sw = f["sweep"]
     v = value_dataset(f)
     values = v[()]

@@ -130,7 +130,7 @@ class TableFile:
 
 def row_codes(path: str | os.PathLike, *, what: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(on disk, motion, status) per row of a sweep file, or of the point table of a plane or basin map: the codes
-    of a run's summary, read alone from a complete file (2 ms; :func:`read_sweep` reads every field and the
+    of a run's summary, read alone from a complete file (:func:`read_sweep` reads every field and the
     configuration) and with the part files of an incomplete one merged."""
     with h5py.File(Path(path), "r") as f:
         if f["chunks"].attrs["complete"]:

@@ -56,7 +56,7 @@ def skip_blas_probe() -> None:
     """Keep numba from importing scipy.linalg in this process (a worker's, or the console script's).
 
     The first time numba compiles or loads a kernel it imports :data:`BLAS_PROBE` when scipy is installed (with
-    it, all of scipy.linalg: 0.3 s of CPU per process), to know whether ``np.dot`` and ``np.linalg`` compile; the
+    it, all of scipy.linalg, in every process), to know whether ``np.dot`` and ``np.linalg`` compile; the
     kernels use neither.  Marked absent, the probe fails at once; so would ``import scipy.linalg``, which is why a
     library import never asks for it.  A process whose numba has probed already is left as it is.
     """
@@ -68,9 +68,9 @@ def warm_up() -> PointResult:
     """Import the kernels and load their compiled code: a one-period run of the lumped model (:data:`WARM_UP`).
 
     The one period loads every kernel a sweep's point runs (the settling test and the monodromy matrix of a
-    converged transient, the tangent map of the TLE) in 1 ms.  What is loaded (numba's registries, the kernels:
+    converged transient, the tangent map of the TLE) at almost no cost.  What is loaded (numba's registries, the kernels:
     some 100 000 objects) is then frozen out of the garbage collector's reach (``gc.freeze``), so that a full
-    collection in a worker takes microseconds instead of 30 ms.  Returns that run's result.
+    collection in a worker does not walk them again.  Returns that run's result.
     """
     import gc
 
