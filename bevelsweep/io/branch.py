@@ -26,9 +26,9 @@ import h5py
 import numpy as np
 
 from ..version import __version__
-from ..config import STATE_NAMES, loads_config
-from ..errors import BevelsweepError, ConfigError
-from .files import STR, dataset, file_kind, new_file
+from ..config import STATE_NAMES
+from ..errors import BevelsweepError
+from .files import STR, dataset, file_kind, group_values, new_file, stored_config
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -192,14 +192,6 @@ class BranchFile:
     branches: list
 
 
-def _group(g):
-    out = {}
-    for name, d in g.items():
-        if isinstance(d, h5py.Dataset):
-            out[name] = d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]
-    return out
-
-
 def read_branch(path: str | Path) -> BranchFile:
     """Read a branch file.
 
@@ -216,17 +208,13 @@ def read_branch(path: str | Path) -> BranchFile:
         made = f"a bevelsweep {kind} file" if kind else "not a bevelsweep file"
         raise BevelsweepError(f"{path} is {made}, not a branch file")
     with h5py.File(path, "r") as f:
-        toml = str(f.attrs["config_toml"])
-        try:
-            cfg, error = loads_config(toml, source=str(path)), ""
-        except ConfigError as exc:
-            cfg, error = None, str(exc)
+        toml, cfg, error = stored_config(f, path)
         branches = []
         for name in sorted(f["branches"], key=int):
             g = f["branches"][name]
             stops = {k[len("stop_"):]: str(v) for k, v in g.attrs.items() if k.startswith("stop_")}
             branches.append(BranchData(name=name, period=int(g.attrs["period"]), origin=str(g.attrs["origin"]),
-                                       stops=stops, data=_group(g), special=_group(g["special"])))
+                                       stops=stops, data=group_values(g), special=group_values(g["special"])))
         return BranchFile(path=path, version=str(f.attrs["bevelsweep_version"]), parameter=str(f.attrs["parameter"]),
                           config_toml=toml, config=cfg, config_error=error, start=str(f.attrs.get("start", "")),
                           sweep_file=str(f.attrs.get("sweep_file", "")), branches=branches)

@@ -29,9 +29,9 @@ import h5py
 import numpy as np
 
 from ..version import __version__
-from ..config import STATE_NAMES, loads_config
-from ..errors import BevelsweepError, ConfigError
-from .files import STR, dataset, new_file
+from ..config import STATE_NAMES
+from ..errors import BevelsweepError
+from .files import STR, dataset, group_values, new_file, stored_config
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -173,11 +173,7 @@ def read_curves(path: str | Path) -> CurveFile:
     with f:
         if f.attrs.get("kind") != KIND:
             raise BevelsweepError(f"{path} is not a curve file (bevelsweep curve)")
-        toml = str(f.attrs["config_toml"])
-        try:
-            cfg, error = loads_config(toml, source=str(path)), ""
-        except ConfigError as exc:
-            cfg, error = None, str(exc)
+        toml, cfg, error = stored_config(f, path)
         curves = []
         for name in sorted(f["curves"], key=int):
             g = f["curves"][name]
@@ -185,7 +181,7 @@ def read_curves(path: str | Path) -> CurveFile:
                     if k.startswith("end_") and not k.startswith(("end_code_", "end_located_", "end_point_"))}
             codes = {d: str(g.attrs[f"end_code_{d}"]) for d in ends}
             points = {d: tuple(float(v) for v in g.attrs[f"end_point_{d}"]) for d in ends}
-            data = {n: (d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()]) for n, d in g.items()}
+            data = group_values(g)
             curves.append(CurveData(name=name, kind=str(g.attrs["kind"]), period=int(g.attrs["period"]),
                                     surface=int(g.attrs["surface"]), origin=str(g.attrs["origin"]), ends=ends,
                                     end_codes=codes, end_points=points, data=data))

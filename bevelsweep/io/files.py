@@ -16,7 +16,7 @@ from typing import Any
 
 import h5py
 
-from ..errors import BevelsweepError, Fault
+from ..errors import BevelsweepError, ConfigError, Fault
 from .kinds import KINDS, kinds_text
 
 PARTIAL_SUFFIX = ".partial"  # the file being written, next to its final name
@@ -161,3 +161,22 @@ def file_kind(path: str | os.PathLike) -> str | None:
             raise BevelsweepError(f"{path} is a directory, not a bevelsweep file") from None
         why = f" ({os.strerror(exc.errno).lower()})" if exc.errno else ""  # without h5py's text
         raise BevelsweepError(f"{path} is not a readable HDF5 file{why}") from None
+
+
+def stored_config(f: h5py.File, path: str | os.PathLike) -> tuple[str, Any, str]:
+    """(TOML text, Config or None, why it does not load) of the configuration an open bevelsweep file stores: a
+    file written by another version is still read, with the reason its configuration no longer loads."""
+    from ..config import loads_config
+
+    toml = str(f.attrs["config_toml"])
+    try:
+        return toml, loads_config(toml, source=str(path)), ""
+    except ConfigError as exc:
+        return toml, None, str(exc)
+
+
+def group_values(g: h5py.Group) -> dict:
+    """{name: values} of the datasets of the group ``g``, text datasets as ``str``."""
+    return {name: (d.asstr()[()] if h5py.check_string_dtype(d.dtype) else d[()])
+            for name, d in g.items() if isinstance(d, h5py.Dataset)}
+

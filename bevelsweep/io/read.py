@@ -8,10 +8,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..config import STATE_NAMES, loads_config
-from ..errors import BevelsweepError, ConfigError
+from ..config import STATE_NAMES
+from ..errors import BevelsweepError
 from ..gear.physical import resolve
-from .files import file_kind
+from .files import file_kind, stored_config
 from .layout import FIELDS, SECTIONS, empty_field, read_field, value_dataset
 from .parts import PartGone, chunk_chains, chunks_final, read_part, rows_done, sources
 
@@ -192,11 +192,7 @@ def _select(data, point, keep):
 
 
 def _read(path, f, kind, sections, keep):
-    toml = str(f.attrs["config_toml"])
-    try:
-        cfg, error = loads_config(toml, source=str(path)), ""
-    except ConfigError as exc:
-        cfg, error = None, str(exc)
+    toml, cfg, error = stored_config(f, path)
     if cfg is not None:
         try:
             cfg = resolve(cfg)  # the [parameters] its physical inputs set
