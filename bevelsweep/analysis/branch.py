@@ -100,6 +100,13 @@ BIFURCATIONS = ("fold", "branch-point", "period-doubling", "neimark-sacker")
 WEIGHT = {"fold": 1, "branch-point": 1, "period-doubling": 1, "neimark-sacker": 2}  # multipliers crossing the circle
 
 
+def step_too_long(new: np.ndarray, old: np.ndarray, new_tangent: np.ndarray, old_tangent: np.ndarray,
+                  ds: float) -> bool:
+    """Whether a corrected arclength step of length ``ds`` must be retried shorter: it moved more than twice
+    ``ds``, or turned its tangent by more than :data:`MAX_TURN` (it jumped to another branch)."""
+    return bool(np.linalg.norm(new - old) > 2.0 * ds + 1e-12 or float(new_tangent @ old_tangent) < math.cos(MAX_TURN))
+
+
 # --- what a branch holds ------------------------------------------------------------------------------------
 
 
@@ -593,9 +600,7 @@ def follow(problem: ShootingProblem, start: BranchPoint, template: np.ndarray, s
         while True:  # one accepted step, or the end
             try:
                 new = _arc_point(problem, cur, ds, template, settings)
-                far = np.linalg.norm(new.u - cur.u) > 2.0 * ds + 1e-12
-                turned = float(new.tangent @ cur.tangent) < math.cos(MAX_TURN)
-                if not (far or turned):
+                if not step_too_long(new.u, cur.u, new.tangent, cur.tangent, ds):
                     break
                 reason = "the corrected point left the branch (step too long)"
             except Failure as exc:

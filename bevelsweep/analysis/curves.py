@@ -60,7 +60,7 @@ import numpy as np
 from ..dynamics.layout import IV, IX
 from ..dynamics.status import Status
 from ..errors import BevelsweepError, ConfigError
-from .branch import COMPLEX, GROW, MAX_TURN, SHRINK, UNIT, Failure
+from .branch import COMPLEX, GROW, SHRINK, UNIT, Failure, step_too_long
 from .floquet import monodromy
 from .shooting import ShootingProblem, _extrema, evaluate, floquet, scale, surfaces
 from .trajectory import Trajectory, model_tables
@@ -516,9 +516,7 @@ def follow_curve(cp: CurveProblem, start: CurvePoint, template: np.ndarray, sett
         while True:
             try:
                 new = _arc(cp, cur, ds, template, settings, cs)
-                far = np.linalg.norm(new.z - cur.z) > 2.0 * ds + 1e-12
-                turned = float(new.tangent @ cur.tangent) < math.cos(MAX_TURN)
-                if not (far or turned):
+                if not step_too_long(new.z, cur.z, new.tangent, cur.tangent, ds):
                     break
                 reason = "the corrected point left the curve (step too long)"
             except Failure as exc:
