@@ -1,6 +1,5 @@
 """Sweep and orbit files: layout, round trip, order independence, safety of partial files, clear errors."""
 
-import contextlib
 import dataclasses
 import shutil
 
@@ -18,7 +17,6 @@ from bevelsweep.io.read import read_sweep
 from bevelsweep.io.resume import config_difference, prepare_sweep
 from bevelsweep.io import sweep as sweep_io
 from bevelsweep.io.files import partials
-from bevelsweep.io.sweep import Rebuild, write_points
 from bevelsweep.analysis.point import mesh_tables, simulate_point
 from bevelsweep.sweeps.plan import plan_sweep
 from bevelsweep.sweeps.run import run_sweep
@@ -137,56 +135,32 @@ def test_the_file_does_not_depend_on_the_order_chunks_finish(tmp_path):
     assert not list(tmp_path.glob("*.parts"))  # the part files are gone once the file is complete
 
 
-def _streamed(cfg, path, order, rebuild):
-    """As :func:`_write_by_hand`, each chunk handed to the run's ``rebuild``; the rows final after each chunk."""
-    plan = plan_sweep(cfg.sweep)
-    prepare_sweep(path, cfg, dataclasses.replace(plan, chained=False))
-    final = []
-    for i in order:
-        c = plan.chunks[i]
-        write_points(path, c.start, run_chunk(cfg, c.values), c.values, rebuild=rebuild)
-        final.append(rebuild.row)
-    return plan, final
-
-
-def test_the_file_rebuilt_as_its_rows_become_final_is_the_file_rebuilt_at_the_end(tmp_path, monkeypatch):
-    monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # the section rows written a part at a time, while the rest runs
-    cfg = tiny("sweep.chunks=4")
-    _write_by_hand(cfg, tmp_path / "at_end.h5", [2, 0, 3, 1])
-    path = tmp_path / "streamed.h5"
-    with Rebuild(path) as rebuild:
-        plan, final = _streamed(cfg, path, [2, 0, 3], rebuild)
-        assert final == [0, plan.chunks[1].start, plan.chunks[1].start]  # only what comes before chunk 1, still to run
-        assert len(partials(path)) == 1 and not read_sweep(path).complete
-        c = plan.chunks[1]
-        write_points(path, c.start, run_chunk(cfg, c.values), c.values, rebuild=rebuild)
-        assert rebuild.row == plan.rows and not partials(path)
-    assert_same_file(tmp_path / "at_end.h5", path)
-    assert not list(tmp_path.glob("*.parts"))
-
-
-@pytest.mark.parametrize("how", ["left", "stopped"])
-def test_a_rebuild_that_does_not_finish_leaves_the_file_being_computed(tmp_path, monkeypatch, how):
-    monkeypatch.setattr(sweep_io, "FLUSH_BYTES", 1)  # rows in the new file already
+def test_a_rebuild_stopped_part_way_leaves_the_file_being_computed(tmp_path, monkeypatch):
     cfg = tiny("sweep.chunks=4")
     path = tmp_path / "cut.h5"
+    plan = _write_by_hand(cfg, path, [0, 1, 2])
+    shutil.copy(path, tmp_path / "before.h5")  # what the run has written: the rebuild must not replace it
+    read, calls = sweep_io.read_part, []
 
     class Cut(Exception):
         pass
 
-    with pytest.raises(Cut) if how == "stopped" else contextlib.nullcontext():
-        with Rebuild(path) as rebuild:
-            plan, final = _streamed(cfg, path, [0, 1], rebuild)
-            assert final[-1] == plan.chunks[2].start and len(partials(path)) == 1
-            shutil.copy(path, tmp_path / "before.h5")  # what the run has written: the rebuild must not replace it
-            if how == "stopped":
-                raise Cut  # Ctrl-C, an error
-    assert not partials(path)
+    def cut_at_the_third(*args):
+        calls.append(args)
+        if len(calls) == 3:
+            raise Cut  # Ctrl-C, an error, as the rebuild reads the parts
+        return read(*args)
+
+    monkeypatch.setattr(sweep_io, "read_part", cut_at_the_third)
+    c = plan.chunks[3]
+    with pytest.raises(Cut):
+        write_chunk(path, c.index, run_chunk(cfg, c.values), c.values)
+    monkeypatch.undo()
+    assert len(calls) == 3 and not partials(path)
     assert_same_file(tmp_path / "before.h5", path)
     f = read_sweep(path)
-    assert not f.complete and list(f.chunk_done) == [True, True, False, False]
-    for i in (2, 3):  # and the run that resumes it completes it as if never cut
-        write_chunk(path, i, run_chunk(cfg, plan.chunks[i].values), plan.chunks[i].values)
+    assert not f.complete and f.chunk_done.all()
+    sweep_io.finish_sweep(path)  # and the next run completes it as if never cut
     _write_by_hand(cfg, tmp_path / "whole.h5", [0, 1, 2, 3])
     assert_same_file(tmp_path / "whole.h5", path)
 

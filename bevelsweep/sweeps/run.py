@@ -218,7 +218,8 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
 
         bar = tqdm(total=plan.rows, initial=int((schedule.spec_status >= 0).sum()), unit="pt", desc=path.name,
                    file=sys.stderr, disable=not progress, smoothing=0.1, **bar_width())
-        with bar, Rebuild(path) as writer:  # the file is rebuilt as its rows become final
+        writer = Rebuild(path)
+        with bar:
             while not schedule.done or unwritten:
                 checkpoint()  # a Ctrl-C or SIGTERM that some code swallowed: it would have left this loop
                 fill()
@@ -242,8 +243,6 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                         bar.update(0 if rows.repair else len(rows.results))
                     if schedule.done and not unwritten:
                         writer.finish()
-                    else:  # the final rows whose sources are all on disk
-                        writer.advance(min([schedule.final_row] + [rows.start for rows, _ in unwritten]))
                     for index in schedule.newly_final() if on_chunk is not None and not unwritten else ():
                         on_chunk(index)
                 if lost is not None and not unwritten:
