@@ -230,24 +230,21 @@ def unpack(g: h5py.Group) -> dict[str, np.ndarray]:
     return rows
 
 
-def _command(part):
-    """The command that writes the sweep file of ``part`` ("the same command" when that file cannot tell)."""
-    folder = Path(part).parent
+def damaged(part: Path, detail: str) -> BevelsweepError:
+    """The error for a part file that cannot be read: it names the file, its rows, and the command to run again
+    (the one that writes its sweep file, "the same command" when that file cannot tell)."""
+    folder, command, rows = Path(part).parent, "the same command", ""
     try:
         with h5py.File(folder.with_name(folder.name[:-len(PARTS_SUFFIX)]), "r") as f:
-            return f"the same bevelsweep {FILE_KINDS[str(f.attrs['kind'])].command.split()[0]} command"
+            command = f"the same bevelsweep {FILE_KINDS[str(f.attrs['kind'])].command.split()[0]} command"
     except (OSError, KeyError):
-        return "the same command"
-
-
-def damaged(part: Path, detail: str) -> BevelsweepError:
-    """The error for a part file that cannot be read: it names the file, its rows and what to do."""
+        pass
     try:
         start, stop = _rows_of(part)
         rows = f" (rows {start} to {stop - 1})"
     except ValueError:
-        rows = ""
-    return BevelsweepError(f"{part} is damaged ({detail}): delete it, then run {_command(part)} again to "
+        pass
+    return BevelsweepError(f"{part} is damaged ({detail}): delete it, then run {command} again to "
                            f"recompute its points{rows}; the other points are kept")
 
 
@@ -269,7 +266,7 @@ def load_part(part: Path, digest: str | None = None) -> tuple[int, dict[str, np.
         with h5py.File(part, "r") as g:
             start, stop = _rows_of(part)
             if "start" not in g.attrs:
-                raise KeyError("the attribute start")
+                raise ValueError("the attribute start missing")
             rows = unpack(g)
             first = int(g.attrs["start"])
             if rows and g.attrs.get("checksum") != _checksum(g):
@@ -280,9 +277,8 @@ def load_part(part: Path, digest: str | None = None) -> tuple[int, dict[str, np.
         if exc.errno == errno.ENOENT or not Path(part).exists():
             raise PartGone(f"{part}: no such part file") from None
         raise damaged(part, os.strerror(exc.errno).lower() if exc.errno else "not a readable HDF5 file") from None
-    except KeyError as exc:
-        raise damaged(part, f"{'the attribute start' if exc.args == ('the attribute start',) else 'a dataset'} "
-                            "missing") from None
+    except KeyError:
+        raise damaged(part, "a dataset missing") from None
     except ValueError as exc:
         raise damaged(part, str(exc)) from None
     missing = [key for key in _PART_DATASETS if key not in rows]
