@@ -1,10 +1,9 @@
 """The workers of a run behind one small interface: this process, a loky process pool, or a dask cluster.
 
 :func:`workers` yields a pool with ``slots`` (tasks run at once), ``asked`` (workers asked for), ``submit(fn,
-*args)`` (a future), ``wait(futures)`` (those done, at least one), ``done(futures)`` (those done now) and
-``result(future)`` (:class:`~bevelsweep.errors.WorkerLost` for a worker that died).  Leaving the block by an
-exception (Ctrl-C included) kills the workers and the tasks in flight.  loky's workers are set up by
-:func:`~bevelsweep.runtime.worker.worker_setup` and kept for the next run of the process until :func:`release`.
+*args)``, ``wait(futures)`` (those done, at least one), ``done(futures)`` (those done now) and ``result(future)``
+(:class:`~bevelsweep.errors.WorkerLost` for a worker that died).  Leaving the block by an exception (Ctrl-C
+included) kills the workers and the tasks in flight; loky's are otherwise kept for the next run until :func:`release`.
 """
 
 from __future__ import annotations
@@ -24,6 +23,10 @@ from .worker import ONE_THREAD, worker_setup
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterator
+    from concurrent.futures import Future
+
+    from dask.distributed import Client
+    from dask.distributed import Future as DaskFuture
 
 BACKENDS = ("loky", "dask")
 CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
@@ -74,22 +77,22 @@ class InProcess:
 
     slots = asked = 1
 
-    def submit(self, fn, *args):
+    def submit(self, fn: Callable, *args: object) -> _Task:
         return _Task(fn, args)
 
-    def wait(self, futures):
+    def wait(self, futures: list) -> set:
         task = futures[0]
         if not hasattr(task, "value"):
             task.value = task.fn(*task.args)
         return {task}
 
-    def result(self, future):
+    def result(self, future: _Task) -> object:
         return future.value
 
-    def done(self, futures):
+    def done(self, futures: list) -> list:
         return [f for f in futures if hasattr(f, "value")]
 
-    def shutdown(self, abort):
+    def shutdown(self, abort: bool) -> None:
         pass
 
 
@@ -102,7 +105,7 @@ def _packed(fn, *args):
 class Loky(InProcess):
     """A pool of worker processes: joblib's reusable loky executor, kept for the next run of this process."""
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         from multiprocessing import resource_tracker
 
         from joblib.externals.loky import get_reusable_executor
@@ -126,17 +129,17 @@ class Loky(InProcess):
             if self._executor not in _EXECUTORS:
                 _EXECUTORS.append(self._executor)
 
-    def submit(self, fn, *args):
+    def submit(self, fn: Callable, *args: object) -> Future:
         with deferred():
             return self._executor.submit(_packed, fn, *args)
 
-    def wait(self, futures):
+    def wait(self, futures: list) -> set:
         return wait(futures, return_when=FIRST_COMPLETED).done
 
-    def done(self, futures):
+    def done(self, futures: list) -> list:
         return [f for f in futures if f.done()]
 
-    def result(self, future):
+    def result(self, future: Future) -> object:
         try:
             return pickle.loads(future.result())
         except BrokenExecutor as exc:  # a worker was killed or crashed
@@ -144,7 +147,7 @@ class Loky(InProcess):
             detail = codes[-1] if codes else type(exc).__name__
             raise WorkerLost(f"a worker process died ({detail}): killed, out of memory, or a crash") from exc
 
-    def shutdown(self, abort):
+    def shutdown(self, abort: bool) -> None:
         if abort:
             _stop(self._executor)
 
@@ -185,30 +188,26 @@ class Dask:
     :class:`~bevelsweep.errors.WorkerLost`: a wait on it never hangs.
     """
 
-    def __init__(self, client, jobs, tasks=None, wait_s=DASK_WAIT_S):
-        self._client, self._jobs, self._tasks, self._wait_s = client, jobs, tasks, wait_s
+    def __init__(self, client: Client, jobs: int, tasks: int | None = None, wait_s: float = DASK_WAIT_S) -> None:
+        self.client, self._jobs, self._tasks, self._wait_s = client, jobs, tasks, wait_s  # client: dask's Client
         self._futures, self._gone, self._address = [], False, client.scheduler_info()["address"]
         if jobs < 0:
             count_jobs(jobs, self._threads(), "worker threads of the dask cluster")  # refuses a count of none
 
-    @property
-    def client(self):  # the dask.distributed.Client
-        return self._client
-
     def _threads(self):
-        return sum(self._client.nthreads().values())
+        return sum(self.client.nthreads().values())
 
     @property
-    def asked(self):
+    def asked(self) -> int:
         """The tasks ``jobs`` asks to run at once (read again as workers join or leave)."""
         return self._jobs if self._jobs > 0 else max(1, self._threads() + 1 + self._jobs)
 
     @property
-    def slots(self):
+    def slots(self) -> int:
         return self.asked if self._tasks is None else max(1, min(self.asked, self._tasks))
 
-    def submit(self, fn, *args):
-        future = self._client.submit(fn, *args, pure=False)
+    def submit(self, fn: Callable, *args: object) -> DaskFuture:
+        future = self.client.submit(fn, *args, pure=False)
         self._futures.append(future)
         return future
 
@@ -216,7 +215,7 @@ class Dask:
         self._gone = True
         return WorkerLost(f"the dask scheduler {self._address} went away ({type(exc).__name__})")
 
-    def wait(self, futures):
+    def wait(self, futures: list) -> set:
         from dask.distributed import wait as dask_wait
 
         alone = None  # since when the cluster has had no worker
@@ -238,7 +237,7 @@ class Dask:
 
     done = Loky.done
 
-    def result(self, future):
+    def result(self, future: DaskFuture) -> object:
         from distributed.scheduler import KilledWorker
 
         try:
@@ -248,10 +247,10 @@ class Dask:
         except (CancelledError, OSError) as exc:
             raise self._lost(exc) from None
 
-    def shutdown(self, abort):
+    def shutdown(self, abort: bool) -> None:
         if abort and not self._gone:
-            self._client.cancel(self._futures)
-        self._client.close(timeout=self._wait_s)
+            self.client.cancel(self._futures)
+        self.client.close(timeout=self._wait_s)
 
 
 def _wait_s():
@@ -269,15 +268,14 @@ def _wait_s():
 @contextmanager
 def _silenced(*names):
     """The loggers ``names`` (and their children that have no level of their own) silent while the block runs."""
-    loggers = [logging.getLogger(name) for name in names]
-    levels = [logger.level for logger in loggers]
-    for logger in loggers:
-        logger.setLevel(logging.CRITICAL + 1)
+    levels = {name: logging.getLogger(name).level for name in names}
+    for name in names:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     try:
         yield
     finally:
-        for logger, level in zip(loggers, levels):
-            logger.setLevel(level)
+        for name, level in levels.items():
+            logging.getLogger(name).setLevel(level)
 
 
 def _connect(scheduler, wait_s):
@@ -292,20 +290,6 @@ def _connect(scheduler, wait_s):
         await comm.close()
 
     asyncio.run(handshake())
-
-
-def _loky_workers(jobs, note):
-    """How many loky workers ``jobs`` asks for, at most PER_CORE per core."""
-    from joblib import cpu_count
-
-    cores = cpu_count()
-    n = count_jobs(jobs, cores)
-    if n > PER_CORE * cores:
-        if note is not None:
-            note(f"--jobs {jobs}: starting at most {PER_CORE * cores} workers, {PER_CORE} per core on these "
-                 f"{cores} cores (more would only compete for them)")
-        n = PER_CORE * cores
-    return n
 
 
 def _dask(scheduler, jobs, tasks, stack):
@@ -354,7 +338,15 @@ def workers(backend: str = "loky", jobs: int = -1, scheduler: str | None = None,
         elif scheduler is not None:
             raise BevelsweepError("--scheduler needs --backend dask")
         else:
-            asked = _loky_workers(jobs, note)
+            from joblib import cpu_count
+
+            cores = cpu_count()
+            asked = count_jobs(jobs, cores)
+            if asked > PER_CORE * cores:
+                if note is not None:
+                    note(f"--jobs {jobs}: starting at most {PER_CORE * cores} workers, {PER_CORE} per core on these "
+                         f"{cores} cores (more would only compete for them)")
+                asked = PER_CORE * cores
             n = asked if tasks is None else max(1, min(asked, tasks))
             if note is not None:
                 from .coldstart import prepare_kernels
