@@ -1,16 +1,10 @@
 """Whether the kernels' compiled code is on disk, and the note of a first run that is about to compile them.
 
-numba compiles the kernels the first time a process calls them and caches the machine code on disk
-(bevelsweep/dynamics/_jit.py); every later process loads it in about a second.  In a fresh environment the
-first ``bevelsweep run`` therefore says nothing for tens of seconds while its workers compile, which reads
-as a hang.  :func:`compile_note` tells whether that is about to happen, from the cache index files numba
-writes for the kernels' entry points (``<module>.<function>-<line>.py<version>.nbi``), without importing
-numba: the process that runs a sweep never loads it, its workers do.  (It imports nothing but the standard
-library; a file beside the kernels would change the digest of their sources, and so empty their cache.)
-
-The cache is cold when an entry point has no index file in any of the folders numba would cache it in
-(``$NUMBA_CACHE_DIR``, else ``__pycache__`` beside the kernels, else numba's user-wide cache), or only
-index files older than the newest kernel source (numba, and the digest of _jit.py, then compile again).
+numba caches the kernels' machine code on disk (bevelsweep/dynamics/_jit.py), so only the first run in an
+environment compiles them, silently for tens of seconds, which reads as a hang.  The cache is cold when an entry
+point has no index file (``<module>.<function>-<line>.py<version>.nbi``) in any folder numba would cache it in,
+or only ones older than the newest kernel source.  This reads the files without importing numba (the process
+that runs a sweep never loads it); it is not beside the kernels, where a new file would empty their cache.
 """
 
 from __future__ import annotations
@@ -77,13 +71,8 @@ def compile_note(note: Callable[[str], object]) -> bool:
 
 def prepare_kernels(note: Callable[[str], object], workers: int) -> bool:
     """Before a run's workers start: when the cache is cold, say so (:func:`compile_note`) and, for a pool of
-    ``workers`` > 1 processes, compile the kernels here, once, so that each worker loads them from the cache.
-
-    Each worker compiles for itself otherwise: n workers at once cost n times the CPU for the same wall time on
-    idle cores, and on a busy machine that much more wall time (141 s against 62 s for two workers on a loaded
-    2-core machine).  One worker, or the run in this process, compiles at its first point anyway.  Returns
-    whether the cache was cold.
-    """
+    ``workers`` > 1 processes, compile the kernels here, once, so that each worker loads them from the cache
+    instead of all compiling at once for n times the CPU.  Returns whether the cache was cold."""
     if not compile_note(note):
         return False
     if workers > 1:
