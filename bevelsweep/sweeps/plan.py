@@ -36,11 +36,11 @@ class Chunk:
     outer: float = None   # the outer parameter's value (a plane), else None
 
     @property
-    def stop(self):
+    def stop(self) -> int:
         return self.start + self.values.size
 
     @property
-    def opens_chain(self):  # no predecessor to agree with
+    def opens_chain(self) -> bool:  # no predecessor to agree with
         return self.start == self.chain
 
 
@@ -65,10 +65,10 @@ class BasinGrid:
     base: np.ndarray        # (14,) the state of the other variables ([initial])
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int]:
         return (self.axes[0].size, self.axes[1].size)
 
-    def states(self, start, stop):
+    def states(self, start: int, stop: int) -> np.ndarray:
         """The initial states of rows ``start`` .. ``stop − 1``, (stop − start, 14)."""
         rows = np.arange(start, stop)
         out = np.repeat(self.base[None, :], rows.size, axis=0)
@@ -91,33 +91,33 @@ class SweepPlan:
     basins: BasinGrid = None    # a basin map: its starts
 
     @property
-    def rows(self):
+    def rows(self) -> int:
         return self.values.size
 
     @property
-    def chunk_start(self):
+    def chunk_start(self) -> np.ndarray:
         return np.array([c.start for c in self.chunks], dtype=np.int64)
 
     @property
-    def chunk_stop(self):
+    def chunk_stop(self) -> np.ndarray:
         return np.array([c.stop for c in self.chunks], dtype=np.int64)
 
     @property
-    def chunk_chain(self):
+    def chunk_chain(self) -> np.ndarray:
         return np.array([c.chain for c in self.chunks], dtype=np.int64)
 
     @property
-    def grid(self):
+    def grid(self) -> PlaneGrid | BasinGrid | None:
         """A plane's or basin map's grid (None for a sweep)."""
         return self.plane if self.plane is not None else self.basins
 
     @property
-    def kind(self):
+    def kind(self) -> str:
         """The kind of its file: "sweep", "plane" or "basins"."""
         return "plane" if self.plane is not None else "basins" if self.basins is not None else "sweep"
 
     @property
-    def validate(self):
+    def validate(self) -> bool:
         """Chunks start speculatively and need a repair (chains across chunks)."""
         return self.chained and not all(c.opens_chain for c in self.chunks)
 

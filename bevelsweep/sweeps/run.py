@@ -68,10 +68,10 @@ class SweepReport:
     status: dict                # status name -> count of failed points (status != ok)
 
     @property
-    def failures(self):
+    def failures(self) -> int:
         return sum(self.status.values())
 
-    def summary(self):
+    def summary(self) -> str:
         """One line: counts per motion class and failures."""
         classes = ", ".join(f"{n} {name}" for name, n in self.motion.items() if n) or "no points"
         failed = (f"{self.failures} failed (" + ", ".join(f"{n} {s}" for s, n in self.status.items()) + ")"
@@ -79,7 +79,7 @@ class SweepReport:
         resumed = f", {self.chunks_skipped} of {self.chunks} chunks were already done" if self.chunks_skipped else ""
         return f"{self.path}: {self.done}/{self.points} points: {classes}; {failed}{resumed}"
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         """The report as plain data (``run --json``)."""
         return {"file": str(self.path), "points": self.points, "done": self.done, "complete": self.done == self.points,
                 "chunks": self.chunks, "chunks_run": self.chunks_run, "chunks_skipped": self.chunks_skipped,

@@ -21,7 +21,10 @@ from ..errors import Status
 from .plan import Chunk, plan_omegas
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Callable, Sequence
+    from typing import Any
+
+    from ..analysis.attractors import Signature
     from ..config import Config
     from .plan import SweepPlan
 
@@ -96,17 +99,20 @@ class Schedule:
     GUIDE = 2
     MIN_TASK_S = 0.25
 
-    def __init__(self, plan, weights, slots, sign, spec, repaired, valid, signatures):
+    def __init__(self, plan: SweepPlan, weights: Sequence[float], slots: int, sign: Callable[[Any], Signature],
+                 spec: tuple[Sequence[int], Sequence[np.ndarray]], repaired: tuple[Sequence[int], Sequence[np.ndarray]],
+                 valid: Sequence[bool], signatures: dict[int, Signature]) -> None:
         self.plan, self.slots, self.sign = plan, slots, sign
         self.weights = np.asarray(weights, dtype=np.float64)
         self.chunks = plan.chunks
         self.spec_status, self.spec_state = np.array(spec[0], dtype=np.int64), np.array(spec[1], dtype=np.float64)
         self.valid = np.array(valid, dtype=bool) | [c.opens_chain or not plan.validate for c in self.chunks]
         self.signatures = dict(signatures)
-        self.final_status = np.where(self.valid[self._chunk_of_rows()], self.spec_status, -1)
+        valid_row = self.valid[np.repeat(np.arange(len(self.chunks)), [c.values.size for c in self.chunks])]
+        self.final_status = np.where(valid_row, self.spec_status, -1)
         self.final_state = self.spec_state.copy()
         rep_status, rep_state = np.asarray(repaired[0]), np.asarray(repaired[1])
-        redone = (rep_status >= 0) & self.valid[self._chunk_of_rows()]
+        redone = (rep_status >= 0) & valid_row
         self.final_status[redone], self.final_state[redone] = rep_status[redone], rep_state[redone]
         self.next_row = {}  # chunk index -> its next speculative row (chunks whose speculative run is incomplete)
         self.rate = {}      # chunk index -> seconds per unit of weight, measured on its last piece
@@ -118,27 +124,24 @@ class Schedule:
         self._seconds = self._weight = 0.0  # over every finished piece
         self._reported = {c.index for c in self.chunks if self.is_final(c)}
 
-    def _chunk_of_rows(self):
-        return np.repeat(np.arange(len(self.chunks)), [c.values.size for c in self.chunks])
-
     # --- what the run knows ---
 
-    def is_final(self, chunk):
+    def is_final(self, chunk: Chunk) -> bool:
         return bool(self.valid[chunk.index]) and chunk.index not in self.next_row
 
     @property
-    def done(self):
+    def done(self) -> bool:
         return all(self.is_final(c) for c in self.chunks)
 
     @property
-    def final_row(self):
+    def final_row(self) -> int:
         """The rows before it are final: every chunk up to it is."""
         for c in self.chunks:
             if not self.is_final(c):
                 return c.start
         return self.plan.rows
 
-    def newly_final(self):
+    def newly_final(self) -> list[int]:
         """The indices of the chunks that became final since the last call."""
         new = [c.index for c in self.chunks if c.index not in self._reported and self.is_final(c)]
         self._reported.update(new)
@@ -149,7 +152,7 @@ class Schedule:
     def _repairable(self, c):
         return not self.valid[c.index] and c.index not in self.next_row and c.index not in self.busy
 
-    def next_task(self):
+    def next_task(self) -> Repair | Piece | None:
         """The next task to start (a :class:`Repair` first, else a :class:`Piece`); None when none can start."""
         for c in self.chunks:
             if self._repairable(c) and self.is_final(self.chunks[c.index - 1]):
@@ -189,7 +192,7 @@ class Schedule:
 
     # --- what finished ---
 
-    def record(self, task, results):
+    def record(self, task: Piece | Repair, results: list) -> list[Rows]:
         """Take the results of a finished task (a piece's PointResults, or a repair's per chunk repaired: the
         first of its chunks, the others are repaired by a later task); returns the :class:`Rows` to write."""
         if isinstance(task, Piece):
@@ -225,7 +228,7 @@ class Schedule:
             self.next_row[c.index] = piece.stop
         return Rows(piece.start, results, repair=False)
 
-    def repair_inputs(self, task):
+    def repair_inputs(self, task: Repair) -> tuple[list, list]:
         """The signatures and (status, final states) of a repair's speculative rows, for ``repair_chain``."""
         return ([[self.signatures[r] for r in range(c.start, c.stop)] for c in task.chunks],
                 [(self.spec_status[c.start:c.stop], self.spec_state[c.start:c.stop]) for c in task.chunks])
