@@ -177,14 +177,14 @@ def pack(rows: Mapping[str, np.ndarray]) -> dict[str, tuple[np.ndarray, dict]]:
     for key, data in rows.items():
         data = np.asarray(data)
         if key.startswith("sweep/"):
-            groups.setdefault(data.dtype.str if data.dtype != object else "str", []).append((key[6:], data))
+            groups.setdefault("str" if data.dtype == object else data.dtype.name, []).append((key[6:], data))
         elif key.startswith("sections/") and key.endswith("/state"):
             sections.append(key.split("/")[1])
         elif not key.startswith("sections/"):
             out[key] = (data, {})
     for dtype, fields in groups.items():
         n = fields[0][1].shape[0]
-        out[f"sweep/{'str' if dtype == 'str' else np.dtype(dtype).name}"] = (
+        out[f"sweep/{dtype}"] = (
             np.concatenate([d.reshape(n, -1) for _, d in fields], axis=1),
             {"columns": [name for name, _ in fields], "widths": [d.shape[1] if d.ndim > 1 else 0 for _, d in fields]})
     if sections:
@@ -260,8 +260,6 @@ def load_part(part: Path, digest: str | None = None) -> tuple[int, dict[str, np.
     :func:`damaged` for a file that is not HDF5, lacks a dataset, holds rows other than its name says or data
     other than it was written with, or was written for another configuration.
     """
-    if not Path(part).exists():
-        raise PartGone(f"{part}: no such part file")
     try:
         with h5py.File(part, "r") as g:
             start, stop = _rows_of(part)
