@@ -38,7 +38,7 @@ SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # the comm protocols of 
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
 TRACKER_WARNING = "ignore:resource_tracker:UserWarning"  # a tracker's "leaked semaphore objects" at its end
 PER_CORE = 4  # the most loky workers per core: more only compete for the cores (each holds ~170 MB)
-_EXECUTORS = []  # the loky executor this process started, for release()
+_EXECUTORS = set()  # the loky executor this process started, for release()
 
 
 def check_address(address: str) -> None:
@@ -126,8 +126,7 @@ class Loky(InProcess):
                                                        initializer=worker_setup, initargs=(os.getpid(),),
                                                        env=ONE_THREAD)
                 self._executor.submit(os.getpid)
-            if self._executor not in _EXECUTORS:
-                _EXECUTORS.append(self._executor)
+            _EXECUTORS.add(self._executor)
 
     def submit(self, fn: Callable, *args: object) -> Future:
         with deferred():
@@ -171,8 +170,7 @@ def _tracker_quiet():
 def _stop(executor):
     with deferred():
         executor.shutdown(wait=True, kill_workers=True)
-        if executor in _EXECUTORS:
-            _EXECUTORS.remove(executor)
+        _EXECUTORS.discard(executor)
 
 
 def release() -> None:
