@@ -68,10 +68,10 @@ class SweepReport:
     status: dict                # status name -> count of failed points (status != ok)
 
     @property
-    def failures(self):
+    def failures(self) -> int:
         return sum(self.status.values())
 
-    def summary(self):
+    def summary(self) -> str:
         """One line: counts per motion class and failures."""
         classes = ", ".join(f"{n} {name}" for name, n in self.motion.items() if n) or "no points"
         failed = (f"{self.failures} failed (" + ", ".join(f"{n} {s}" for s, n in self.status.items()) + ")"
@@ -79,7 +79,7 @@ class SweepReport:
         resumed = f", {self.chunks_skipped} of {self.chunks} chunks were already done" if self.chunks_skipped else ""
         return f"{self.path}: {self.done}/{self.points} points: {classes}; {failed}{resumed}"
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         """The report as plain data (``run --json``)."""
         return {"file": str(self.path), "points": self.points, "done": self.done, "complete": self.done == self.points,
                 "chunks": self.chunks, "chunks_run": self.chunks_run, "chunks_skipped": self.chunks_skipped,
@@ -218,7 +218,8 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
 
         bar = tqdm(total=plan.rows, initial=int((schedule.spec_status >= 0).sum()), unit="pt", desc=path.name,
                    file=sys.stderr, disable=not progress, smoothing=0.1, **bar_width())
-        with bar, Rebuild(path) as writer:  # the file is rebuilt as its rows become final
+        writer = Rebuild(path)
+        with bar:
             while not schedule.done or unwritten:
                 checkpoint()  # a Ctrl-C or SIGTERM that some code swallowed: it would have left this loop
                 fill()
@@ -242,8 +243,6 @@ def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite
                         bar.update(0 if rows.repair else len(rows.results))
                     if schedule.done and not unwritten:
                         writer.finish()
-                    else:  # the final rows whose sources are all on disk
-                        writer.advance(min([schedule.final_row] + [rows.start for rows, _ in unwritten]))
                     for index in schedule.newly_final() if on_chunk is not None and not unwritten else ():
                         on_chunk(index)
                 if lost is not None and not unwritten:
