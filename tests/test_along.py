@@ -180,11 +180,18 @@ def test_runs_and_coexistence():
 SMALL = [*OSCILLATOR, "attractors.values=[0.76, 0.78, 0.8]", "attractors.starts=8", "attractors.block=3"]
 
 
-def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_basin(tmp_path):
+@pytest.fixture(scope="module")
+def one_job(tmp_path_factory):
+    """The file of SMALL with --jobs 1, which every other way of running it must write."""
+    path = tmp_path_factory.mktemp("one") / "one.h5"
+    run_along(load_config(None, SMALL), path=path, jobs=1, progress=False)
+    return path
+
+
+def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_basin(tmp_path, one_job):
     cfg = load_config(None, SMALL)
-    run_along(cfg, path=tmp_path / "one.h5", jobs=1, progress=False)
     run_along(cfg, path=tmp_path / "two.h5", jobs=2, progress=False)
-    assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
+    assert_same_file(one_job, tmp_path / "two.h5")
 
     def stop_after_first(index):
         raise Stop
@@ -195,9 +202,9 @@ def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_b
     assert not partial.complete and partial.done.sum() == 1
     report = run_along(cfg, path=tmp_path / "resumed.h5", jobs=1, progress=False)
     assert report.resumed == 1 and report.complete
-    assert_same_file(tmp_path / "one.h5", tmp_path / "resumed.h5")
+    assert_same_file(one_job, tmp_path / "resumed.h5")
     # without the seeds the light-impact orbit at 0.80, which none of the 8 starts reaches, is lost
-    seeded = read_along(tmp_path / "one.h5").found
+    seeded = read_along(one_job).found
     run_along(load_config(None, [*SMALL, "attractors.seeding=false"]), path=tmp_path / "unseeded.h5", jobs=1,
               progress=False)
     unseeded = read_along(tmp_path / "unseeded.h5")
@@ -223,3 +230,14 @@ def test_any_parameter_and_physical_input_sets_each_value_s_point():
                        ["attractors.values=[9000, 12000]"])
     lay = layout_of(phys, points_of(phys))
     assert lay.dimensionless[1] / lay.dimensionless[0] == pytest.approx(12000 / 9000, rel=1e-12)
+
+
+def test_the_dask_backend_writes_the_file_of_one_job(tmp_path, one_job):
+    """An in-process dask cluster of two workers (tasks finish in any order) gives the file of --jobs 1."""
+    distributed = pytest.importorskip("dask.distributed")
+    cfg = load_config(None, SMALL)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        run_along(cfg, path=tmp_path / "dask.h5", backend="dask", scheduler=cluster.scheduler_address,
+                  progress=False)
+    assert_same_file(one_job, tmp_path / "dask.h5")
