@@ -128,6 +128,8 @@ def test_fractions_add_up_and_impact_shares_follow_the_labels(along):
     impacting = np.array([[lab[(k, int(i))] == "1-1-0" for i in row] for k, row in enumerate(al["attractor"])])
     assert np.array_equal(al["drive_side"] > 0, impacting) and not al["back_side"].any()
     assert np.allclose(al["drive_share"], impacting.mean(axis=1))
+    # dimensionless inputs: no physical units, the outputs in them NaN
+    assert not af.physical and np.isnan(al["scale_length_um"]).all() and np.isnan(fd["force_rms_N"]).all()
 
 
 # --- the pieces -----------------------------------------------------------------------------------------------

@@ -23,12 +23,14 @@ from test_hdf5_doc import DOC, datasets, documented
 SETS = ["model.dofs=torsional", "model.stiffness=constant", "parameters.F=0.1", "parameters.epsilon=0.06",
         "parameters.zeta=0.05", "integration.transient_mode=converged", "lyapunov.enabled=false",
         "attractors.values=[0.6, 0.8, 0.82]", "attractors.starts=6"]
+B_UM, K_N_PER_M = 40.0, 1.0e8  # the physical scales of the `small` run: they set units, not the dynamics
+PHYSICAL = [f"physical.length_scale_um={B_UM}", f"physical.mesh_stiffness_N_per_m={K_N_PER_M}"]
 
 
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
     path = tmp_path_factory.mktemp("cmd") / "small.h5"
-    run_along(load_config(None, SETS), path=path, jobs=1, progress=False)
+    run_along(load_config(None, [*SETS, *PHYSICAL]), path=path, jobs=1, progress=False)
     return path
 
 
@@ -49,6 +51,31 @@ def test_info_lists_the_identities_and_where_they_coexist(small):
     assert "  coexistence (two or more attractors):" in lines
     assert any(line.strip().startswith("omega = 0.6 (1 value): 0 + 1") for line in lines)
     json.dumps({k: v for k, v in d.items()})  # plain data
+
+
+def test_physical_outputs_are_the_dimensionless_ones_in_the_config_s_units(small):
+    """b is the given length unit and the force unit m_e b omega_n^2 is k b (omega_n^2 = k / m_e): 40 um and
+    4000 N, from the configuration's numbers alone; the file, info and export carry the outputs in those units."""
+    force_unit = K_N_PER_M * B_UM * 1e-6
+    with h5py.File(small, "r") as f:
+        fd = f["found"]
+        for name, output, unit, scale in (("dte_rms_um", "dte_rms", "um", B_UM), ("dte_pp_um", "dte_pp", "um", B_UM),
+                                          ("force_rms_N", "force_rms", "N", force_unit),
+                                          ("force_mean_N", "force_mean", "N", force_unit)):
+            assert fd[name].attrs["units"] == unit and np.isfinite(fd[output][:]).all()
+            np.testing.assert_allclose(fd[name][:], fd[output][:] * scale, rtol=1e-12)
+        np.testing.assert_allclose(f["along/scale_force_N"][:], force_unit, rtol=1e-12)
+        assert f["along/scale_length_um"].attrs["units"] == "um"
+        rows = {k: fd[k][:] for k in ("value_index", "force_mean_N", "dte_rms_um")}
+    # the mean mesh force is the static load F = 0.1 in force units whatever the motion: 400 N
+    np.testing.assert_allclose(rows["force_mean_N"], 0.1 * force_unit, rtol=0.02)
+    d = summary(small)
+    first = d["per_value"][0]["attractors"][0]
+    assert d["physical"] and first["dte_rms_um"] == pytest.approx(rows["dte_rms_um"][0], rel=1e-12)
+    assert f"({first['dte_rms_um']:.3g} µm, {first['force_rms_N']:.4g} N)" in "\n".join(summary_lines(d))
+    table = attractors_tables(small, sections=False)["attractors"]
+    np.testing.assert_array_equal(table["force_mean_N"], rows["force_mean_N"])
+    assert set(table) >= {"dte_rms_um", "dte_pp_um", "force_rms_N", "scale_length_um", "scale_force_N"}
 
 
 def test_plot_draws_one_figure_and_export_writes_the_tables(small, tmp_path):

@@ -63,8 +63,10 @@ def command(config: Path | None, overrides: tuple[str, ...], output: Path | None
 
 def summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
     """An attractors file: its state, the identities with where each exists, the coexistence intervals, and per
-    value the attractors with their basin fractions and the shares of impacting starts."""
+    value the attractors with their basin fractions (with physical inputs also their outputs in µm and N) and the
+    shares of impacting starts."""
     from ..io.along import read_along
+    from ..io.layout import PHYSICAL_FIELDS
     from ..io.output import writer
 
     af = read_along(path)
@@ -77,7 +79,9 @@ def summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
                        "drive_share": float(al["drive_share"][k]), "back_share": float(al["back_share"][k]),
                        "attractors": [{"identity": int(fd["identity"][r]), "label": str(fd["label"][r]),
                                        "fraction": float(fd["fraction"][r]), "fraction_se": float(fd["fraction_se"][r]),
-                                       "seeded": bool(fd["round"][r] > 0), "tle": float(fd["tle"][r])}
+                                       "seeded": bool(fd["round"][r] > 0), "tle": float(fd["tle"][r]),
+                                       **({name: float(fd[name][r]) for name in PHYSICAL_FIELDS} if af.physical
+                                          else {})}
                                       for r in rows]})
     d = {"file": str(af.path), "kind": "attractors", "version": af.version, "complete": af.complete,
          "state": ("complete" if af.complete else f"incomplete (being computed by {running})" if running
@@ -85,7 +89,7 @@ def summary(path: str | Path, warn: Callable[[str], Any] = print) -> dict:
          "parameter": af.parameter, "values": int(af.values.size), "done": int(af.done.sum()),
          "starts": int(al["box"].shape[0]), "variables": [str(v) for v in al["variable"]],
          "seed_rounds": af.seed_rounds, "identities": af.intervals(), "coexistence": af.coexistence(),
-         "per_value": values}
+         "physical": af.physical, "per_value": values}
     for i in d["identities"]:
         i["runs"] = [[float(af.values[a]), float(af.values[b])] for a, b in i["runs"]]
     return d
@@ -110,11 +114,15 @@ def summary_lines(d: dict) -> list[str]:
                          + " + ".join(str(i) for i in c["identities"]))
     else:
         lines.append("  coexistence: nowhere (one attractor at every value done)")
-    lines.append("  per value: attractor label fraction (± standard error; * found by a seed), impacting starts")
+    physical = d.get("physical", False)
+    lines.append("  per value: attractor label fraction (± standard error; * found by a seed"
+                 + ("; RMS dynamic transmission error and mesh force" if physical else "") + "), impacting starts")
     shown = [v for v in d["per_value"] if v["done"]]
     for v in shown[:SHOWN_ROWS]:
         parts = ", ".join(f"{a['identity']} {a['label']} {100 * a['fraction']:.1f} ± {100 * a['fraction_se']:.1f} %"
-                          + ("*" if a["seeded"] else "") for a in v["attractors"])
+                          + ("*" if a["seeded"] else "")
+                          + (f" ({a['dte_rms_um']:.3g} µm, {a['force_rms_N']:.4g} N)" if physical else "")
+                          for a in v["attractors"])
         lines.append(f"    {v['value']:<10.6g} {parts}; drive-side {100 * v['drive_share']:.0f} %, back-side "
                      f"{100 * v['back_share']:.0f} %")
     if len(shown) > SHOWN_ROWS:

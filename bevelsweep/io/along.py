@@ -12,10 +12,12 @@ root attribute ``complete`` says whether every value and every seed round is in.
     /along/local        (value, start)    the same, as the index of the value's attractor (a row of /found)
     /along/drive_side, /along/back_side  (value, start)  1: drive-side / back-side impacts in the start's record
     /along/drive_share, back_share, impact_share (+ _se)  (value,)  the share of starts with such impacts
+    /along/scale_length_um, scale_force_N  (value,)  the physical units b and m_e b ω_n² (NaN: dimensionless)
     /identities/*       (identity,)       each attractor identity: its first label, where it exists
     /identities/fraction, exists          (value, identity)
     /found/*            (row,)            one row per value and attractor: basin fraction (with its standard error
-                                          and Wilson interval), label, exponent, engineering outputs, Γn points
+                                          and Wilson interval), label, exponent, engineering outputs (also in
+                                          µm and N with physical inputs), Γn points
 
 The identities are recomputed from the values' attractors on every write
 (:func:`bevelsweep.analysis.along.identities`), so an interrupted run's file shows the matching of the values done.
@@ -38,7 +40,7 @@ from ..config import STATE_NAMES
 from ..errors import MESSAGES, BevelsweepError, Status
 from ..version import __version__
 from .files import STR, dataset, flags, group_values, known_kind, new_file, stored_config
-from .layout import names_scale
+from .layout import PHYSICAL_FIELDS, names_scale
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -59,10 +61,28 @@ class Layout:
     box: np.ndarray          # (S, k) the starts in the box
     columns: tuple           # the model's active state columns (the matching compares these)
     dimensionless: np.ndarray | None = None  # (V,) the [parameters] value a physical value maps to
+    scale_length_um: np.ndarray | None = None  # (V,) the length unit b of each value's physical inputs (µm)
+    scale_force_N: np.ndarray | None = None    # (V,) the force unit m_e b ω_n² of each value's physical inputs (N)
+
+    def scale(self, name: str) -> np.ndarray:
+        """The (V,) scale ``scale_length_um`` or ``scale_force_N``; NaN without physical inputs."""
+        value = getattr(self, name)
+        return np.full(self.values.size, np.nan) if value is None else np.asarray(value, dtype=np.float64)
 
 
-def _rows(values: Sequence[ValueAttractors | None], ids: Sequence[np.ndarray], starts: int) -> dict:
+SCALE_OF_UNIT = {"um": "scale_length_um", "N": "scale_force_N"}  # what an output in that unit is multiplied by
+
+
+def physical_output(name: str) -> tuple[str, str, str]:
+    """(dimensionless output, scale, unit) of a name of PHYSICAL_FIELDS: ``dte_rms_um`` is ``dte_rms`` x
+    ``scale_length_um`` in um."""
+    output, _, unit = name.rpartition("_")
+    return output, SCALE_OF_UNIT[unit], unit
+
+
+def _rows(values: Sequence[ValueAttractors | None], ids: Sequence[np.ndarray], layout: Layout) -> dict:
     """The columns of /found: one row per value and attractor, in value order, then local order."""
+    starts = layout.box.shape[0]
     rows = [(v, j, f, int(ids[v][j])) for v, va in enumerate(values) if va is not None
             for j, f in enumerate(va.found)]
     count = np.array([f.attractor.count for _, _, f, _ in rows], dtype=np.int64)
@@ -88,6 +108,9 @@ def _rows(values: Sequence[ValueAttractors | None], ids: Sequence[np.ndarray], s
     }
     for name in OUTPUT_NAMES:
         col[name] = np.array([r.outputs.get(name, np.nan) for r in rec], dtype=np.float64)
+    for name in PHYSICAL_FIELDS:
+        output, scale, _ = physical_output(name)
+        col[name] = col[output] * layout.scale(scale)[col["value_index"]]
     col["_points"] = [r.points for r in rec]
     col["_signature"] = [(f.attractor.signature, f.outcome) for _, _, f, _ in rows]
     return col
@@ -150,7 +173,7 @@ def write_along(path: str | Path, cfg: Config, layout: Layout, values: Sequence[
     """
     V, S = layout.values.size, layout.box.shape[0]
     ids = identities(values, layout.columns, limit)
-    col = _rows(values, ids, S)
+    col = _rows(values, ids, layout)
     A = int(max([int(i.max()) + 1 for i in ids if i.size], default=0))
     with new_file(path) as f:
         f.attrs.update(bevelsweep_version=__version__, kind=KIND, config_toml=cfg.to_toml(),
@@ -164,6 +187,11 @@ def write_along(path: str | Path, cfg: Config, layout: Layout, values: Sequence[
         if layout.dimensionless is not None:
             dataset(g, "dimensionless", layout.dimensionless, units="1", scales=(value,),
                     description="the [parameters] value each physical value maps to")
+        for name, units, text in (("scale_length_um", "um", "the length unit b of the value's physical inputs"),
+                                  ("scale_force_N", "N", "the force unit m_e b omega_n^2 of the value's physical "
+                                                         "inputs")):
+            dataset(g, name, layout.scale(name), units=units, scales=(value,),
+                    description=f"{text} (NaN: dimensionless inputs)")
         done = np.array([v is not None for v in values], dtype=np.int8)
         dataset(g, "done", done, units="1", scales=(value,), description="1: the value's sampled starts are in")
         var = dataset(g, "variable", np.array(layout.variables, dtype=object), dtype=STR, units=None,
@@ -252,6 +280,11 @@ def _write_found(f, col, columns):
     for name in OUTPUT_NAMES:
         dataset(g, name, col[name], units="1", scales=(row,),
                 description=f"engineering output {name} of the run standing for it (dimensionless)")
+    for name in PHYSICAL_FIELDS:
+        output, scale, unit = physical_output(name)
+        dataset(g, name, col[name], units=unit, scales=(row,),
+                description=f"{output} in {unit}: {output} x /along/{scale} of its value (NaN: dimensionless "
+                            "inputs)")
     points, count = _padded(col["_points"])
     sample = dataset(g, "sample", np.arange(points.shape[1], dtype=np.int32), units="1",
                      description="index of a stroboscopic point")
@@ -298,6 +331,13 @@ class AlongFile:
     @property
     def done(self) -> np.ndarray:
         return self.along["done"].astype(bool)
+
+    @property
+    def physical(self) -> bool:
+        """Whether the run had physical inputs, so that /found holds its outputs in physical units too (a file
+        written before those datasets has none)."""
+        return all(name in self.found for name in PHYSICAL_FIELDS) and bool(
+            np.isfinite(self.along.get("scale_length_um", np.nan)).any())
 
     def points(self, row: int) -> np.ndarray:
         """The (k, 14) stroboscopic points of /found row ``row``."""
@@ -374,8 +414,9 @@ def value_attractors(af: AlongFile, columns: Sequence[int], *, tolerance: float,
 def attractors_tables(path: str | Path, sections: bool = True) -> dict[str, dict]:
     """The tables ``export`` writes: ``values`` (one row per parameter value: the attractors there and the shares
     of impacting starts), ``attractors`` (one row per value and attractor: identity, label, basin fraction with
-    its standard error and Wilson interval, exponent, impacts, engineering outputs and its first stroboscopic
-    point), ``identities`` (one row per identity: where it exists) and, with ``sections``, ``points`` (one row per
+    its standard error and Wilson interval, exponent, impacts, engineering outputs (with physical inputs also in
+    physical units: ``dte_rms_um``, ``dte_pp_um``, ``force_rms_N``, ``force_mean_N``, and the scales
+    ``scale_length_um``, ``scale_force_N``) and its first stroboscopic point), ``identities`` (one row per identity: where it exists) and, with ``sections``, ``points`` (one row per
     stroboscopic point of each value's attractors)."""
     af = read_along(path)
     fd, al, ids = af.found, af.along, af.identities
@@ -390,6 +431,9 @@ def attractors_tables(path: str | Path, sections: bool = True) -> dict[str, dict
             "status": [status.get(int(x), "") for x in fd["status"]],
             **{k: fd[k] for k in ("tle", "count", "fraction", "fraction_se", "fraction_low", "fraction_high",
                                   "round", "source_value", "source_local", "drive_side", "back_side", *OUTPUT_NAMES)}}
+    if af.physical:  # the outputs in physical units, named with their unit, and the scales of each row's value
+        rows.update({name: fd[name] for name in PHYSICAL_FIELDS})
+        rows.update({name: al[name][vi] for name in SCALE_OF_UNIT.values()})
     first = np.array([af.points(r)[0] if fd["point_count"][r] else np.full(len(STATE_NAMES), np.nan)
                       for r in range(vi.size)]).reshape(-1, len(STATE_NAMES))
     for c, name in enumerate(STATE_NAMES):

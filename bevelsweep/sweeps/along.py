@@ -33,7 +33,7 @@ from ..analysis.along import ValueAttractors, record_of, start_box
 from ..analysis.inputs import active_columns, pack_params
 from ..config import STATE_NAMES, dimensionless_axis
 from ..errors import BevelsweepError
-from ..gear.physical import resolve
+from ..gear.physical import UM, resolve, scales
 from ..runtime.pool import workers
 from ..runtime.signals import checkpoint, deferred
 from .chains import run_starts
@@ -107,8 +107,14 @@ def layout_of(cfg: Config, points: list[Config]) -> Layout:
     if a.parameter.startswith("physical.") and axis:
         mapped = [getattr(p.parameters, axis) for p in points]
         dimensionless = np.array([float(m[0] if isinstance(m, tuple) else m) for m in mapped])
+    length = force = None
+    if cfg.physical.given():  # the scales of each value's own inputs (a swept backlash changes b)
+        sc = [scales(p) for p in points]
+        length = np.array([s.length_m / UM for s in sc])
+        force = np.array([s.force_N for s in sc])
     return Layout(parameter=a.parameter, values=np.asarray(a.grid(), dtype=np.float64), variables=tuple(a.variables),
-                  box=start_box(a), columns=tuple(active_columns(cfg)), dimensionless=dimensionless)
+                  box=start_box(a), columns=tuple(active_columns(cfg)), dimensionless=dimensionless,
+                  scale_length_um=length, scale_force_N=force)
 
 
 def start_states(point: Config, variables: tuple, box: np.ndarray) -> np.ndarray:
