@@ -376,6 +376,7 @@ def part_i(tmp):
 
 
 ATTRACTORS_SIZE = (100, 400)  # (h): parameter values x starts of configs/attractors_paper.toml
+ATTRACTORS_BUDGET_S = 600.0   # (h): the limit for the full size on 2 cores
 
 
 def part_h(tmp, jobs, values=None, starts=None):
@@ -397,11 +398,14 @@ def part_h(tmp, jobs, values=None, starts=None):
             f"CPU {cpu:.1f} s ({1e3 * cpu / (values * starts):.1f} ms per start), peak RSS {rss:.0f} MB, "
             f"{af.seed_rounds} seed rounds, {seeds} attractors found by seeds, {af.identities['identity'].size} "
             "identities")
+    full = wall if scale == 1 else cpu * scale / jobs  # the full size's wall time, measured or extrapolated
     if scale != 1:
-        line += (f"; the full {ATTRACTORS_SIZE[0]} x {ATTRACTORS_SIZE[1]}: about {cpu * scale / jobs:.0f} s on {jobs} "
+        line += (f"; the full {ATTRACTORS_SIZE[0]} x {ATTRACTORS_SIZE[1]}: about {full:.0f} s on {jobs} "
                  f"cores from the CPU time ({wall * scale:.0f} s from this wall time)")
+    line += (f"; budget {ATTRACTORS_BUDGET_S:.0f} s, {'wall' if scale == 1 else 'extrapolated'} / budget = "
+             f"{full / ATTRACTORS_BUDGET_S:.2f}")
     print(line, flush=True)
-    return wall * scale
+    return full
 
 
 def compile_bytecode():

@@ -209,16 +209,16 @@ class _Checkpoints:
     finish (each write rewrites it whole), at once when asked to, and once more when the run is stopped, so that
     every finished value is kept."""
 
-    def __init__(self, path, cfg, layout, values):
+    def __init__(self, path: Path, cfg: Config, layout: Layout, values: list[ValueAttractors | None]) -> None:
         self.args, self.values = (path, cfg, layout), values
         self.last, self.unwritten, self.rounds = -math.inf, False, 0
 
-    def value_done(self, rounds, force):
+    def value_done(self, rounds: int, force: bool) -> None:
         self.rounds, self.unwritten = rounds, True
         if force or time.monotonic() - self.last >= WRITE_EVERY:
             self.write(False)
 
-    def write(self, complete):
+    def write(self, complete: bool) -> None:
         _write(*self.args, self.values, self.rounds, complete)
         self.last, self.unwritten = time.monotonic(), False
 
