@@ -19,7 +19,7 @@ import pytest
 from bevelsweep.analysis.along import binomial, coexistence, halton, identities, match, runs, start_box
 from bevelsweep.config import load_config
 from bevelsweep.io.along import read_along
-from bevelsweep.sweeps.along import run_along
+from bevelsweep.sweeps.along import layout_of, points_of, run_along
 
 from helpers import Stop, assert_same_file
 
@@ -243,3 +243,25 @@ def test_the_dask_backend_writes_the_file_of_one_job(tmp_path, one_job):
         run_along(cfg, path=tmp_path / "dask.h5", backend="dask", scheduler=cluster.scheduler_address,
                   progress=False)
     assert_same_file(one_job, tmp_path / "dask.h5")
+
+
+def test_a_start_settling_on_a_known_orbit_takes_its_record_and_reaches_the_same_attractors():
+    """Two methods: every start run whole, and a task that lets a start which settles on an orbit an earlier start
+    reached take that start's record; at 0.7 (both motions stable) the attractors, counts and records agree."""
+    from bevelsweep.analysis.along import ValueAttractors, record_of
+    from bevelsweep.sweeps.along import _run_task, start_states
+    from bevelsweep.sweeps.chains import run_starts
+
+    cfg = load_config(None, [*OSCILLATOR, "attractors.values=[0.7]", "attractors.starts=10"])
+    (point,) = points_of(cfg)
+    lay = layout_of(cfg, [point])
+    states = start_states(point, lay.variables, lay.box)
+    whole = [record_of(r, lay.columns) for r in run_starts(point, states)]
+    shared = _run_task(point, states, lay.columns)
+    taken = [k for k in range(1, len(shared)) if any(shared[k] is shared[j] for j in range(k))]
+    assert len(taken) >= 5  # most starts land on one of the two orbits the first ones found
+    a, b = (ValueAttractors.of_starts(r, tolerance=1e-4, overlap=0.5) for r in (whole, shared))
+    assert len(a.found) == len(b.found) == 2 and a.ids.tolist() == b.ids.tolist()
+    assert np.array_equal(a.impacts, b.impacts)
+    for x, y in zip(a.found, b.found):
+        assert x.record.label == y.record.label and np.array_equal(x.record.points, y.record.points)

@@ -30,12 +30,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..dynamics.integrator import IMPACT_COLS
+from ..dynamics.status import Status
 from .attractors import FAILED, UNBOUNDED, Attractor, AttractorMapper, Signature, identify, signature_of_result
 from .classify import Motion
+from .floquet import PeriodicOrbit, orbit_distance
+from .point import LONG_SETTLE_PERIOD, NEAR
+from .trajectory import SettleTest, Trajectory, active_columns
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
-    from ..config import AttractorsConfig
+    from ..config import AttractorsConfig, Config
+    from ..dynamics.kernel_tables import KernelTables
     from .result import PointResult
 
 PRIMES = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43)  # the Halton bases, one per state variable
@@ -114,6 +120,50 @@ def record_of(result: PointResult, columns: Sequence[int]) -> StartRecord:
                        impacts=(result.drive.shape[0] > 0, result.back.shape[0] > 0),
                        outputs={k: float(v) for k, v in result.outputs.items()},
                        signature=signature_of_result(result, columns), points=np.array(points, dtype=float))
+
+
+@dataclass(frozen=True)
+class KnownOrbit:
+    """A stable periodic orbit an earlier start of the same task reached, and that start's record."""
+
+    orbit: PeriodicOrbit
+    record: StartRecord
+
+    @classmethod
+    def of(cls, result: PointResult, record: StartRecord, omega: float) -> KnownOrbit | None:
+        """The orbit of a start (at mesh frequency ``omega``) that ended on a Newton-refined, hence stable,
+        periodic orbit; None for any other end."""
+        if result.status != Status.OK or result.orbit.shape[0] == 0:
+            return None
+        strobe = np.array(result.orbit, dtype=float)
+        orbit = PeriodicOrbit(state=strobe[-1].copy(), period=strobe.shape[0], multipliers=result.multipliers,
+                              residual=result.orbit_residual, iterations=0, strobe=strobe,
+                              impacts=np.zeros((0, IMPACT_COLS)), omega=omega)
+        return cls(orbit=orbit, record=record)
+
+
+def settles_on(cfg: Config, tables: KernelTables, state: np.ndarray, known: Sequence[KnownOrbit]) -> int:
+    """The index in ``known`` of the orbit on which the converged transient from ``state`` settles, or −1.
+
+    The transient is the one :func:`bevelsweep.analysis.point.simulate_point` runs (from t = 0, the settle
+    test of ``[integration]``, at most ``max_transient_periods``) up to its first settling, with period n.  It
+    is on a known orbit when that orbit's period divides n and the settled state lies within ``NEAR`` of it:
+    where simulate_point would refine the orbit by Newton and accept it.  A state whose stroboscopic sequence
+    has converged (the settle test) that close to a stable orbit is converging onto it, so the start ends on
+    that attractor; Newton would only reproduce the orbit.  −1 (settled elsewhere, later, or never) leaves the
+    start to simulate_point.
+    """
+    it = cfg.integration
+    traj = Trajectory(cfg, state, tables, t0_period=0)
+    settle = SettleTest(it.settle_tolerance, it.settle_min_periods, it.settle_cycles, LONG_SETTLE_PERIOD)
+    part = traj.advance(it.max_transient_periods, settle=settle)
+    if traj.status != Status.OK or not part.settled:
+        return -1
+    x, cols = traj.state[None, :], list(active_columns(cfg))
+    for i, k in enumerate(known):
+        if part.settled % k.orbit.period == 0 and orbit_distance(x, k.orbit, cols) <= NEAR:
+            return i
+    return -1
 
 
 @dataclass

@@ -29,8 +29,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.along import ValueAttractors, record_of, start_box
+from ..analysis.along import KnownOrbit, ValueAttractors, record_of, settles_on, start_box
 from ..analysis.inputs import active_columns, pack_params
+from ..analysis.trajectory import model_tables
 from ..config import STATE_NAMES, dimensionless_axis
 from ..errors import BevelsweepError
 from ..gear.physical import UM, resolve, scales
@@ -45,12 +46,36 @@ if TYPE_CHECKING:
     from ..io.along import Layout
 
 SEED_TASK = 8  # seeds per task
+AHEAD = 2  # tasks in flight per worker: one running, one waiting for it
 WRITE_EVERY = 10.0  # seconds between two writes of the file while values finish (a stop writes at once)
 
 
 def _run_task(cfg: Config, states: np.ndarray, columns: tuple) -> list:
-    """What a worker returns for starts at one value (``cfg`` its point): the compact record of each."""
-    return [record_of(r, columns) for r in run_starts(cfg, states)]
+    """What a worker returns for starts at one value (``cfg`` its point): the compact record of each, in order.
+
+    With a converged transient, a start whose transient settles on a stable periodic orbit that an earlier start
+    of the task reached (:func:`~bevelsweep.analysis.along.settles_on`) takes that start's record: its Newton
+    refinement and its record would only reproduce them.  The rest run whole, from the start, as they would
+    alone, so the records depend on the task's starts alone.  Once a start of the task ends off any periodic
+    orbit, the others run whole at once: a transient that never settles would otherwise run twice.
+    """
+    if cfg.integration.transient_mode != "converged":
+        return [record_of(r, columns) for r in run_starts(cfg, states)]
+    tables = model_tables(cfg)
+    known, out, probing = [], [], True
+    for state in states:
+        i = settles_on(cfg, tables, state, known) if known and probing else -1
+        if i >= 0:
+            out.append(known[i].record)
+            continue
+        (result,) = run_starts(cfg, state[None, :], tables=tables)
+        out.append(record_of(result, columns))
+        orbit = KnownOrbit.of(result, out[-1], cfg.parameters.omega)
+        if orbit is None:
+            probing = False
+        else:
+            known.append(orbit)
+    return out
 
 
 @dataclass(frozen=True)
@@ -316,11 +341,15 @@ def _seeds_left(values, rounds, seeding):
 
 
 def _drain(pool, tasks, submit, finished):
-    """Run ``tasks`` on ``pool``, ``pool.slots`` at a time in order, calling ``finished(task, result)`` for each."""
+    """Run ``tasks`` on ``pool`` in order, calling ``finished(task, result)`` for each.
+
+    ``AHEAD`` tasks per slot are submitted at once, so that a worker that finishes one starts the next at once,
+    while this process takes the result in (and writes the file): without it the worker would wait for that.
+    """
     queue, running = list(tasks), {}
     while queue or running:
         checkpoint()
-        while queue and len(running) < pool.slots:
+        while queue and len(running) < AHEAD * pool.slots:
             task = queue.pop(0)
             running[submit(task)] = task
         for future in pool.wait(list(running)):
