@@ -416,8 +416,9 @@ def attractors_tables(path: str | Path, sections: bool = True) -> dict[str, dict
     of impacting starts), ``attractors`` (one row per value and attractor: identity, label, basin fraction with
     its standard error and Wilson interval, exponent, impacts, engineering outputs (with physical inputs also in
     physical units: ``dte_rms_um``, ``dte_pp_um``, ``force_rms_N``, ``force_mean_N``, and the scales
-    ``scale_length_um``, ``scale_force_N``) and its first stroboscopic point), ``identities`` (one row per identity: where it exists) and, with ``sections``, ``points`` (one row per
-    stroboscopic point of each value's attractors)."""
+    ``scale_length_um``, ``scale_force_N``) and its first stroboscopic point), ``identities`` (one row per
+    identity: where it exists) and, with ``sections``, ``points`` (one row per stroboscopic point of each value's
+    attractors)."""
     af = read_along(path)
     fd, al, ids = af.found, af.along, af.identities
     parameter = af.parameter

@@ -5,7 +5,8 @@ Description
 The run has two stages, both parallel over the workers of :func:`bevelsweep.runtime.pool.workers`:
 
 1. *Sampling.*  Every value runs the same starts (:func:`bevelsweep.analysis.along.start_box`), cut into blocks
-   of ``[attractors] block`` starts, one task each; the tasks of all values run together.  When a value's last
+   of ``[attractors] block`` starts, one task each (a start that settles on an orbit an earlier start of its task
+   reached takes that start's record: :func:`_run_task`); the tasks of all values run together.  When a value's last
    block is in, its attractors are identified in start order (the rules of ``basins``) and the file is written.
 2. *Seeding* (``seeding = true``), in rounds: round 1 starts, at every value, one seed on each attractor of each
    neighbouring value (its last stroboscopic point); a seed that reaches none of the value's attractors adds one.
