@@ -247,7 +247,8 @@ def test_the_dask_backend_writes_the_file_of_one_job(tmp_path, one_job):
 
 def test_a_start_settling_on_a_known_orbit_takes_its_record_and_reaches_the_same_attractors():
     """Two methods: every start run whole, and a task that lets a start which settles on an orbit an earlier start
-    reached take that start's record; at 0.7 (both motions stable) the attractors, counts and records agree."""
+    reached take that start's record; at 0.7 (both motions stable) the attractors, counts and records agree.  Run
+    without the engineering outputs, every start has the same motion."""
     from bevelsweep.analysis.along import ValueAttractors, record_of
     from bevelsweep.sweeps.along import _run_task, start_states
     from bevelsweep.sweeps.chains import run_starts
@@ -265,3 +266,9 @@ def test_a_start_settling_on_a_known_orbit_takes_its_record_and_reaches_the_same
     assert np.array_equal(a.impacts, b.impacts)
     for x, y in zip(a.found, b.found):
         assert x.record.label == y.record.label and np.array_equal(x.record.points, y.record.points)
+    # without the engineering outputs: the same motion of every start, its outputs NaN until run again whole
+    lean = _run_task(point, states, lay.columns, False)
+    for x, y in zip(shared, lean):
+        assert (x.label, x.tle, x.impacts, x.whole, y.whole) == (y.label, y.tle, y.impacts, True, False)
+        assert np.array_equal(x.points, y.points) and np.array_equal(x.signature.points, y.signature.points)
+        assert np.isfinite(x.outputs["dte_rms"]) and np.isnan(y.outputs["dte_rms"])

@@ -109,17 +109,20 @@ class StartRecord:
     outputs: dict           # the engineering outputs (bevelsweep.analysis.outputs.NAMES), dimensionless
     signature: Signature
     points: np.ndarray      # (k, 14) representative Γn points: the refined orbit, else the record's last ones
+    whole: bool = True      # False: run without the engineering outputs (outputs NaN), all else as a whole run
 
 
-def record_of(result: PointResult, columns: Sequence[int]) -> StartRecord:
-    """The :class:`StartRecord` of a start's :class:`~bevelsweep.analysis.result.PointResult`."""
+def record_of(result: PointResult, columns: Sequence[int], whole: bool = True) -> StartRecord:
+    """The :class:`StartRecord` of a start's :class:`~bevelsweep.analysis.result.PointResult` (``whole``: run
+    with its engineering outputs)."""
     periodic = result.motion == Motion.PERIODIC and result.orbit.shape[0] > 0
     points = result.orbit if periodic else result.strobe[-REPRESENTATIVE_POINTS:]
     return StartRecord(status=int(result.status), motion=int(result.motion), label=str(result.label), n=int(result.n),
                        p=int(result.p), q=int(result.q), tle=float(result.tle),
                        impacts=(result.drive.shape[0] > 0, result.back.shape[0] > 0),
                        outputs={k: float(v) for k, v in result.outputs.items()},
-                       signature=signature_of_result(result, columns), points=np.array(points, dtype=float))
+                       signature=signature_of_result(result, columns), points=np.array(points, dtype=float),
+                       whole=whole)
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ matched across values by :func:`bevelsweep.analysis.along.identities` each time 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -51,8 +52,12 @@ AHEAD = 2  # tasks in flight per worker: one running, one waiting for it
 WRITE_EVERY = 10.0  # seconds between two writes of the file while values finish (a stop writes at once)
 
 
-def _run_task(cfg: Config, states: np.ndarray, columns: tuple) -> list:
+def _run_task(cfg: Config, states: np.ndarray, columns: tuple, whole: bool = True) -> list:
     """What a worker returns for starts at one value (``cfg`` its point): the compact record of each, in order.
+
+    Without ``whole`` the starts run without their engineering outputs (NaN), which only the start standing for
+    an attractor needs (it is run again whole): the dense samples they take are a third of a long record's cost,
+    and the integration, the sections, the exponent and the label are the same without them.
 
     With a converged transient, a start whose transient settles on a stable periodic orbit that an earlier start
     of the task reached (:func:`~bevelsweep.analysis.along.settles_on`) takes that start's record: its Newton
@@ -60,8 +65,11 @@ def _run_task(cfg: Config, states: np.ndarray, columns: tuple) -> list:
     alone, so the records depend on the task's starts alone.  Once a start of the task ends off any periodic
     orbit, the others run whole at once: a transient that never settles would otherwise run twice.
     """
+    whole = whole or cfg.output.engineering_samples_per_period == 0
+    if not whole:
+        cfg = dataclasses.replace(cfg, output=dataclasses.replace(cfg.output, engineering_samples_per_period=0))
     if cfg.integration.transient_mode != "converged":
-        return [record_of(r, columns) for r in run_starts(cfg, states)]
+        return [record_of(r, columns, whole) for r in run_starts(cfg, states)]
     tables = model_tables(cfg)
     known, out, probing = [], [], True
     for state in states:
@@ -70,7 +78,7 @@ def _run_task(cfg: Config, states: np.ndarray, columns: tuple) -> list:
             out.append(known[i].record)
             continue
         (result,) = run_starts(cfg, state[None, :], tables=tables)
-        out.append(record_of(result, columns))
+        out.append(record_of(result, columns, whole))
         orbit = KnownOrbit.of(result, out[-1], cfg.parameters.omega)
         if orbit is None:
             probing = False
@@ -254,7 +262,7 @@ def _run(cfg, points, layout, values, rounds, path, *, jobs, backend, scheduler,
     a = cfg.attractors
     S = layout.box.shape[0]
     blocks = [(s, min(s + a.block, S)) for s in range(0, S, a.block)]
-    todo = [(v, s, e) for v in range(len(values)) if values[v] is None for s, e in blocks]
+    todo = [("block", v, s, e) for v in range(len(values)) if values[v] is None for s, e in blocks]
     if not todo and not _seeds_left(values, rounds, a.seeding):
         _write(path, cfg, layout, values, rounds, True)  # nothing left to run: the file as it ends
         return values, rounds
@@ -279,24 +287,41 @@ def _stages(cfg, points, layout, values, rounds, pool, blocks, todo, saved, prog
     bar = tqdm(total=len(values) * S, initial=S * sum(v is not None for v in values), unit="start",
                desc=path.name, file=sys.stderr, disable=not progress, smoothing=0.1, **bar_width())
     with bar:
-        pending = {v: {} for v, _, _ in todo}
+        pending = {v: {} for _, v, _, _ in todo}
+        staged, left = {}, {}  # values whose attractors wait for whole runs of the starts standing for them
 
         def submit(task):
-            v, s, e = task
+            kind, v, s, e = task
             return pool.submit(_run_task, points[v], start_states(points[v], layout.variables, layout.box[s:e]),
-                               layout.columns)
+                               layout.columns, kind == "whole")
+
+        def value_done(v, va):
+            values[v] = va
+            saved.value_done(rounds, force=on_value is not None)
+            if on_value is not None:
+                on_value(v)
 
         def finished(task, records):
-            v, s, _ = task
+            kind, v, s, _ = task
+            if kind == "whole":  # the start standing for an attractor, with its engineering outputs
+                for f in staged[v].found:
+                    if f.attractor.first == s:
+                        f.record = records[0]
+                left[v] -= 1
+                if not left[v]:
+                    value_done(v, staged.pop(v))
+                return
             pending[v][s] = records
             bar.update(len(records))
             if len(pending[v]) == len(blocks):
                 done = pending.pop(v)
-                values[v] = ValueAttractors.of_starts([r for s_, _ in blocks for r in done[s_]],
-                                                      tolerance=b.tolerance, overlap=b.box_overlap)
-                saved.value_done(rounds, force=on_value is not None)
-                if on_value is not None:
-                    on_value(v)
+                va = ValueAttractors.of_starts([r for s_, _ in blocks for r in done[s_]], tolerance=b.tolerance,
+                                               overlap=b.box_overlap)
+                again = [f.attractor.first for f in va.found if not f.record.whole]
+                if not again:
+                    return value_done(v, va)
+                staged[v], left[v] = va, len(again)
+                todo[:0] = [("whole", v, i, i + 1) for i in again]  # next: the value is written once they are in
 
         _drain(pool, todo, submit, finished)
         while a.seeding and _seeds_left(values, rounds, True):
@@ -342,12 +367,13 @@ def _seeds_left(values, rounds, seeding):
 
 
 def _drain(pool, tasks, submit, finished):
-    """Run ``tasks`` on ``pool`` in order, calling ``finished(task, result)`` for each.
+    """Run the list ``tasks`` on ``pool`` in order, calling ``finished(task, result)`` for each (which may put more
+    tasks in the list).
 
     ``AHEAD`` tasks per slot are submitted at once, so that a worker that finishes one starts the next at once,
     while this process takes the result in (and writes the file): without it the worker would wait for that.
     """
-    queue, running = list(tasks), {}
+    queue, running = tasks, {}  # ``finished`` may add tasks to the list
     while queue or running:
         checkpoint()
         while queue and len(running) < AHEAD * pool.slots:
