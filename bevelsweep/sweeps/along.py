@@ -61,9 +61,9 @@ def _run_task(cfg: Config, states: np.ndarray, columns: tuple, whole: bool = Tru
 
     With a converged transient, a start whose transient settles on a stable periodic orbit that an earlier start
     of the task reached (:func:`~bevelsweep.analysis.along.settles_on`) takes that start's record: its Newton
-    refinement and its record would only reproduce them.  The rest run whole, from the start, as they would
-    alone, so the records depend on the task's starts alone.  Once a start of the task ends off any periodic
-    orbit, the others run whole at once: a transient that never settles would otherwise run twice.
+    refinement and its record would only reproduce them.  The rest run from t = 0 as they would alone, so the
+    records depend on the task's starts alone.  Once a start of the task ends off any periodic orbit, the others
+    skip that look: a transient that never settles would otherwise run twice.
     """
     whole = whole or cfg.output.engineering_samples_per_period == 0
     if not whole:
