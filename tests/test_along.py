@@ -19,7 +19,7 @@ import pytest
 from bevelsweep.analysis.along import binomial, coexistence, halton, identities, match, runs, start_box
 from bevelsweep.config import load_config
 from bevelsweep.io.along import read_along
-from bevelsweep.sweeps.along import run_along
+from bevelsweep.sweeps.along import layout_of, points_of, run_along
 
 from helpers import Stop, assert_same_file
 
@@ -128,6 +128,8 @@ def test_fractions_add_up_and_impact_shares_follow_the_labels(along):
     impacting = np.array([[lab[(k, int(i))] == "1-1-0" for i in row] for k, row in enumerate(al["attractor"])])
     assert np.array_equal(al["drive_side"] > 0, impacting) and not al["back_side"].any()
     assert np.allclose(al["drive_share"], impacting.mean(axis=1))
+    # dimensionless inputs: no physical units, the outputs in them NaN
+    assert not af.physical and np.isnan(al["scale_length_um"]).all() and np.isnan(fd["force_rms_N"]).all()
 
 
 # --- the pieces -----------------------------------------------------------------------------------------------
@@ -180,11 +182,18 @@ def test_runs_and_coexistence():
 SMALL = [*OSCILLATOR, "attractors.values=[0.76, 0.78, 0.8]", "attractors.starts=8", "attractors.block=3"]
 
 
-def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_basin(tmp_path):
+@pytest.fixture(scope="module")
+def one_job(tmp_path_factory):
+    """The file of SMALL with --jobs 1, which every other way of running it must write."""
+    path = tmp_path_factory.mktemp("one") / "one.h5"
+    run_along(load_config(None, SMALL), path=path, jobs=1, progress=False)
+    return path
+
+
+def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_basin(tmp_path, one_job):
     cfg = load_config(None, SMALL)
-    run_along(cfg, path=tmp_path / "one.h5", jobs=1, progress=False)
     run_along(cfg, path=tmp_path / "two.h5", jobs=2, progress=False)
-    assert_same_file(tmp_path / "one.h5", tmp_path / "two.h5")
+    assert_same_file(one_job, tmp_path / "two.h5")
 
     def stop_after_first(index):
         raise Stop
@@ -195,9 +204,9 @@ def test_any_jobs_and_a_resumed_run_write_the_same_file_and_seeds_keep_a_small_b
     assert not partial.complete and partial.done.sum() == 1
     report = run_along(cfg, path=tmp_path / "resumed.h5", jobs=1, progress=False)
     assert report.resumed == 1 and report.complete
-    assert_same_file(tmp_path / "one.h5", tmp_path / "resumed.h5")
+    assert_same_file(one_job, tmp_path / "resumed.h5")
     # without the seeds the light-impact orbit at 0.80, which none of the 8 starts reaches, is lost
-    seeded = read_along(tmp_path / "one.h5").found
+    seeded = read_along(one_job).found
     run_along(load_config(None, [*SMALL, "attractors.seeding=false"]), path=tmp_path / "unseeded.h5", jobs=1,
               progress=False)
     unseeded = read_along(tmp_path / "unseeded.h5")
@@ -223,3 +232,43 @@ def test_any_parameter_and_physical_input_sets_each_value_s_point():
                        ["attractors.values=[9000, 12000]"])
     lay = layout_of(phys, points_of(phys))
     assert lay.dimensionless[1] / lay.dimensionless[0] == pytest.approx(12000 / 9000, rel=1e-12)
+
+
+def test_the_dask_backend_writes_the_file_of_one_job(tmp_path, one_job):
+    """An in-process dask cluster of two workers (tasks finish in any order) gives the file of --jobs 1."""
+    distributed = pytest.importorskip("dask.distributed")
+    cfg = load_config(None, SMALL)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        run_along(cfg, path=tmp_path / "dask.h5", backend="dask", scheduler=cluster.scheduler_address,
+                  progress=False)
+    assert_same_file(one_job, tmp_path / "dask.h5")
+
+
+def test_a_start_settling_on_a_known_orbit_takes_its_record_and_reaches_the_same_attractors():
+    """Two methods: every start run whole, and a task that lets a start which settles on an orbit an earlier start
+    reached take that start's record; at 0.7 (both motions stable) the attractors, counts and records agree.  Run
+    without the engineering outputs, every start has the same motion."""
+    from bevelsweep.analysis.along import ValueAttractors, record_of
+    from bevelsweep.sweeps.along import _run_task, start_states
+    from bevelsweep.sweeps.chains import run_starts
+
+    cfg = load_config(None, [*OSCILLATOR, "attractors.values=[0.7]", "attractors.starts=10"])
+    (point,) = points_of(cfg)
+    lay = layout_of(cfg, [point])
+    states = start_states(point, lay.variables, lay.box)
+    whole = [record_of(r, lay.columns) for r in run_starts(point, states)]
+    shared = _run_task(point, states, lay.columns)
+    taken = [k for k in range(1, len(shared)) if any(shared[k] is shared[j] for j in range(k))]
+    assert len(taken) >= 5  # most starts land on one of the two orbits the first ones found
+    a, b = (ValueAttractors.of_starts(r, tolerance=1e-4, overlap=0.5) for r in (whole, shared))
+    assert len(a.found) == len(b.found) == 2 and a.ids.tolist() == b.ids.tolist()
+    assert np.array_equal(a.impacts, b.impacts)
+    for x, y in zip(a.found, b.found):
+        assert x.record.label == y.record.label and np.array_equal(x.record.points, y.record.points)
+    # without the engineering outputs: the same motion of every start, its outputs NaN until run again whole
+    lean = _run_task(point, states, lay.columns, False)
+    for x, y in zip(shared, lean):
+        assert (x.label, x.tle, x.impacts, x.whole, y.whole) == (y.label, y.tle, y.impacts, True, False)
+        assert np.array_equal(x.points, y.points) and np.array_equal(x.signature.points, y.signature.points)
+        assert np.isfinite(x.outputs["dte_rms"]) and np.isnan(y.outputs["dte_rms"])
