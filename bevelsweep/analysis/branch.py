@@ -127,24 +127,24 @@ class BranchPoint:
     matrices: np.ndarray = None  # (n, k, k) the one-period monodromy matrices M_i
 
     @property
-    def parameter(self):
+    def parameter(self) -> float:
         return float(self.u[-1])
 
     @property
-    def modulus(self):
+    def modulus(self) -> float:
         return float(np.abs(self.multipliers[0]))
 
     @property
-    def stable(self):
+    def stable(self) -> bool:
         return self.modulus < 1.0
 
     @property
-    def unstable_count(self):
+    def unstable_count(self) -> int:
         """Multipliers outside the unit circle."""
         return int(np.count_nonzero(np.abs(self.multipliers) > 1.0 + UNIT))
 
     @property
-    def label(self):
+    def label(self) -> str:
         n, p, q, _ = self.signature
         return f"{n}-{p}-{q}"
 
@@ -175,14 +175,14 @@ class Branch:
     stops: dict = field(default_factory=dict)  # direction ("down", "up", or "away") -> why it ended
     origin: str = ""
 
-    def values(self):
+    def values(self) -> np.ndarray:
         return np.array([p.parameter for p in self.points])
 
 
 class Failure(Exception):
     """A correction that did not converge; ``reason`` says why."""
 
-    def __init__(self, reason):
+    def __init__(self, reason: str):
         super().__init__(reason)
         self.reason = reason
 

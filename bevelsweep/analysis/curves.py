@@ -72,7 +72,8 @@ from .shooting import ShootingProblem, _extrema, evaluate, floquet, scale, surfa
 from .trajectory import Trajectory, model_tables
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Sequence
+    from collections.abc import Callable, Mapping, Sequence
+    from typing import Any
     from ..config import Config, ContinuationConfig
 
 CURVE_KINDS = ("fold", "period-doubling", "neimark-sacker", "grazing")
@@ -131,7 +132,7 @@ class CurveConfig:
             bad("step", f"must lie in [min_step, max_step] = [{self.min_step:g}, {self.max_step:g}]")
 
     @classmethod
-    def from_table(cls, table, source=None):
+    def from_table(cls, table: Mapping[str, Any], source: str | None = None) -> CurveConfig:
         """From a TOML table ({key: value}); an unknown key is bad input."""
         for key in table:
             if key not in cls.KEYS:
@@ -156,15 +157,15 @@ class CurvePoint:
     others: int               # multipliers outside the unit circle, the critical one(s) excepted
 
     @property
-    def p1(self):
+    def p1(self) -> float:
         return float(self.z[-2])
 
     @property
-    def p2(self):
+    def p2(self) -> float:
         return float(self.z[-1])
 
     @property
-    def label(self):
+    def label(self) -> str:
         n, p, q, _ = self.signature
         return f"{n}-{p}-{q}"
 
@@ -194,7 +195,7 @@ class Curve:
     ends: dict = field(default_factory=dict)  # "down" (the start's first points) / "up" -> CurveEnd
     origin: str = ""
 
-    def values(self):
+    def values(self) -> np.ndarray:
         """(m, 2) the (λ₁, λ₂) of the points."""
         return np.array([[p.p1, p.p2] for p in self.points])
 
@@ -225,7 +226,8 @@ class CurveJournal(Protocol):
 class CurveProblem:
     """The augmented system of a curve of ``kind`` of period-n orbits of ``cfg`` in (``first``, ``second``)."""
 
-    def __init__(self, cfg, first, second, period, kind, *, surface=0, fd_step=1e-6, samples_per_period=256):
+    def __init__(self, cfg: Config, first: str, second: str, period: int, kind: str, *, surface: int = 0,
+                 fd_step: float = 1e-6, samples_per_period: int = 256):
         if kind not in CURVE_KINDS:
             raise BevelsweepError(f"no curve of kind {kind!r} (allowed: {', '.join(CURVE_KINDS)})")
         if kind == "grazing" and surface not in (1, -1):
@@ -235,23 +237,23 @@ class CurveProblem:
         self.shooting = ShootingProblem(cfg, first, period, fd_step=fd_step, samples_per_period=samples_per_period)
         self.k = self.shooting.k
 
-    def at(self, p2):
+    def at(self, p2: float) -> ShootingProblem:
         """The λ₁ shooting problem at λ₂."""
         return ShootingProblem(self.cfg.replace_parameter(self.second, float(p2)), self.first, self.period,
                                fd_step=self.fd_step, samples_per_period=self.spp)
 
-    def config(self, z):
+    def config(self, z: np.ndarray) -> Config:
         return self.cfg.replace_parameter(self.second, float(z[-1])).replace_parameter(self.first, float(z[-2]))
 
-    def pack(self, sections, p1, p2):
+    def pack(self, sections: np.ndarray, p1: float, p2: float) -> np.ndarray:
         return np.concatenate([self.shooting.pack(sections, p1), [float(p2)]])
 
-    def sections(self, z, template):
+    def sections(self, z: np.ndarray, template: np.ndarray) -> np.ndarray:
         return self.shooting.sections(z[:-1], template)
 
     # -- the system ----------------------------------------------------------------------------------------
 
-    def evaluate(self, z, template):
+    def evaluate(self, z: np.ndarray, template: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(G, [G_x | G_λ₁ | G_λ₂], monodromy matrices) at z."""
         u = z[:-1]
         try:
@@ -273,7 +275,8 @@ class CurveProblem:
         column = ((ends[0] - ends[1]) / (2.0 * h)).ravel()
         return ev.residual, np.column_stack([ev.jacobian, column]), ev.matrices
 
-    def condition(self, z, template, matrices=None, previous=None):
+    def condition(self, z: np.ndarray, template: np.ndarray, matrices: np.ndarray | None = None,
+                  previous: complex | None = None) -> tuple[float, complex, np.ndarray, int]:
         """(ψ, critical multiplier, multipliers, others) at z; ``matrices`` the one-period M_i when known."""
         if self.kind == "grazing":
             x0 = self.sections(z, template)[0]
@@ -296,7 +299,7 @@ class CurveProblem:
                else abs(c) - 1.0)
         return float(psi), c, mu, _outside(rest)
 
-    def gradient(self, z, template, previous=None):
+    def gradient(self, z: np.ndarray, template: np.ndarray, previous: complex | None = None) -> np.ndarray:
         """∂ψ/∂z by central differences in x_0, λ₁, λ₂ (the other sections: 0)."""
         k = self.k
         g = np.zeros(z.size)

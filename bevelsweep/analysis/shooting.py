@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -50,6 +51,9 @@ from ..dynamics.layout import IV, IX, N_STATE
 from ..dynamics.status import MESSAGES, Status
 from .floquet import monodromy, sorted_multipliers
 from .trajectory import Trajectory, active_columns, model_tables
+
+if TYPE_CHECKING:
+    from ..config import Config
 
 BEARING_COLUMNS = (0, 2, 4, 6, 8, 10)  # q_j = x_p, y_p, z_p, x_g, y_g, z_g; the velocity of each is the next column
 
@@ -69,32 +73,33 @@ class ShootingProblem:
     samples_per_period : int, dense samples per period for the distances to the switching surfaces
     """
 
-    def __init__(self, cfg, parameter, period, *, fd_step=1e-6, samples_per_period=256):
+    def __init__(self, cfg: Config, parameter: str, period: int, *, fd_step: float = 1e-6,
+                 samples_per_period: int = 256):
         self.cfg, self.parameter, self.period = cfg, parameter, int(period)
         self.fd_step, self.samples_per_period = fd_step, samples_per_period
         self.cols = list(active_columns(cfg))
         self.k = len(self.cols)
 
     @property
-    def size(self):
+    def size(self) -> int:
         """Unknowns of the shooting system at fixed λ, n k."""
         return self.period * self.k
 
-    def at(self, lam):
+    def at(self, lam: float) -> Config:
         """The config with the parameter at λ (checked: a value outside its range raises ConfigError)."""
         return self.cfg.replace_parameter(self.parameter, float(lam))
 
-    def pack(self, sections, lam):
+    def pack(self, sections: np.ndarray, lam: float) -> np.ndarray:
         """u = (x_0, …, x_{n−1} on the active columns, λ)."""
         return np.concatenate([np.asarray(sections)[:, self.cols].ravel(), [float(lam)]])
 
-    def sections(self, u, template):
+    def sections(self, u: np.ndarray, template: np.ndarray) -> np.ndarray:
         """The (n, 14) section states of u; the inactive columns are those of ``template`` (n, 14)."""
         out = np.array(template, dtype=float, copy=True)
         out[:, self.cols] = np.asarray(u[:-1]).reshape(self.period, self.k)
         return out
 
-    def with_period(self, period):
+    def with_period(self, period: int) -> ShootingProblem:
         return ShootingProblem(self.cfg, self.parameter, period, fd_step=self.fd_step,
                                samples_per_period=self.samples_per_period)
 
@@ -112,7 +117,7 @@ class Evaluation:
     message: str = ""
 
     @property
-    def ok(self):
+    def ok(self) -> bool:
         return self.status == Status.OK
 
 
@@ -187,7 +192,7 @@ def scale(u: np.ndarray) -> float:
     return 1.0 + float(np.max(np.abs(u[:-1]))) if u.size > 1 else 1.0
 
 
-def floquet(matrices: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def floquet(matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The multipliers of M = M_{n−1} ⋯ M_0 (largest modulus first) and M."""
     M = np.eye(matrices.shape[1])
     for Mi in matrices:
