@@ -6,6 +6,8 @@ never exceptions: kernels return a :class:`Status` code (defined in the bottom l
 :mod:`bevelsweep.status`, and re-exported here) and the caller records it.
 """
 
+from collections.abc import Mapping
+
 from .status import MESSAGES, Status  # noqa: F401  (re-exported: the codes of bevelsweep.status)
 
 
@@ -46,7 +48,9 @@ class ConfigError(BevelsweepError):
     the gear pair), and the message names those that were set.
     """
 
-    def __init__(self, key, value, reason, *, source=None, related=None, effect="invalid", origins=None):
+    def __init__(self, key: str | None, value: object, reason: str, *, source: str | None = None,
+                 related: Mapping[str, object] | None = None, effect: str = "invalid",
+                 origins: Mapping[str, str] | None = None):
         self.key, self.value, self.reason, self.source = key, value, reason, source
         self.related = dict(related or {})
         self.effect = effect    # what the related keys make of the key's value: "too wide", "out of range"

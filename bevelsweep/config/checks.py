@@ -27,7 +27,7 @@ class Check(Protocol):
 class Invalid(Exception):
     """A value failed its check; ``index`` locates the bad item of a list (``None``: the whole value)."""
 
-    def __init__(self, reason, index=None, item=MISSING):
+    def __init__(self, reason: str, index: int | None = None, item: object = MISSING):
         super().__init__(reason)
         self.reason, self.index, self.item = reason, index, item
 

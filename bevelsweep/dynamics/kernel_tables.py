@@ -88,7 +88,7 @@ class KernelTables:
     mesh: object = field(default=None, repr=False)
 
     @classmethod
-    def from_mesh(cls, tables):
+    def from_mesh(cls, tables: MeshTables) -> KernelTables:
         """The kernel's tables of the master :class:`~bevelsweep.gear.tables.MeshTables` ``tables``."""
         bp = np.ascontiguousarray(tables.breakpoints, dtype=float)
         coef = kernel_tables(tables)

@@ -84,15 +84,15 @@ class ResonanceRegimes:
     operating_N: float | None     # N of the config's speed (None without one)
 
     @property
-    def operating_regime(self):
+    def operating_regime(self) -> str | None:
         return None if self.operating_N is None else regime(self.operating_N, self.N_S)
 
-    def ranges_rpm(self):
+    def ranges_rpm(self) -> list[tuple[str, float, float]]:
         """[(name, low rpm, high rpm)] of the four ranges (0 and infinity at the ends)."""
         edges = (0.0, *self.boundaries_rpm, math.inf)
         return [(name, edges[i], edges[i + 1]) for i, name in enumerate(RANGES)]
 
-    def ranges_omega(self):
+    def ranges_omega(self) -> list[tuple[str, float, float]]:
         """[(name, low ω, high ω)] of the four ranges."""
         edges = (0.0, *self.boundaries_omega, math.inf)
         return [(name, edges[i], edges[i + 1]) for i, name in enumerate(RANGES)]
