@@ -16,6 +16,7 @@ from ..errors import ConfigError
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
+    from click.shell_completion import CompletionItem
     from ..config import Config
     from typing import Any
 
@@ -33,14 +34,14 @@ class KeyValue(click.ParamType):
 
     name = "section.key=value"
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> str:
         try:
             parse_override(value)
         except ConfigError as exc:
             self.fail(f"{value!r} {exc.reason}", param, ctx)
         return value
 
-    def shell_complete(self, ctx, param, incomplete):
+    def shell_complete(self, ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
         """Complete ``section.key=`` from the keys of the configuration (click's shell completion)."""
         from dataclasses import fields
 

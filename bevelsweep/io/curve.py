@@ -42,7 +42,7 @@ from .files import STR, dataset, group_values, new_file, stored_config
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
-    from ..analysis.curves import Curve
+    from ..analysis.curves import Curve, CurveEnd, CurvePoint
     from ..config import Config
 
 KIND = "curve"
@@ -308,16 +308,16 @@ class CurveSteps:
         with h5py.File(self.folder / "special.h5", "r") as f:
             return {k: (f[k].asstr()[()] if f[k].dtype.kind in "OS" else f[k][()]) for k in f}
 
-    def first(self):
+    def first(self) -> CurvePoint | None:
         if not (self.folder / "start.h5").is_file():
             return None
         with h5py.File(self.folder / "start.h5", "r") as f:
             return _get_point(f["point"])
 
-    def begin(self, start) -> None:
+    def begin(self, start: CurvePoint) -> None:
         self._write("start.h5", lambda f: _put_point(f.create_group("point"), start))
 
-    def direction(self, name: str) -> tuple[list, float | None, object]:
+    def direction(self, name: str) -> tuple[list[CurvePoint], float | None, CurveEnd | None]:
         from ..analysis.curves import CurveEnd
 
         points, ds = [], None
@@ -334,7 +334,7 @@ class CurveSteps:
                 points += [_get_point(f[f"point_{i}"]) for i in range(sum(k.startswith("point_") for k in f))]
         return points, ds, end
 
-    def step(self, name: str, point, ds: float) -> None:
+    def step(self, name: str, point: CurvePoint, ds: float) -> None:
         index = self._count.get(name, 0)
 
         def fill(f):
@@ -343,7 +343,7 @@ class CurveSteps:
         self._write(f"{name}_{index:06d}.h5", fill)
         self._count[name] = index + 1
 
-    def end(self, name: str, points, end) -> None:
+    def end(self, name: str, points: list[CurvePoint], end: CurveEnd) -> None:
         tail = points[self._count.get(name, 0):]
 
         def fill(f):

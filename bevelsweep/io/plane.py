@@ -49,7 +49,7 @@ class Grid:
     row: np.ndarray         # (D, O, I) int64
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int, int]:
         return self.row.shape
 
 
@@ -112,7 +112,7 @@ class PlaneFile(TableFile):
     grid: Grid = None
     outer_value: np.ndarray = None  # (rows,) the outer parameter's value of each row
 
-    def on_grid(self, name):
+    def on_grid(self, name: str) -> np.ndarray:
         """Field ``name`` of ``/sweep`` (or ``done``) on the grid, (direction, outer, inner)."""
         values = self.table.done if name == "done" else getattr(self.table, name)
         return np.asarray(values)[self.grid.row]
