@@ -13,7 +13,6 @@ so it imports nothing and costs a few tens of milliseconds.
 """
 
 import ast
-import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bevelsweep"
@@ -85,8 +84,6 @@ def offenders(package=PACKAGE):
 
 def test_every_public_function_and_method_has_type_hints():
     found = offenders()
-    if found:
-        print("public functions and methods without full type hints:", *found, sep="\n  ", file=sys.stderr)
     assert not found, f"{len(found)} public functions or methods lack type hints:\n" + "\n".join(found)
 
 
