@@ -143,7 +143,28 @@ def _script():
 
 
 def bevelsweep(*args, cwd=None):
+    """The console script run in a process of its own: for what only a process shows (the exit status of a
+    traceback, the working directory's packages, signals, pipes); :func:`cli` runs a command in this process."""
     return subprocess.run([_script(), *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+def cli(*args):
+    """``bevelsweep ARGS`` run in this process by click's test runner, as a ``subprocess.CompletedProcess``
+    (``returncode``, ``stdout``, ``stderr``).  An exception that the command did not turn into an exit status is
+    raised here: the console script would print its traceback, which is never what a test wants."""
+    from click.testing import CliRunner
+
+    from bevelsweep.cli import main
+
+    try:
+        runner = CliRunner(mix_stderr=False)  # click 8.1; later versions always keep stderr apart
+    except TypeError:
+        runner = CliRunner()
+    argv = [str(a) for a in args]
+    done = runner.invoke(main, argv, prog_name="bevelsweep")
+    if done.exception is not None and not isinstance(done.exception, SystemExit):
+        raise done.exception
+    return subprocess.CompletedProcess(["bevelsweep", *argv], done.exit_code, done.stdout, done.stderr)
 
 
 # what the reliability tests saw, for the summary line of the suite (tests/conftest.py)

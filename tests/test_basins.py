@@ -24,7 +24,7 @@ from bevelsweep.io.basins import attractor_mapper, read_basins
 from bevelsweep.sweeps.basins import run_basins
 from bevelsweep.sweeps.plan import plan_basins
 
-from helpers import Stop, assert_same_file, bevelsweep, stop
+from helpers import Stop, assert_same_file, cli, stop
 
 DATA = Path(__file__).resolve().parent / "data"
 OSCILLATOR = ["model.dofs=torsional", "model.stiffness=constant", "parameters.F=0.1", "parameters.epsilon=0.06",
@@ -192,15 +192,15 @@ def test_interrupted_basins_resume_to_the_uninterrupted_file(tmp_path):
 
 
 def test_the_command_info_and_plot(tmp_path):
-    out = bevelsweep("basins", *sum((["--set", s] for s in OSCILLATOR), []), "--set", "basins.points=[7, 7]",
+    out = cli("basins", *sum((["--set", s] for s in OSCILLATOR), []), "--set", "basins.points=[7, 7]",
                      "-o", tmp_path / "cli.h5", "--jobs", "1", "--no-progress")
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == (f"{tmp_path / 'cli.h5'}: 49/49 starts, 2 attractors: 1-1-0 51.0 %; 1-0-0 49.0 %; "
                                   "46 boundary starts rerun at 100 times tighter tolerances, 0 changed attractor")
-    info = bevelsweep("info", tmp_path / "cli.h5")
+    info = cli("info", tmp_path / "cli.h5")
     assert "0: 1-1-0, TLE -0.0198, basin 51.02 % (25 starts), Γn (0.616159, 0.0950601) in (x_n, dx_n)" in info.stdout
     assert "boundary starts rerun at rtol 1e-10, atol 1e-12: 46, of which 0 changed attractor" in info.stdout
-    plot = bevelsweep("plot", tmp_path / "cli.h5", "-o", tmp_path / "figs")
+    plot = cli("plot", tmp_path / "cli.h5", "-o", tmp_path / "figs")
     assert plot.returncode == 0 and plot.stdout.strip() == f"wrote {tmp_path / 'figs' / 'basins.png'}"
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from bevelsweep.io.branch import read_branch
 
-from helpers import bevelsweep
+from helpers import cli
 
 CONFIG = """
 [model]
@@ -40,7 +40,7 @@ def branch_file(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("cont")
     cfg = tmp / "osc.toml"
     cfg.write_text(CONFIG)
-    done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
+    done = cli("continue", cfg, "-o", tmp / "branch.h5")
     assert done.returncode == 0, done.stderr
     return tmp, cfg, done
 
@@ -87,7 +87,7 @@ def test_the_file_is_netcdf_style(branch_file):
 
 def test_info_lists_the_special_points(branch_file):
     tmp, _, _ = branch_file
-    done = bevelsweep("info", tmp / "branch.h5")
+    done = cli("info", tmp / "branch.h5")
     assert done.returncode == 0, done.stderr
     assert "bevelsweep branch file" in done.stdout and done.stdout.count("fold ") == 2
     assert "ends (down): grazing" in done.stdout
@@ -95,11 +95,11 @@ def test_info_lists_the_special_points(branch_file):
 
 def test_plot_draws_the_branch_over_a_sweep(branch_file):
     tmp, cfg, _ = branch_file
-    done = bevelsweep("run", cfg, "-o", tmp / "sweep.h5", "--no-progress", "-j", "1", "--set", "sweep.start=0.5",
+    done = cli("run", cfg, "-o", tmp / "sweep.h5", "--no-progress", "-j", "1", "--set", "sweep.start=0.5",
                       "--set", "sweep.stop=1.0", "--set", "sweep.points=26", "--set", "sweep.direction=both",
                       "--set", "sweep.chunks=1")
     assert done.returncode == 0, done.stderr
-    done = bevelsweep("plot", tmp / "branch.h5", "--sweep", tmp / "sweep.h5", "-o", tmp / "plots")
+    done = cli("plot", tmp / "branch.h5", "--sweep", tmp / "sweep.h5", "-o", tmp / "plots")
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == f"wrote {tmp / 'plots' / 'branch.png'}"
     assert (tmp / "plots" / "branch.png").stat().st_size > 10_000
@@ -109,14 +109,14 @@ def test_continue_from_a_sweep_row(branch_file):
     tmp, cfg, _ = branch_file
     if not (tmp / "sweep.h5").exists():
         pytest.skip("needs the sweep of test_plot_draws_the_branch_over_a_sweep")
-    done = bevelsweep("continue", cfg, "--from", tmp / "sweep.h5", "--at", 0.9, "-o", tmp / "from_row.h5",
+    done = cli("continue", cfg, "--from", tmp / "sweep.h5", "--at", 0.9, "-o", tmp / "from_row.h5",
                       "--set", "continuation.direction=up")
     assert done.returncode == 0, done.stderr
     f = read_branch(tmp / "from_row.h5")
     assert f.start.startswith("row ") and "omega = 0.9" in f.start and f.sweep_file == str(tmp / "sweep.h5")
     assert f.branches[0].data["omega"][0] == pytest.approx(0.9)
     for at in ("nan", "inf", "-inf", "99"):  # these picked a row without a word: the nearest, or an arbitrary one
-        off = bevelsweep("continue", cfg, "--from", tmp / "sweep.h5", f"--at={at}", "-o", tmp / "off.h5")
+        off = cli("continue", cfg, "--from", tmp / "sweep.h5", f"--at={at}", "-o", tmp / "off.h5")
         assert off.returncode == 2 and off.stderr.count("\n") == 1, off.stderr
         assert f"--at {at}: must be a value of omega inside the sweep of" in off.stderr
         assert not (tmp / "off.h5").exists()
@@ -130,14 +130,14 @@ def test_continue_from_a_sweep_row(branch_file):
 ])
 def test_bad_input_is_one_clean_line(branch_file, args, message):
     tmp, cfg, _ = branch_file
-    done = bevelsweep("continue", cfg, "-o", tmp / "bad.h5", *args)
+    done = cli("continue", cfg, "-o", tmp / "bad.h5", *args)
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
 
 
 def test_an_existing_file_needs_overwrite(branch_file):
     tmp, cfg, _ = branch_file
-    done = bevelsweep("continue", cfg, "-o", tmp / "branch.h5")
+    done = cli("continue", cfg, "-o", tmp / "branch.h5")
     assert done.returncode == 2 and "exists (a bevelsweep branch file): use --overwrite to replace it" in done.stderr
     assert np.isfinite(read_branch(tmp / "branch.h5").branches[0].data["omega"]).all()
 
@@ -150,7 +150,7 @@ def test_the_special_points_are_listed_in_parameter_order_and_as_json(branch_fil
     tmp, cfg, done = branch_file
     values = [float(line.split(" = ")[1].split()[0]) for line in done.stdout.splitlines()[1:-1]]
     assert len(values) >= 6 and values == sorted(values)
-    again = bevelsweep("continue", cfg, "-o", tmp / "again.h5", "--json")
+    again = cli("continue", cfg, "-o", tmp / "again.h5", "--json")
     assert again.returncode == 0, again.stderr
     data = json.loads(again.stdout)
     (br,) = data["branches"]

@@ -237,7 +237,7 @@ def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_pat
 
     from bevelsweep.io.curve import read_curves
 
-    from helpers import bevelsweep
+    from helpers import cli
 
     base = ("[model]\ndofs = \"torsional\"\nstiffness = \"constant\"\nfriction = false\n[parameters]\nomega = 0.7\n"
             f"F = {F0}\nepsilon = {EPS}\nzeta = {ZETA}\nD = {D}\n[initial]\nx_n = 0.62\ndx_n = 0.095\n"
@@ -245,9 +245,9 @@ def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_pat
             "[continuation]\nmin = 0.5\nmax = 1.0\n")
     (tmp_path / "osc.toml").write_text(base)
     (tmp_path / "curve.toml").write_text(base + "[curve]\nparameter = \"F\"\nmin = 0.05\nmax = 0.2\nmax_points = 3\n")
-    done = bevelsweep("continue", tmp_path / "osc.toml", "-o", tmp_path / "branch.h5")
+    done = cli("continue", tmp_path / "osc.toml", "-o", tmp_path / "branch.h5")
     assert done.returncode == 0, done.stderr
-    done = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+    done = cli("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
                       0.8, "-o", tmp_path / "fold.h5", "--json")
     assert done.returncode == 0, done.stderr
     (c,) = json.loads(done.stdout)["curves"]
@@ -261,15 +261,15 @@ def test_the_curve_command_writes_a_netcdf_style_file_from_a_branch_file(tmp_pat
         g = h["curves/0"]
         assert g["F"].attrs["units"] == "1" and g["condition"].dims[0][0].name.endswith("/point")
     # bad input: one clean line
-    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
+    bad = cli("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--kind", "fold", "--near",
                      0.8, "--set", "curve.parameter=omega", "-o", tmp_path / "bad.h5")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "continued parameter" in bad.stderr
-    bad = bevelsweep("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--point", 1,
+    bad = cli("curve", tmp_path / "curve.toml", "--from", tmp_path / "branch.h5", "--point", 1,
                      "--set", "curve.max_points=0", "-o", tmp_path / "bad.h5")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "curve.max_points" in bad.stderr.replace(
         "[curve] max_points", "curve.max_points")
     # located on the fly: the config's branch is followed first, the same fold is found
-    done = bevelsweep("curve", tmp_path / "curve.toml", "--kind", "fold", "--near", 0.8, "-o", tmp_path / "fly.h5",
+    done = cli("curve", tmp_path / "curve.toml", "--kind", "fold", "--near", 0.8, "-o", tmp_path / "fly.h5",
                       "--json")
     assert done.returncode == 0, done.stderr
     (fly,) = json.loads(done.stdout)["curves"]
@@ -480,19 +480,19 @@ def test_info_and_export_of_a_curve_file_give_its_points_and_ends(plane, tmp_pat
 
     import pandas as pd
 
-    from helpers import bevelsweep
+    from helpers import cli
 
     cfg, _ = plane
     path = _hand_curve_file(tmp_path / "fold.h5", cfg, "omega", "F", FOLD)
-    text = bevelsweep("info", path)
+    text = cli("info", path)
     assert text.returncode == 0, text.stderr
     assert "1 curve in (omega, F)" in text.stdout and "3 points, omega 1 .. 1.4, F 0.1 .. 0.15" in text.stdout
     assert "ends (up) at omega = 1.4, F = 0.15: turn: turns back in F" in text.stdout
-    d = json.loads(bevelsweep("info", path, "--json").stdout)
+    d = json.loads(cli("info", path, "--json").stdout)
     (c,) = d["curves"]
     assert d["kind"] == "curve" and c["range"] == {"omega": [1.0, 1.4], "F": [0.1, 0.15]}
     assert {k: e["code"] for k, e in c["ends"].items()} == {"down": "box", "up": "turn"}
-    done = bevelsweep("export", path, "-o", tmp_path / "tables")
+    done = cli("export", path, "-o", tmp_path / "tables")
     assert done.returncode == 0, done.stderr
     points, ends = (pd.read_csv(tmp_path / "tables" / f"fold_{t}.csv") for t in ("points", "ends"))
     np.testing.assert_array_equal(points[["omega", "F"]].to_numpy(), FOLD)
@@ -525,12 +525,12 @@ def test_plot_of_a_curve_file_draws_its_curves(plane, tmp_path):
     from bevelsweep.io.curve import read_curves
     from bevelsweep.plotting.curves import curve_figure
 
-    from helpers import bevelsweep
+    from helpers import cli
 
     path = _hand_curve_file(tmp_path / "fold.h5", plane[0], "omega", "F", FOLD)
     (line, *_) = curve_figure(read_curves(path)).axes[0].lines
     np.testing.assert_array_equal(np.column_stack(line.get_data()), FOLD)
-    done = bevelsweep("plot", path, "-o", tmp_path / "figs")
+    done = cli("plot", path, "-o", tmp_path / "figs")
     assert done.returncode == 0 and done.stdout.split() == ["wrote", str(tmp_path / "figs" / "curves.png")]
 
 
@@ -563,11 +563,11 @@ def test_curves_go_over_the_plane_maps_in_its_axes_in_either_order(plane, tmp_pa
 
 
 def test_plot_plane_with_curves_and_the_refusal_of_other_parameters(plane, tmp_path):
-    from helpers import bevelsweep
+    from helpers import cli
 
     cfg, path = plane
     a = _hand_curve_file(tmp_path / "a.h5", cfg, "omega", "F", FOLD)
-    done = bevelsweep("plot", path, "--curves", a, "--curves", a, "-o", tmp_path / "figs")
+    done = cli("plot", path, "--curves", a, "--curves", a, "-o", tmp_path / "figs")
     assert done.returncode == 0, done.stderr
     assert [p.name for p in sorted((tmp_path / "figs").iterdir())] == ["back.png", "labels.png", "plane.png",
                                                                         "tle.png"]
@@ -578,7 +578,7 @@ def test_plot_plane_with_curves_and_the_refusal_of_other_parameters(plane, tmp_p
             ((path, "--curves", a, "--row", "0.14"), "--curves goes over the maps of the plane, not with --row"),
             ((a, "--curves", a), "--curves applies to plane files only, not to a curve file"),
             ((path, "--curves", tmp_path / "none.h5"), "none.h5: no such file")):
-        bad = bevelsweep("plot", *args, "-o", tmp_path / "bad")
+        bad = cli("plot", *args, "-o", tmp_path / "bad")
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
         assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
     assert not (tmp_path / "bad").exists()

@@ -14,7 +14,7 @@ from bevelsweep.gear.cycletable import TableError, detect_jumps, read_cycle_tabl
 from bevelsweep.gear.meshtables import QUANTITIES
 from bevelsweep.gear.tables import build_tables
 
-from helpers import bevelsweep, cfg_of
+from helpers import cli, cfg_of
 from reference_model import ReferenceModel
 
 
@@ -82,10 +82,10 @@ def test_missing_file_and_exit_status(tmp_path):
     path = tmp_path / "absent.csv"
     with pytest.raises(TableError, match="^" + re.escape(f"{path}: no such file (the [model] table_file)") + "$"):
         read_cycle_table(str(path), 10)
-    done = bevelsweep("units", "--set", "model.stiffness=table", "--set", f"model.table_file={path}")
+    done = cli("units", "--set", "model.stiffness=table", "--set", f"model.table_file={path}")
     assert done.returncode == 2 and done.stderr == f"Error: {path}: no such file (the [model] table_file)\n"
     bad = write_csv(tmp_path / "bad.csv", *BAD["nan"][:2])
-    done = bevelsweep("orbit", "--set", "model.stiffness=table", "--set", f"model.table_file={bad}")
+    done = cli("orbit", "--set", "model.stiffness=table", "--set", f"model.table_file={bad}")
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and done.stderr.startswith(f"Error: {bad}: line 7")
 
 

@@ -19,7 +19,7 @@ from bevelsweep.gear.iso6336 import (
 )
 from bevelsweep.gear.physical import scales
 
-from helpers import bevelsweep, cfg_of
+from helpers import cli, cfg_of
 
 RHO = 7.85e-6  # kg/mm³
 
@@ -69,10 +69,10 @@ def test_resonance_speed_of_the_model_is_the_speed_of_omega_one():
 
 
 def test_units_lists_the_ranges():
-    out = bevelsweep("units", "configs/physical.toml", "--json")
+    out = cli("units", "configs/physical.toml", "--json")
     assert out.returncode == 0, out.stderr
     iso = json.loads(out.stdout)["iso6336"]
     assert [r["range"] for r in iso["ranges"]] == list(RANGES)
     assert iso["ranges"][-1]["rpm"][1] is None
-    text = bevelsweep("units", "configs/physical.toml")
+    text = cli("units", "configs/physical.toml")
     assert "ISO 6336-1" in text.stdout and "main resonance" in text.stdout

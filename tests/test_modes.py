@@ -27,7 +27,7 @@ from bevelsweep.dynamics.kernel_tables import KernelTables
 from bevelsweep.gear.coupling import coupling_vector
 from bevelsweep.gear.tables import lumped_tables
 
-from helpers import bevelsweep, cfg_of
+from helpers import cli, cfg_of
 
 UNFORCED = ["parameters.epsilon=0"]
 UNDAMPED = ["parameters.zeta=0", "parameters.zeta_p=[0,0,0]", "parameters.zeta_g=[0,0,0]"]
@@ -206,13 +206,13 @@ def test_physical_frequencies_are_the_mesh_frequencies_of_the_speeds():
 
 
 def test_modes_command_text_and_json():
-    r = bevelsweep("modes", "configs/physical.toml", "--json")
+    r = cli("modes", "configs/physical.toml", "--json")
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     assert len(data["modes"]) == 7 and data["modes"][-1]["dominant"][0] == "x_n"
     assert 19000 < data["modes"][-1]["speed_rpm"] < 21000
-    t = bevelsweep("modes", "--set", "model.dofs=torsional", "--set", "model.stiffness=constant")
+    t = cli("modes", "--set", "model.dofs=torsional", "--set", "model.stiffness=constant")
     assert t.returncode == 0, t.stderr
     assert "1.000000" in t.stdout and "x_n" in t.stdout
-    bad = bevelsweep("modes", "--set", "model.dofs=wobbly")
+    bad = cli("modes", "--set", "model.dofs=wobbly")
     assert bad.returncode == 2 and "Traceback" not in bad.stderr

@@ -9,7 +9,7 @@ from bevelsweep.config import load_config
 from bevelsweep.io.orbit import write_orbit
 from bevelsweep.sweeps.basins import run_basins
 from bevelsweep.sweeps.run import run_sweep
-from helpers import FAST, TORSIONAL, assert_netcdf, bevelsweep, tiny
+from helpers import FAST, TORSIONAL, assert_netcdf, cli, tiny
 
 xr = pytest.importorskip("xarray")
 pytest.importorskip("h5netcdf")
@@ -29,11 +29,11 @@ def files(tmp_path_factory):
                progress=False)
     cfg = tiny("parameters.omega=1.3")
     write_orbit(tmp / "orbit.h5", cfg, simulate_point(cfg, trajectory=True), value=1.3, tables=mesh_tables(cfg))
-    done = bevelsweep("mesh", "-o", tmp / "mesh.h5")
+    done = cli("mesh", "-o", tmp / "mesh.h5")
     assert done.returncode == 0, done.stderr
     sets = [*OSCILLATOR, "continuation.min=0.5", "continuation.max=1.0", "integration.transient_periods=200",
             "integration.transient_mode=fixed", "initial.x_n=0.62", "initial.dx_n=0.095"]
-    done = bevelsweep("continue", *[a for s in sets for a in ("--set", s)], "-o", tmp / "branch.h5")
+    done = cli("continue", *[a for s in sets for a in ("--set", s)], "-o", tmp / "branch.h5")
     assert done.returncode == 0, done.stderr
     for name in ("up", "both", "plane", "basins", "orbit", "mesh", "branch"):
         out[name] = tmp / f"{name}.h5"

@@ -14,7 +14,7 @@ from bevelsweep.config import load_config, loads_config
 from bevelsweep.errors import ConfigError
 from bevelsweep.gear.physical import dimensionless_values, given_inputs, physical_values, resolve, scales
 
-from helpers import bevelsweep, cfg_of, h5_content, _equal
+from helpers import cli, cfg_of, h5_content, _equal
 
 # a gearbox on the Table 1 pair, every dynamics input physical: given inertias and masses (shafts and hubs), a
 # constant mesh stiffness of 2e8 N/m, so that every number below follows by hand
@@ -175,7 +175,7 @@ def test_a_mapped_parameter_cannot_be_swept():
 def test_units_command_text_and_json(tmp_path):
     path = tmp_path / "gearbox.toml"
     path.write_text("[physical]\nspeed_rpm = 30000.0\ntorque_Nm = 10.0\nbacklash_um = 50.0\n")
-    done = bevelsweep("units", path, "--json")
+    done = cli("units", path, "--json")
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     s = report["scales"]
@@ -184,10 +184,10 @@ def test_units_command_text_and_json(tmp_path):
     rows = {q["key"]: q for q in report["quantities"]}
     assert rows["speed_rpm"]["source"] == "physical" and rows["mesh_damping_N_s_per_m"]["source"] == "parameters"
     assert rows["backlash_um"]["dimensionless"] == 1.0
-    text = bevelsweep("units", path)
+    text = cli("units", path)
     assert text.returncode == 0 and "pinion speed" in text.stdout and "omega = 0.36534" in text.stdout
     assert "13686 Hz" in text.stdout  # omega_n / 2 pi of the Table 1 pair on solid blanks
-    bad = bevelsweep("units", path, "--set", "parameters.omega=2")
+    bad = cli("units", path, "--set", "parameters.omega=2")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "given together with" in bad.stderr
 
 

@@ -11,7 +11,7 @@ from bevelsweep.io.read import read_sweep
 from bevelsweep.sweeps.plan import DOWN, UP, plan_sweep
 from bevelsweep.sweeps.run import run_sweep
 
-from helpers import FAST, TINY, TORSIONAL, _equal, assert_same_file, bevelsweep, h5_content, kill_after_a_chunk, tiny
+from helpers import FAST, TINY, TORSIONAL, _equal, assert_same_file, cli, h5_content, kill_after_a_chunk, tiny
 
 PLANE = ("plane.parameter=F", "plane.values=[0.1, 0.14, 0.2]")
 
@@ -54,8 +54,9 @@ def test_planes_are_the_same_for_1_and_2_jobs_and_on_dask(tmp_path):
     run_sweep(cfg, path=tmp_path / "j2.h5", jobs=2, progress=False)
     assert_same_file(tmp_path / "j1.h5", tmp_path / "j2.h5")
     distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    # threads of this process (tests/test_sweep.py runs a cluster of worker processes)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
         run_sweep(cfg, path=tmp_path / "dask.h5", backend="dask", scheduler=cluster.scheduler_address,
                   progress=False)
     assert_same_file(tmp_path / "j1.h5", tmp_path / "dask.h5")
@@ -148,21 +149,21 @@ def test_plane_config_errors(sets, message):
 
 def test_the_command_info_and_plots(tmp_path):
     sets = sum((["--set", s] for s in (*FAST, *TORSIONAL, *TINY, *PLANE)), [])
-    out = bevelsweep("run", *sets, "-o", tmp_path / "p.h5", "--jobs", "1", "--no-progress")
+    out = cli("run", *sets, "-o", tmp_path / "p.h5", "--jobs", "1", "--no-progress")
     assert out.returncode == 0, out.stderr
-    info = bevelsweep("info", tmp_path / "p.h5")
+    info = cli("info", tmp_path / "p.h5")
     assert "rows: F values [0.1, 0.14, 0.2], a chain of continuation each" in info.stdout
     assert "label areas, share of the 24 grid points: " in info.stdout
-    plot = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs")
+    plot = cli("plot", tmp_path / "p.h5", "-o", tmp_path / "figs")
     assert plot.stdout.split() == [w for n in ("plane", "labels", "tle", "back")
                                    for w in ("wrote", str(tmp_path / "figs" / f"{n}.png"))]
-    row = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "figs", "--row", "0.14")
+    row = cli("plot", tmp_path / "p.h5", "-o", tmp_path / "figs", "--row", "0.14")
     assert row.returncode == 0, row.stderr
     assert (tmp_path / "figs" / "row_F=0.14" / "sweep.png").exists()
     for value, message in (("0.15", "no row at F = 0.15; the nearest rows are F = 0.1 and 0.14 (3 rows from 0.1 to 0.2)"),
                            ("7", "no row at F = 7; the nearest rows are F = 0.14 and 0.2"),
                            ("nan", "--row nan: must be a finite value of F")):
-        off = bevelsweep("plot", tmp_path / "p.h5", "-o", tmp_path / "off", "--row", value)
+        off = cli("plot", tmp_path / "p.h5", "-o", tmp_path / "off", "--row", value)
         assert off.returncode == 2 and message in off.stderr and "Traceback" not in off.stderr, off.stderr
         assert not (tmp_path / "off").exists() or not any((tmp_path / "off").rglob("*.png"))
 
@@ -173,13 +174,13 @@ def test_a_crafted_outer_parameter_never_leads_out_of_the_output_folder(tmp_path
     import h5py
 
     sets = sum((["--set", s] for s in (*FAST, *TORSIONAL, *TINY, *PLANE)), [])
-    assert bevelsweep("run", *sets, "-o", tmp_path / "p.h5", "--jobs", "1", "--no-progress").returncode == 0
+    assert cli("run", *sets, "-o", tmp_path / "p.h5", "--jobs", "1", "--no-progress").returncode == 0
     crafted = "../../../../escape"
     with h5py.File(tmp_path / "p.h5", "r+") as f:  # HDF5 takes '..' as a plain name: the file still reads
         f["plane"][crafted] = f["plane"]["F"][()]
         f.attrs["outer_parameter"] = crafted
     out = tmp_path / "deep" / "figs"
-    plot = bevelsweep("plot", tmp_path / "p.h5", "-o", out, "--row", "0.14")
+    plot = cli("plot", tmp_path / "p.h5", "-o", out, "--row", "0.14")
     assert plot.returncode == 0, plot.stderr
     pngs = list(tmp_path.rglob("*.png"))
     assert pngs and all(out in p.parents for p in pngs), pngs

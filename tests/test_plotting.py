@@ -420,15 +420,15 @@ def test_plot_waterfall_of_a_sweep_and_its_refusals(files, tmp_path):
     belong to the waterfall, and a file that is not a sweep refuses it, each in one line with exit status 2."""
     from bevelsweep.sweeps.run import run_sweep
 
-    from helpers import bevelsweep, tiny
+    from helpers import cli, tiny
 
     path = tmp_path / "linear.h5"
     run_sweep(tiny("sweep.points=3", "sweep.chunks=1", "parameters.F=1.0", "parameters.epsilon=0.05",
                    "lyapunov.enabled=false"), path=path, jobs=1, progress=False)
-    done = bevelsweep("plot", path, "--waterfall", "-o", tmp_path / "w")
+    done = cli("plot", path, "--waterfall", "-o", tmp_path / "w")
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["wrote", str(tmp_path / "w" / "waterfall_dte.png")]
-    done = bevelsweep("plot", path, "--waterfall", "--var", "F_m", "--format", "svg", "-o", tmp_path / "w")
+    done = cli("plot", path, "--waterfall", "--var", "F_m", "--format", "svg", "-o", tmp_path / "w")
     assert done.returncode == 0 and done.stdout.split() == ["wrote", str(tmp_path / "w" / "waterfall_F_m.svg")]
     assert sorted(p.name for p in (tmp_path / "w").iterdir()) == ["waterfall_F_m.svg", "waterfall_dte.png"]
     mesh = _mesh_file(tmp_path)
@@ -436,7 +436,7 @@ def test_plot_waterfall_of_a_sweep_and_its_refusals(files, tmp_path):
                           ((path, "--var", "F_m"), "--var F_m: a signal of the waterfall (--waterfall)"),
                           ((files["up"].with_name("none.h5"), "--waterfall"), "none.h5"),
                           ((mesh, "--waterfall"), "--waterfall applies to sweep files only, not to a mesh file")):
-        bad = bevelsweep("plot", *args, "-o", tmp_path / "bad")
+        bad = cli("plot", *args, "-o", tmp_path / "bad")
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
         assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
     assert not (tmp_path / "bad").exists()
