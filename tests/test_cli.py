@@ -14,7 +14,7 @@ from bevelsweep import __version__
 from bevelsweep.cli import main
 from bevelsweep.config import load_config
 
-from helpers import FAST, TINY, TORSIONAL, _script, bevelsweep
+from helpers import FAST, TINY, TORSIONAL, _script, bevelsweep, cli
 
 
 def test_version():
@@ -104,8 +104,8 @@ def test_a_lost_worker_is_one_line_and_exit_status_1(tmp_path, monkeypatch):
 
 def _cli_sweep(tmp_path):
     out = tmp_path / "s.h5"
-    done = bevelsweep("run", "-o", out, "--no-progress", "-j", "1", *[a for s in (*FAST, *TORSIONAL, *TINY)
-                                                                     for a in ("--set", s)])
+    done = cli("run", "-o", out, "--no-progress", "-j", "1", *[a for s in (*FAST, *TORSIONAL, *TINY)
+                                                              for a in ("--set", s)])
     assert done.returncode == 0, done.stderr
     return out
 
@@ -301,14 +301,14 @@ def test_the_orbit_summary_gives_the_exponent_with_its_uncertainty():
     assert tle_text(0.0031329, 0.0022) == "0.003133 ± 0.0022"
     assert tle_text(-0.0161009, 0.0) == "-0.0161009"
     assert tle_text(float("nan"), 0.1) == "not computed"
-    out = bevelsweep("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
-                     "--set", "integration.record_periods=100", "--json")
+    out = cli("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
+              "--set", "integration.record_periods=100", "--json")
     assert out.returncode == 0, out.stderr
     import json
 
     point = json.loads(out.stdout)
-    text = bevelsweep("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
-                      "--set", "integration.record_periods=100")
+    text = cli("orbit", "--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=50",
+               "--set", "integration.record_periods=100")
     first = text.stdout.splitlines()[0]
     assert first.endswith(f"TLE {tle_text(point['tle'], point['tle_error'])}"), (first, point)
 
@@ -318,7 +318,7 @@ def test_the_orbit_summary_gives_the_exponent_with_its_uncertainty():
 def test_axis_limits_are_two_finite_numbers_low_below_high(tmp_path, option, values):
     """NaN or infinite limits reached matplotlib as a traceback, and equal limits as a warning: one line, exit 2,
     before any file is read."""
-    out = bevelsweep("plot", tmp_path / "absent.h5", "-o", tmp_path / "p", option, *values)
+    out = cli("plot", tmp_path / "absent.h5", "-o", tmp_path / "p", option, *values)
     assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
     assert "must be two finite numbers, LOW < HIGH" in out.stderr and not (tmp_path / "p").exists()
 
@@ -346,8 +346,8 @@ def test_info_of_an_orbit_gives_the_orbit_s_own_record(tmp_path):
     """An orbit of 40 recorded periods was listed with the sweep's "12 recorded when settled, 600 when not"."""
     sets = ["--set", "integration.transient_mode=fixed", "--set", "integration.transient_periods=30",
             "--set", "integration.record_periods=40"]
-    assert bevelsweep("orbit", *sets, "-o", tmp_path / "o.h5").returncode == 0
-    info = bevelsweep("info", tmp_path / "o.h5")
+    assert cli("orbit", *sets, "-o", tmp_path / "o.h5").returncode == 0
+    info = cli("info", tmp_path / "o.h5")
     assert "  integration: 30 transient, 40 recorded periods, " in info.stdout, info.stdout
     assert "when settled" not in info.stdout
 

@@ -12,7 +12,7 @@ from bevelsweep.commands.info import info, label_intervals
 from bevelsweep.commands.orbit import orbit
 from bevelsweep.commands.run import run
 from bevelsweep.io.read import read_sweep
-from helpers import bevelsweep
+from helpers import bevelsweep, cli
 from helpers import FAST, TINY, TORSIONAL, assert_same_file, tiny
 
 SETS = [arg for o in (*FAST, *TORSIONAL, *TINY) for arg in ("--set", o)]
@@ -194,7 +194,7 @@ def test_the_workers_run_the_package_the_command_imported(tmp_path):
     chains.write_text(source.replace("    r.start = code\n", "    r.start = code\n    r.label = 'wrong'\n"))
     sets = [*SETS, "--set", "sweep.chunks=2", "--no-progress"]
     inside = bevelsweep("run", *sets, "-j", "2", "-o", tmp_path / "inside.h5", cwd=other)
-    outside = bevelsweep("run", *sets, "-j", "2", "-o", tmp_path / "outside.h5", cwd=tmp_path)
+    outside = cli("run", *sets, "-j", "2", "-o", tmp_path / "outside.h5")  # the installed package, as this process
     assert inside.returncode == outside.returncode == 0, inside.stderr + outside.stderr
     assert "wrong" not in set(read_sweep(tmp_path / "inside.h5").label)
     assert_same_file(tmp_path / "outside.h5", tmp_path / "inside.h5")

@@ -9,7 +9,7 @@ import pytest
 
 from bevelsweep.io.read import read_sweep
 
-from helpers import FAST, TINY, TORSIONAL, bevelsweep
+from helpers import FAST, TINY, TORSIONAL, bevelsweep, cli
 
 TINY_SETS = [x for s in (*FAST, *TORSIONAL, *TINY) for x in ("--set", s)]
 
@@ -24,9 +24,9 @@ def _json(done):
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("files")
-    run = bevelsweep("run", *TINY_SETS, "-o", d / "s.h5", "-j", "1", "--json")
-    orbit = bevelsweep("orbit", *TINY_SETS, "--set", "parameters.omega=0.9", "-o", d / "o.h5", "--json")
-    mesh = bevelsweep("mesh", "-o", d / "m.h5")
+    run = bevelsweep("run", *TINY_SETS, "-o", d / "s.h5", "-j", "1", "--json")  # a process: its real pipes
+    orbit = cli("orbit", *TINY_SETS, "--set", "parameters.omega=0.9", "-o", d / "o.h5", "--json")
+    mesh = cli("mesh", "-o", d / "m.h5")
     assert mesh.returncode == 0, mesh.stderr
     return d, run, orbit
 
@@ -44,7 +44,7 @@ def test_run_json_is_the_report_and_the_progress_bar_stays_off_a_pipe(files):
 
 
 def test_progress_can_be_asked_for(tmp_path):
-    done = bevelsweep("run", *TINY_SETS, "-o", tmp_path / "s.h5", "-j", "1", "--progress")
+    done = cli("run", *TINY_SETS, "-o", tmp_path / "s.h5", "-j", "1", "--progress")
     assert done.returncode == 0, done.stderr
     assert "8/8" in done.stderr and "pt" in done.stderr  # tqdm's bar, on stderr
     assert "\r" not in done.stdout
@@ -64,8 +64,8 @@ def test_orbit_json_agrees_with_the_file(files):
 @pytest.mark.parametrize("name", ["s.h5", "o.h5", "m.h5"])
 def test_info_json_of_every_kind_is_one_object_and_the_text_is_the_same_description(files, name):
     d = files[0]
-    data = _json(bevelsweep("info", d / name, "--json"))
-    text = bevelsweep("info", d / name)
+    data = _json(cli("info", d / name, "--json"))
+    text = cli("info", d / name)
     assert text.returncode == 0 and text.stdout.startswith(f"{d / name}: bevelsweep {data['kind']} file")
     assert data["file"] == str(d / name) and isinstance(data["config"], dict)
     if data["kind"] == "sweep":
@@ -90,7 +90,7 @@ def test_info_json_of_a_damaged_code_warns_on_stderr_only(files, tmp_path):
     shutil.copy(files[0] / "s.h5", path)
     with h5py.File(path, "r+") as f:
         f["sweep/motion"][0] = 42
-    done = bevelsweep("info", path, "--json")
+    done = cli("info", path, "--json")
     data = _json(done)
     assert data["motion"]["invalid"] == 1 and "42" in done.stderr
 

@@ -11,7 +11,7 @@ import pytest
 from bevelsweep.io.files import new_file, partial, partials
 from bevelsweep.io.output import lock_path, output_lock
 
-from helpers import FAST, TINY, TORSIONAL, bevelsweep, tiny
+from helpers import FAST, TINY, TORSIONAL, bevelsweep, cli, tiny
 
 SWEEP = [arg for s in (*FAST, *TORSIONAL, *TINY) for arg in ("--set", s)]
 
@@ -49,7 +49,7 @@ def test_a_link_at_the_old_temporary_name_is_never_followed(tmp_path):
     link to it; the temporary file is now a new name created exclusively, and the link stays untouched."""
     victim = _victim(tmp_path)
     (tmp_path / "out.h5.partial").symlink_to(victim)
-    out = bevelsweep("mesh", "-o", tmp_path / "out.h5")
+    out = cli("mesh", "-o", tmp_path / "out.h5")
     assert out.returncode == 0, out.stderr
     assert victim.read_text() == "precious\n"
     assert (tmp_path / "out.h5").is_file() and not (tmp_path / "out.h5").is_symlink()
@@ -75,7 +75,7 @@ def test_a_link_at_the_lock_name_is_refused_and_its_target_untouched(tmp_path):
     victim = tmp_path / "victim.txt"
     victim.write_text("")
     (tmp_path / "out.h5.lock").symlink_to(victim)
-    out = bevelsweep("mesh", "-o", tmp_path / "out.h5")
+    out = cli("mesh", "-o", tmp_path / "out.h5")
     assert out.returncode == 2, out.stderr
     assert out.stderr.count("\n") == 1 and "is a symbolic link" in out.stderr and "Traceback" not in out.stderr
     assert victim.read_text() == ""
@@ -86,7 +86,7 @@ def test_an_alias_of_an_output_shares_its_lock(tmp_path):
     """After `ln -s s.h5 alias.h5` a second writer through the alias ran beside the first: the lock is the
     resolved file's, so the second is refused."""
     real = tmp_path / "s.h5"
-    assert bevelsweep("mesh", "-o", real).returncode == 0
+    assert cli("mesh", "-o", real).returncode == 0
     alias = tmp_path / "alias.h5"
     alias.symlink_to(real)
     assert lock_path(alias) == lock_path(real)
@@ -99,8 +99,8 @@ def test_an_alias_of_an_output_shares_its_lock(tmp_path):
 def test_a_scheduler_address_that_is_no_dask_address_is_one_line(tmp_path):
     """`notaurl`, `tcp://` and `foo://h:1` reached dask's comm layer and came back as tracebacks."""
     for address in ("notaurl", "tcp://", "foo://h:1", "tcp://host:99999"):
-        out = bevelsweep("run", "--backend", "dask", "--scheduler", address, "--set", "sweep.points=4",
-                         "-o", tmp_path / "d.h5")
+        out = cli("run", "--backend", "dask", "--scheduler", address, "--set", "sweep.points=4",
+                  "-o", tmp_path / "d.h5")
         assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
         assert "not a dask scheduler address" in out.stderr and "Traceback" not in out.stderr
         assert not (tmp_path / "d.h5").exists()
