@@ -26,7 +26,7 @@ import scipy.linalg
 from bevelsweep.analysis.point import simulate_point
 from bevelsweep.gear.coupling import coupling_vector
 
-from helpers import cfg_of
+from helpers import FIXED, LINEAR, cfg_of
 
 UNDAMPED = [
     "model.stiffness=constant", "model.friction=false", "model.coupling=consistent",
@@ -76,8 +76,10 @@ def test_energy_is_conserved_over_1000_mesh_periods(rho):
 
 @pytest.mark.parametrize("rho", RATIOS, ids=lambda r: f"rho={r[0]:g},{r[1]:g}")
 def test_small_oscillations_follow_the_normal_modes(rho):
+    """The motion from a start on mode i, recorded from t = 0 (the fixed mode with no transient: the start's own
+    oscillation, not a periodic orbit the converged mode would refine), stays on mode i at its frequency."""
     F = 0.5
-    cfg = cfg_of(UNDAMPED, f"parameters.F={F}", "parameters.d=0", "parameters.omega=1.3",
+    cfg = cfg_of(UNDAMPED, FIXED, f"parameters.F={F}", "parameters.d=0", "parameters.omega=1.3",
                  f"parameters.rho_p={rho[0]}", f"parameters.rho_g={rho[1]}",
                  "integration.rtol=1e-12", "integration.atol=1e-14",
                  "integration.transient_periods=0", "integration.record_periods=150",
@@ -165,3 +167,23 @@ def test_with_unit_ratios_the_field_is_the_printed_field_bit_for_bit():
         assert Fm == F_print
         assert out[13] == p[md.P_F] + p[md.P_EPS] * w * w * math.cos(w * t) - hh * F_print + acc
         assert out[14 + 13] == -hh * dF + dacc
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.3, 2.1])
+def test_an_undamped_oscillation_keeps_its_energy_in_the_converged_mode(omega):
+    """x'' + (x − D) = F (single DOF, ζ = ε = 0) from x = D + F + a: every motion is a circle
+    (x − D − F)² + ẋ² = a² around the equilibrium, a neutral one (|μ| = 1). The converged mode must record the
+    start's own circle, not refine it onto the equilibrium it never approaches: the record keeps the start's
+    energy. At ω = 0.5 the free period is half the mesh period, so every circle is a period-1 orbit and the label
+    1-0-0 is right; at 1.3 and 2.1 nothing is periodic. At the default tolerance, with steps of a quarter period,
+    the integrator's own energy drift is 4e-6 a² a period, 5e-3 over the 1100 periods: within the check's 1e-2,
+    while the equilibrium has none of the start's energy."""
+    a = 1e-3
+    cfg = cfg_of(LINEAR, "parameters.zeta=0", "parameters.epsilon=0", "parameters.F=0.5", f"parameters.omega={omega}")
+    state = cfg.initial.state(cfg.parameters)
+    state[12], state[13] = cfg.parameters.D + cfg.parameters.F + a, 0.0
+    res = simulate_point(cfg, state)
+    r2 = (res.strobe[:, 12] - cfg.parameters.D - cfg.parameters.F) ** 2 + res.strobe[:, 13] ** 2
+    assert res.strobe.shape[0] >= 12
+    np.testing.assert_allclose(r2, a * a, rtol=1e-2)
+    assert (res.label == "1-0-0") == (omega == 0.5)

@@ -38,6 +38,9 @@ if TYPE_CHECKING:
 CANDIDATE = 1e-3      # lag residual under which a period n is worth a Newton refinement
 NEWTON_TRIES = 4      # candidate periods refined at most per point
 NEAR = 1e-3           # relative distance from the refined orbit within which a state is on it (its basin, in practice)
+ATTRACTS = 1e-6       # the stability margin 1 − |μ_max| above which an orbit attracts: ten times the multipliers'
+                      # accuracy at the default tolerance, so that a neutral orbit (|μ| = 1, an undamped oscillation)
+                      # is not taken for an attractor by the sign of a rounding error
 LONG_PERIOD_MAX = 256  # the longest period looked for in a record when none <= max_period settled
 LONG_SETTLE_PERIOD = 64  # the longest period the settle test of a converged transient looks for (beyond max_period:
                          # a stable orbit of long period, refined by Newton like the others)
@@ -47,9 +50,9 @@ LONG_SETTLE_PERIOD = 64  # the longest period the settle test of a converged tra
 # --- periodic orbits: from a settled transient or from a record ------------------------------------------------
 
 def _stable_orbit_near(cfg, tables, x, n):
-    """The stable periodic orbit that P^n fixes near ``x`` (Newton, minimal period, multipliers), or None."""
+    """The attracting periodic orbit that P^n fixes near ``x`` (Newton, minimal period, multipliers), or None."""
     orbit = periodic_orbit(cfg, tables, x, n)
-    if orbit is None or not orbit.stable:
+    if orbit is None or orbit.margin <= ATTRACTS:
         return None
     if orbit_distance(np.asarray(x, dtype=float)[None, :], orbit, list(active_columns(cfg))) > NEAR:
         return None
