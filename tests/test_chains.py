@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from bevelsweep.analysis import point as point_module
-from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART
+from bevelsweep.analysis.classify import START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from bevelsweep.errors import Status
 from bevelsweep.io.read import read_sweep
 from bevelsweep.sweeps import chains
@@ -142,3 +142,37 @@ def test_every_repair_starts_once_from_the_final_rows_before_it(tmp_path, monkey
         if isinstance(tried, np.ndarray):  # the first chunk of a task: its start state is the task's
             before, _ = f.sections["time"].of(rows[value] - 1)
             assert np.array_equal(tried, before[-1]), value
+
+
+def test_the_value_after_a_chunk_is_the_next_of_its_direction():
+    """Up then down over six values in two chunks a direction: a chunk is followed by the next chunk's first value
+    while the direction goes on, by nothing at the turn and at the end; a plane's rows, alike, agree."""
+    grid = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    cfg = cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "sweep.direction=both")
+    up0, up1, down0, down1 = (np.array(v) for v in ([0.5, 0.6, 0.7], [0.8, 0.9, 1.0], [1.0, 0.9, 0.8], [0.7, 0.6, 0.5]))
+    assert chains.following_values(cfg, [up0]) == [0.8] and chains.following_values(cfg, [up1]) == [None]
+    assert chains.following_values(cfg, [down0]) == [0.7] and chains.following_values(cfg, [down1]) == [None]
+    assert chains.following_values(cfg, [up0, up1]) == [0.8, None]
+    plane = cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "plane.parameter=F", "plane.start=0.1", "plane.stop=0.2",
+                   "plane.points=2")
+    assert chains.following_values(plane, [up0]) == [0.8] and chains.following_values(plane, [up1]) == [None]
+
+
+def test_a_repaired_chunk_s_last_point_is_rechecked_against_the_next_chunk():
+    """The backlash oscillator far from its orbit (tests/test_labels.py): 5 + 20 periods leave ω = 0.3 not settled,
+    and the chain continued to ω = 0.301 settles on 1-0-0. When ω = 0.3 ends a chunk that a repair re-runs, the
+    recheck looks at the next chunk's first value as inside a chunk: the point runs on for 100 periods and is the
+    linear orbit, with its exponent −ζ."""
+    from test_labels import SLOW
+
+    cfg = cfg_of(SLOW, "sweep.values=[0.299, 0.3, 0.301]", "sweep.chunks=3", "integration.recheck_transient_periods=100")
+    start = cfg.initial.state(cfg.parameters)
+    spec = chains.run_points(cfg, np.array([0.3]), start, START_PREDECESSOR, following=0.301)
+    twin = [chains.signature(spec[0], cfg)]
+    assert spec[0].label == "1-0-0"  # as a piece with 0.301 after it
+    [alone] = chains.repair(cfg, np.array([0.3]), start, START_PREDECESSOR, twin)  # nothing after it: no recheck
+    assert alone.motion == Motion.NOT_SETTLED
+    [[repaired]] = chains.repair_chain([cfg], [np.array([0.3])], start, START_PREDECESSOR, [twin],
+                                       [([spec[0].status], [spec[0].final_state])])
+    assert repaired.label == "1-0-0" and repaired.transient == 5 + 20 + 100
+    assert repaired.tle == pytest.approx(-0.01, rel=1e-4)

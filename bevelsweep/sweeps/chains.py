@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from ..analysis.attractors import Signature, same_attractor, signature_of
 from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.inputs import active_columns, model_tables
@@ -23,7 +25,6 @@ from ..errors import Status
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
-    import numpy as np
     from ..analysis.result import PointResult
     from ..config import Config
     from ..dynamics.kernel_tables import KernelTables
@@ -103,8 +104,8 @@ def run_points(cfg: Config, values: np.ndarray, state: np.ndarray | None = None,
                tables: KernelTables | None = None, following: float | None = None) -> list[PointResult]:
     """The points of ``values`` (of ``[sweep] parameter``, in run order) from (``state``, ``code``), each from its
     predecessor when ``[sweep] continuation`` is on; ``tables``: those of every point, None to build each's;
-    ``following``: the value after ``values`` in their chunk (None: they end it), for the recheck of a non-periodic
-    point after which the chain settles (:func:`_checked`)."""
+    ``following``: the value after ``values`` in their direction's run (None: they end it), for the recheck of a
+    non-periodic point after which the chain settles (:func:`_checked`)."""
     results, ahead = [], None
     for k, value in enumerate(values):
         if not cfg.sweep.continuation:
@@ -116,15 +117,41 @@ def run_points(cfg: Config, values: np.ndarray, state: np.ndarray | None = None,
     return results
 
 
+def following_values(cfg: Config, values: Sequence[np.ndarray]) -> list[float | None]:
+    """The value after each of consecutive chunks ``values`` of one chain of ``cfg``'s plan: the first of the next
+    chunk when it continues the chain in the same direction, else None (the end of a direction's run).
+
+    The chunks are found in :func:`~bevelsweep.sweeps.plan.plan_of` by their values; where several places of the
+    plan hold the same values (the rows of a plane, all alike) and disagree on what follows (a grid run up and
+    down whose chunk reads the same both ways), None: the file then still does not depend on the run.
+    """
+    from .plan import plan_of
+
+    chunks = plan_of(cfg).chunks
+
+    def after(j):
+        nxt = chunks[j + 1] if j + 1 < len(chunks) else None
+        ok = nxt is not None and nxt.chain == chunks[j].chain and nxt.direction == chunks[j].direction
+        return float(nxt.values[0]) if ok else None
+
+    found = set()
+    for j in range(len(chunks) - len(values) + 1):
+        if all(chunks[j + i].chain == chunks[j].chain and np.array_equal(chunks[j + i].values, v)
+               for i, v in enumerate(values)):
+            found.add(tuple(after(j + i) for i in range(len(values))))
+    return list(found.pop()) if len(found) == 1 else [None] * len(values)
+
+
 def repair(cfg: Config, values: np.ndarray, state: np.ndarray | None, code: int, signatures: Sequence[Signature], *,
-           tables: KernelTables | None = None) -> list[PointResult]:
+           tables: KernelTables | None = None, following: float | None = None) -> list[PointResult]:
     """Re-run a speculative chunk's ``values`` from (``state``, ``code``) up to the first point that
-    :func:`rejoins` its twin (``signatures``, one per value): the re-run points, all of them if none rejoins."""
+    :func:`rejoins` its twin (``signatures``, one per value): the re-run points, all of them if none rejoins.
+    ``following``: the value after the chunk in its direction (:func:`following_values`), for :func:`_checked`."""
     results, ahead = [], None
     for k, (value, twin) in enumerate(zip(values, signatures)):
         r = ahead if ahead is not None else _point(cfg, value, state, code, tables)
         if not rejoins(signature(r, cfg), twin):
-            r, ahead = _checked(cfg, value, r, values[k + 1] if k + 1 < len(values) else None, tables)
+            r, ahead = _checked(cfg, value, r, values[k + 1] if k + 1 < len(values) else following, tables)
         results.append(r)
         state, code = after([r], state, code)
         if rejoins(signature(r, cfg), twin):
@@ -142,10 +169,11 @@ def repair_chain(cfgs: Sequence[Config], values: Sequence[np.ndarray], state: np
     many points were re-run (the memory of a task).  Returns the re-run points of each chunk repaired.
     """
     out, ran = [], 0
-    for cfg, vals, sigs, (status, finals) in zip(cfgs, values, signatures, speculative):
+    followers = following_values(cfgs[0], values) if cfgs else []
+    for cfg, vals, sigs, (status, finals), nxt in zip(cfgs, values, signatures, speculative, followers):
         if out and points is not None and ran >= points:
             break
-        results = repair(cfg, vals, state, code, sigs, tables=tables)
+        results = repair(cfg, vals, state, code, sigs, tables=tables, following=nxt)
         out.append(results)
         ran += len(results)
         state, code = after_rows(status[len(results):], finals[len(results):], *after(results, state, code))

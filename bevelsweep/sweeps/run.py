@@ -189,7 +189,9 @@ def _submit(pool, cfg, plan, schedule, task, tables):
     if isinstance(task, Piece) and plan.basins is not None:
         return pool.submit(_starts_task, cfg, plan.basins.states(task.start, task.stop), tables)
     if isinstance(task, Piece):
-        following = float(plan.values[task.stop]) if task.stop < task.chunk.stop else None
+        following = (float(plan.values[task.stop]) if task.stop < task.chunk.stop or (
+            task.stop < plan.rows and plan.chunks[task.chunk.index + 1].chain == task.chunk.chain
+            and plan.direction[task.stop] == task.chunk.direction) else None)  # the chain's next value, one direction
         return pool.submit(_piece_task, chunk_config(cfg, plan, task.chunk), plan.values[task.start:task.stop],
                            task.state, task.code, tables, following)
     return pool.submit(_repair_task, [chunk_config(cfg, plan, c) for c in task.chunks], [c.values for c in task.chunks],
