@@ -165,7 +165,8 @@ def test_a_repaired_chunk_s_last_point_is_rechecked_against_the_next_chunk():
     linear orbit, with its exponent −ζ."""
     from test_labels import SLOW
 
-    cfg = cfg_of(SLOW, "sweep.values=[0.299, 0.3, 0.301]", "sweep.chunks=3", "integration.recheck_transient_periods=100")
+    cfg = cfg_of(SLOW, "sweep.values=[0.299, 0.3, 0.301]", "sweep.chunks=3",
+                 "integration.recheck_transient_periods=100")
     start = cfg.initial.state(cfg.parameters)
     spec = chains.run_points(cfg, np.array([0.3]), start, START_PREDECESSOR, following=0.301)
     twin = [chains.signature(spec[0], cfg)]

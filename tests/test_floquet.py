@@ -162,8 +162,8 @@ def _multiplier_error(orbit, omega, zeta):
 
 @pytest.mark.parametrize("omega", [0.3, 0.5, 0.7, 1.3, 2.4])
 def test_multipliers_at_the_default_tolerance_are_exact_to_1e_7(omega):
-    """The linear regime's exact multipliers exp((−ζ ± i√(1 − ζ²)) T) to 1e-7 relative, and its exponent −ζ, with
-    every integration setting at its default (rtol 1e-8, the tangent in the error norm); ω = 0.3 is the slow,
+    """The linear regime's exact multipliers exp((−ζ ± i√(1 − ζ²)) T) to 1e-7 relative, and its exponent −ζ,
+    with every integration setting at its default (rtol 1e-8, the tangent in the error norm); ω = 0.3 is the slow,
     lightly damped case, a mesh period of 21 time units."""
     zeta = 0.05
     cfg = _linear_default(omega, zeta)
