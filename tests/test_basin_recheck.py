@@ -41,19 +41,26 @@ def test_the_recheck_moves_boundary_starts_to_the_exact_solution_s_attractor(tmp
     """The backlash oscillator of tests/test_basins.py, whose exact piecewise-linear solution gives every start's
     attractor (tests/data: the 41 x 41 grid; every 10th start is this 5 x 5 one).  At rtol 1e-3 some starts reach
     the wrong one of its two coexisting orbits; rerun at 1e-5 where a neighbour reached the other, every start
-    is on the oracle's orbit, and the file and ``info`` count the starts rerun and those that changed."""
-    from bevelsweep.commands.basins import run_rechecked
+    is on the oracle's orbit, and the file and ``info`` count the starts rerun and those that changed.  The library's
+    ``run_basins`` does it (the command calls it); with ``recheck=False`` the first runs stand until a later call."""
     from bevelsweep.commands.info import basins_lines, basins_summary
     from bevelsweep.io.basins import read_basins
+    from bevelsweep.sweeps.basins import run_basins
 
     impacting = np.load(DATA / "oscillator_basins_41.npy").T[::10, ::10] == 1  # the oracle indexes [iv, ix]
     path = tmp_path / "coarse.h5"
-    report = run_rechecked(load_config(None, [*OSCILLATOR, *COARSE]), path=path, jobs=1, progress=False)
+    cfg = load_config(None, [*OSCILLATOR, *COARSE])
+    plain = run_basins(cfg, path=path, jobs=1, progress=False, recheck=False)
+    first_ids = read_basins(path).ids
+    assert plain.rechecked is None and "rerun" not in plain.summary()
+    report = run_basins(cfg, path=path, jobs=1, progress=False)
     b = read_basins(path)
     first = b.table.label.reshape(b.grid.shape) == "1-1-0"  # /sweep keeps the first runs
     final = np.array([label == "1-1-0" for label in b.attractors.label])[b.ids]
     assert np.count_nonzero(first != impacting) >= 3  # the coarse runs miss the oracle ...
     assert np.array_equal(final, impacting)            # ... and the reruns at the boundary put every start right
+    unchecked = np.array([label == "1-1-0" for label, _, _ in plain.attractors])[first_ids]
+    assert not np.array_equal(unchecked, impacting)  # recheck=False: the first runs' map, as it was
     with h5py.File(path) as f:
         mark = f["basins/rechecked"][()]
         assert f["basins"].attrs["recheck_rtol"] == 1e-5
@@ -62,5 +69,5 @@ def test_the_recheck_moves_boundary_starts_to_the_exact_solution_s_attractor(tmp
     summary = basins_summary(path, warn=lambda text: None)
     assert summary["boundary_recheck"]["changed"] == report.changed
     assert f"{report.rechecked}, of which {report.changed} changed attractor" in basins_lines(summary)[-1]
-    again = run_rechecked(load_config(None, [*OSCILLATOR, *COARSE]), path=path, jobs=1, progress=False)
+    again = run_basins(cfg, path=path, jobs=1, progress=False)
     assert (again.rechecked, again.changed) == (report.rechecked, report.changed)  # resumed: nothing more to do

@@ -57,7 +57,7 @@ def _id_of(b, orbit):
 @pytest.fixture(scope="module")
 def basins_41(tmp_path_factory):
     path = tmp_path_factory.mktemp("basins") / "osc41.h5"
-    report = run_basins(_oscillator(), path=path, jobs=2, progress=False)
+    report = run_basins(_oscillator(), path=path, jobs=2, progress=False, recheck=False)  # the first runs
     return path, report, read_basins(path)
 
 
@@ -132,7 +132,7 @@ def test_the_basin_fractions_converge_with_the_grid(tmp_path, basins_41):
     measured once, not run here; on 41² and 81² every start agrees with the oracle, whose shares are 0.41642 and
     0.39201).  The basins interleave finely, so the share converges slowly: it changes by 0.0099, 0.024 and 0.0014
     from one grid to the next."""
-    run_basins(_oscillator("basins.points=[21, 21]"), path=tmp_path / "b21.h5", jobs=2, progress=False)
+    run_basins(_oscillator("basins.points=[21, 21]"), path=tmp_path / "b21.h5", jobs=2, progress=False, recheck=False)
     coarse = read_basins(tmp_path / "b21.h5")
     fine = basins_41[2]
     share = {n: b.attractors.fraction[_id_of(b, LINEAR_ORBIT)] for n, b in ((21, coarse), (41, fine))}

@@ -213,7 +213,7 @@ def boundary_starts(ids: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     −1: not computed, never a boundary).  Returns the sorted row indices.  The attractor of such a start is the
     one most sensitive to the integration error (the issue's (0.75, 2.0) at ω = 0.8 is 1-1-0 at rtol 1e-8 and
     3-2-0 at 1e-10 and 1e-12), so the basin map runs them again at :func:`recheck_config`'s tolerances
-    (:func:`bevelsweep.commands.basins.run_rechecked`).
+    (:func:`bevelsweep.sweeps.basins.run_basins`).
     """
     g = np.asarray(ids).reshape(shape)
     edge = np.zeros(g.shape, dtype=bool)
