@@ -58,7 +58,7 @@ class Signature:
     impacts: tuple = ()  # (drive-side impacts, back-side impacts) present; () when not compared
 
     @property
-    def outcome(self):
+    def outcome(self) -> str | None:
         """UNBOUNDED, FAILED, or None for a motion that ran to the end."""
         if self.status == Status.OK:
             return None
@@ -131,7 +131,7 @@ class Attractor:
     outcome: str = None   # UNBOUNDED or FAILED for those classes, None for an attractor
 
     @property
-    def label(self):
+    def label(self) -> str:
         return self.outcome or self.signature.label
 
 
@@ -149,7 +149,7 @@ class AttractorMapper:
     overlap: float = BOX_OVERLAP
     attractors: list = field(default_factory=list)
 
-    def match(self, sig):
+    def match(self, sig: Signature) -> int:
         """The id of the attractor ``sig`` is on, or -1 if it is on none found so far (nothing is recorded)."""
         outcome = sig.outcome
         for i, att in enumerate(self.attractors):

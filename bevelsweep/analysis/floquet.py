@@ -106,30 +106,30 @@ class PeriodicOrbit:
     omega: float
 
     @property
-    def modulus(self):
+    def modulus(self) -> float:
         """|μ_max|."""
         return float(abs(self.multipliers[0]))
 
     @property
-    def stable(self):
+    def stable(self) -> bool:
         return self.modulus < 1.0
 
     @property
-    def margin(self):
+    def margin(self) -> float:
         """The stability margin 1 − |μ_max| (negative for an unstable orbit)."""
         return 1.0 - self.modulus
 
     @property
-    def exponent(self):
+    def exponent(self) -> float:
         """The top Lyapunov exponent ln|μ_max| / (m T), per unit dimensionless time."""
         return math.log(self.modulus) / (self.period * TWO_PI / self.omega) if self.modulus > 0 else -math.inf
 
     @property
-    def kind(self):
+    def kind(self) -> int:
         """The kind of the critical multiplier: KIND_PLUS, KIND_MINUS or KIND_COMPLEX."""
         return multiplier_kind(self.multipliers[0])
 
-    def impact_counts(self):
+    def impact_counts(self) -> tuple[int, int]:
         """(p, q): drive-side and back-side impacts in one period of the orbit."""
         kinds = self.impacts[:, 1] if self.impacts.size else np.zeros(0)
         return int(np.count_nonzero(kinds > 0)), int(np.count_nonzero(kinds < 0))

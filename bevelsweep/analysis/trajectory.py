@@ -22,7 +22,9 @@ from .inputs import (  # noqa: F401  (re-exported: the inputs the trajectory han
 )
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
     from ..config import Config
+    from ..dynamics.kernel_tables import KernelTables
 
 IMPACT_BLOCK = 4096  # initial rows of the impact buffer; grown on demand
 EVENT_SAMPLES = 4    # interpolant samples per step for event detection (OPTIONS.nsub)
@@ -93,7 +95,7 @@ class Recorded:
     settled: int = 0             # the period n with which the settle test stopped the call (0: it did not)
 
     @classmethod
-    def joined(cls, records):
+    def joined(cls, records: Sequence[Recorded]) -> Recorded:
         """One record of consecutive records (their samples, sections and impacts end to end)."""
         if not records:
             return cls.empty()
@@ -105,7 +107,7 @@ class Recorded:
                    lyap_log=cat([r.lyap_log for r in records]), periods=sum(r.periods for r in records))
 
     @classmethod
-    def empty(cls):
+    def empty(cls) -> Recorded:
         return cls(strobe=np.zeros((0, N_STATE)), impacts=np.zeros((0, ig.IMPACT_COLS)), samples_t=np.zeros(0),
                    samples_y=np.zeros((0, N_STATE)), samples_F=np.zeros(0),
                    samples_contact=np.zeros(0, dtype=np.int64), lyap_log=np.zeros(0), periods=0)
@@ -128,7 +130,8 @@ class Trajectory:
         matrix: :func:`bevelsweep.analysis.floquet.monodromy`), along with the state.
     """
 
-    def __init__(self, cfg, state, tables, *, t0_period=0, tangent=None):
+    def __init__(self, cfg: Config, state: np.ndarray, tables: KernelTables, *, t0_period: int = 0,
+                 tangent: np.ndarray | None = None) -> None:
         p = pack_params(cfg)
         self.sys = md.GearSystem(p, tables.breakpoints, tables.coef, tables.kbound)
         self.cfg = cfg
@@ -149,33 +152,34 @@ class Trajectory:
         self.reset_mode()
 
     @property
-    def p(self):
+    def p(self) -> np.ndarray:
         return self.sys.p
 
     @property
-    def t(self):
+    def t(self) -> float:
         return float(self.clock["t"][0])
 
     @property
-    def cycle(self):
+    def cycle(self) -> int:
         """The mesh-period index j of the current time, t in [2πj/ω, 2π(j+1)/ω)."""
         return int(self.clock["cycle"][0])
 
     @property
-    def state(self):
+    def state(self) -> np.ndarray:
         return self.z[:N_STATE].copy()
 
     @property
-    def tangents(self):
+    def tangents(self) -> np.ndarray:
         """The tangent vectors as the columns of a (14, m) array (a copy)."""
         return self.z[N_STATE:].reshape(-1, N_STATE).T.copy()
 
-    def reset_mode(self):
+    def reset_mode(self) -> None:
         """Recompute the mode from the state (after the state was changed from outside)."""
         args = md.field_args(self.sys, self.mode, self.cycle, int(self.clock["seg"][0]), np.zeros(md.TAB_SIZE))
         md.mode_from_state(self.t, self.z, args, self.mode)
 
-    def advance(self, n_periods, *, record=False, spp=0, settle=None):
+    def advance(self, n_periods: int, *, record: bool = False, spp: int = 0,
+                settle: SettleTest | None = None) -> Recorded:
         """Integrate ``n_periods`` mesh periods; returns what was recorded (:class:`Recorded`).
 
         With ``settle`` (a :class:`SettleTest`) the call ends early, after whole periods, when the

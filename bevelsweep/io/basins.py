@@ -54,7 +54,7 @@ class Grid:
     base: np.ndarray  # (14,)
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int]:
         return (self.axes[0].size, self.axes[1].size)
 
 
@@ -157,7 +157,7 @@ class Attractors:
     box: np.ndarray          # (A, 2, 14) a non-periodic attractor's Γn box (the union of its starts'), else NaN
 
     @property
-    def size(self):
+    def size(self) -> int:
         return self.label.size
 
 
