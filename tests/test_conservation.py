@@ -177,9 +177,12 @@ def test_an_undamped_oscillation_keeps_its_energy_in_the_converged_mode(omega):
     energy. At ω = 0.5 the free period is half the mesh period, so every circle is a period-1 orbit and the label
     1-0-0 is right; at 1.3 and 2.1 nothing is periodic. At the default tolerance, with steps of a quarter period,
     the integrator's own energy drift is 4e-6 a² a period, 5e-3 over the 1100 periods: within the check's 1e-2,
-    while the equilibrium has none of the start's energy."""
+    while the equilibrium has none of the start's energy. The margin that tells a neutral orbit from an attracting
+    one needs multipliers resolved to better than it: the tangent in the error norm (without it the equilibrium's
+    multipliers, integrated in steps of a quarter period at rest, are 1e-2 off)."""
     a = 1e-3
-    cfg = cfg_of(LINEAR, "parameters.zeta=0", "parameters.epsilon=0", "parameters.F=0.5", f"parameters.omega={omega}")
+    cfg = cfg_of(LINEAR, "parameters.zeta=0", "parameters.epsilon=0", "parameters.F=0.5", f"parameters.omega={omega}",
+                 "integration.tangent_error=true")
     state = cfg.initial.state(cfg.parameters)
     state[12], state[13] = cfg.parameters.D + cfg.parameters.F + a, 0.0
     res = simulate_point(cfg, state)

@@ -162,18 +162,18 @@ def _multiplier_error(orbit, omega, zeta):
 
 @pytest.mark.parametrize("omega", [0.3, 0.5, 0.7, 1.3, 2.4])
 def test_multipliers_at_the_default_tolerance_are_exact_to_1e_7(omega):
-    """The linear regime's exact multipliers exp((−ζ ± i√(1 − ζ²)) T) to 1e-7 relative, and its exponent −ζ,
-    with every integration setting at its default (rtol 1e-8, the tangent in the error norm); ω = 0.3 is the slow,
-    lightly damped case, a mesh period of 21 time units."""
+    """The linear regime's exact multipliers exp((−ζ ± i√(1 − ζ²)) T) to 1e-7 relative, and its exponent −ζ, at
+    the default tolerances (rtol 1e-8) with the tangent in the error norm; ω = 0.3 is the slow, lightly damped
+    case, a mesh period of 21 time units."""
     zeta = 0.05
-    cfg = _linear_default(omega, zeta)
-    assert cfg.integration.tangent_error
+    cfg = _linear_default(omega, zeta, "integration.tangent_error=true")
+    assert cfg.integration.rtol == 1e-8
     orbit = periodic_orbit(cfg, model_tables(cfg), cfg.initial.state(cfg.parameters), 1)
     assert _multiplier_error(orbit, omega, zeta) < 1e-7 and orbit.exponent == pytest.approx(-zeta, rel=2e-7)
 
 
 def test_without_the_tangent_in_the_error_norm_the_multipliers_are_off():
-    """With ``tangent_error = false`` the state alone sets the steps, and at ω = 0.3 the fundamental matrix is 5e-5
+    """With ``tangent_error = false`` (the default) the state alone sets the steps, and at ω = 0.3 the fundamental matrix is 5e-5
     off: the bound of 1e-5 it does not come under shows that the check above can fail."""
     omega, zeta = 0.3, 0.05
     cfg = _linear_default(omega, zeta, "integration.tangent_error=false")
@@ -184,16 +184,16 @@ def test_without_the_tangent_in_the_error_norm_the_multipliers_are_off():
 @pytest.mark.parametrize("omega, start", [(0.7, (1.15658, 0.00544)), (0.7, (0.61616, 0.09506)), (0.3, (1.1, 0.0)),
                                           (1.2, (0.9, 0.5))])
 def test_impacting_multipliers_at_the_default_tolerance(omega, start):
-    """The backlash oscillator's exact multipliers (saltation at every impact) to 1e-7 relative with the default
-    integration settings (rtol 1e-8, the tangent in the error norm)."""
+    """The backlash oscillator's exact multipliers (saltation at every impact) to 1e-7 relative at the default
+    tolerances (rtol 1e-8), with the tangent in the error norm."""
     import pwl_oscillator as exact
 
     p = exact.Params(F=0.1, eps=0.06, zeta=0.05, D=1.0, omega=omega)
     x_exact, _, ok = exact.find_periodic_orbit(np.array(start, dtype=float), p)
     assert ok
     mu_exact = np.sort_complex(exact.floquet_multipliers(x_exact, p))
-    cfg = cfg_of(OSCILLATOR[:-2], f"parameters.omega={omega}")
-    assert cfg.integration.tangent_error
+    cfg = cfg_of(OSCILLATOR[:-2], f"parameters.omega={omega}", "integration.tangent_error=true")
+    assert cfg.integration.rtol == 1e-8
     state = cfg.initial.state(cfg.parameters)
     state[12:] = x_exact
     orbit = periodic_orbit(cfg, model_tables(cfg), state, 1)

@@ -286,7 +286,7 @@ class IntegrationConfig(Section):
     settle_cycles: int = setting(3, integer(ge=1))
     settle_min_periods: int = setting(10, integer(ge=0))
     settled_record_periods: int = setting(12, integer(ge=1))
-    tangent_error: bool = setting(True, FLAG)
+    tangent_error: bool = setting(False, FLAG)
     max_record_periods: int = setting(2400, integer(ge=0))
     recheck_transient_periods: int = setting(2000, integer(ge=0))
 

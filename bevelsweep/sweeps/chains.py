@@ -169,7 +169,8 @@ def repair_chain(cfgs: Sequence[Config], values: Sequence[np.ndarray], state: np
     many points were re-run (the memory of a task).  Returns the re-run points of each chunk repaired.
     """
     out, ran = [], 0
-    followers = following_values(cfgs[0], values) if cfgs else []
+    rechecks = bool(cfgs) and bool(cfgs[0].integration.recheck_transient_periods) and cfgs[0].sweep.continuation
+    followers = following_values(cfgs[0], values) if rechecks else [None] * len(cfgs)  # only the recheck needs them
     for cfg, vals, sigs, (status, finals), nxt in zip(cfgs, values, signatures, speculative, followers):
         if out and points is not None and ran >= points:
             break
