@@ -58,7 +58,7 @@ class Signature:
     impacts: tuple = ()  # (drive-side impacts, back-side impacts) present; () when not compared
 
     @property
-    def outcome(self):
+    def outcome(self) -> str | None:
         """UNBOUNDED, FAILED, or None for a motion that ran to the end."""
         if self.status == Status.OK:
             return None
@@ -131,7 +131,7 @@ class Attractor:
     outcome: str = None   # UNBOUNDED or FAILED for those classes, None for an attractor
 
     @property
-    def label(self):
+    def label(self) -> str:
         return self.outcome or self.signature.label
 
 
@@ -149,7 +149,7 @@ class AttractorMapper:
     overlap: float = BOX_OVERLAP
     attractors: list = field(default_factory=list)
 
-    def match(self, sig):
+    def match(self, sig: Signature) -> int:
         """The id of the attractor ``sig`` is on, or -1 if it is on none found so far (nothing is recorded)."""
         outcome = sig.outcome
         for i, att in enumerate(self.attractors):
@@ -213,7 +213,7 @@ def boundary_starts(ids: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     −1: not computed, never a boundary).  Returns the sorted row indices.  The attractor of such a start is the
     one most sensitive to the integration error (the issue's (0.75, 2.0) at ω = 0.8 is 1-1-0 at rtol 1e-8 and
     3-2-0 at 1e-10 and 1e-12), so the basin map runs them again at :func:`recheck_config`'s tolerances
-    (:func:`bevelsweep.commands.basins.run_rechecked`).
+    (:func:`bevelsweep.sweeps.basins.run_basins`).
     """
     g = np.asarray(ids).reshape(shape)
     edge = np.zeros(g.shape, dtype=bool)
