@@ -33,9 +33,11 @@ def pytest_configure(config):
 # pytest-xdist each worker that runs one of their tests would compute the fixture again, so each module's tests
 # go to one worker (--dist loadgroup, in the addopts of pyproject.toml)
 SHARED_FIXTURES = {
-    "test_bad_input.py", "test_basins.py", "test_branch.py", "test_branch_fig13.py", "test_chains.py",
-    "test_continue_command.py", "test_export.py", "test_hdf5_doc.py", "test_netcdf.py", "test_parts.py",
-    "test_plotting.py", "test_reliability.py", "test_results_h5.py", "test_scripting.py", "test_tables.py",
+    "test_along.py", "test_attractors_command.py", "test_bad_input.py", "test_basins.py", "test_branch.py",
+    "test_branch_fig13.py", "test_chains.py", "test_continue_command.py", "test_curves.py", "test_diff.py",
+    "test_export.py", "test_faults.py", "test_frequency_response.py", "test_hdf5_doc.py", "test_netcdf.py",
+    "test_orbit_from.py", "test_parts.py", "test_plotting.py", "test_reliability.py", "test_results_h5.py",
+    "test_scripting.py", "test_tables.py", "test_waterfall.py",
 }
 
 

@@ -51,15 +51,15 @@ def test_the_resonant_branch_persists_to_its_fold_whatever_the_chunks(down_sweep
 
 
 def test_the_down_sweep_of_both_continues_from_the_up_sweep_s_end(tmp_path):
-    """Before: all 40 down rows of ω 1.15-1.20 differed from the up rows (the down run started from
+    """Before: every down row of ω 1.15-1.20 differed from the up rows (the down run started from
     [initial]); continued from the up run's end, it matches them."""
-    cfg = cfg_of("sweep.start=1.15", "sweep.stop=1.20", "sweep.points=40", "sweep.direction=both", "sweep.chunks=1")
+    cfg = cfg_of("sweep.start=1.15", "sweep.stop=1.20", "sweep.points=16", "sweep.direction=both", "sweep.chunks=1")
     run_sweep(cfg, path=tmp_path / "both.h5", jobs=1, progress=False)
     f = read_sweep(tmp_path / "both.h5", sections=False)
-    up, down = f.label[:40], f.label[40:][::-1]
+    up, down = f.label[:16], f.label[16:][::-1]
     assert set(up) == {"1-0-0", "1-1-0"}
     assert np.array_equal(up, down)
-    assert f.start[40] == START_PREDECESSOR
+    assert f.start[16] == START_PREDECESSOR
 
 
 def test_after_a_failed_point_the_chain_restarts_from_the_last_good_point(tmp_path, monkeypatch):

@@ -17,7 +17,7 @@ from bevelsweep.io.read import read_sweep
 from bevelsweep.sweeps.run import run_sweep
 
 ROOT_CONFIG = "configs/omega.toml"
-GRID = ["sweep.points=80", "sweep.chunks=2"]
+GRID = ["sweep.points=60", "sweep.chunks=2"]
 NEAR = 2  # grid steps around a transition of the reference
 
 

@@ -194,6 +194,8 @@ def test_sweep_file_writes_the_combined_figure_and_each_panel(files, tmp_path):
 
 
 def test_an_interrupted_sweep_draws_what_is_complete(files, tmp_path):
+    from bevelsweep.plotting.common import Style
+
     f = read_sweep(files["partial"])
     done = f.done
     assert not f.complete and 0 < done.sum() < f.points
@@ -208,8 +210,9 @@ def test_an_interrupted_sweep_draws_what_is_complete(files, tmp_path):
     missing = [b for b in strip.band_data if not b.done]
     assert sum(b.count for b in missing) == f.points - done.sum()
     warnings = []
-    paths = plot_file(files["partial"], tmp_path, warn=warnings.append)
-    assert len(paths) == 7 and len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
+    paths = plot_file(files["partial"], tmp_path, style=Style(panels=False), warn=warnings.append)
+    assert [p.name for p in paths] == ["sweep.png", "outputs.png"]
+    assert len(warnings) == 1 and f"{done.sum()} of {f.points} points" in warnings[0]
 
 
 def test_dense_sweep_is_one_artist_per_cloud(up, tmp_path):
@@ -340,8 +343,8 @@ def test_figure_style_title_limits_and_resolution(files, tmp_path):
     plain = sp.sweep_figure(f, style=Style(title=False, xlim=(1.0, 1.5), ylim=(-1.0, 2.0)))
     assert plain.get_suptitle() == ""
     assert plain.axes[0].get_xlim() == (1.0, 1.5) and plain.axes[1].get_ylim() == (-1.0, 2.0)
-    small = plot_file(files["up"], tmp_path / "small", style=Style(dpi=50), warn=pytest.fail)[0]
-    large = plot_file(files["up"], tmp_path / "large", style=Style(dpi=150), warn=pytest.fail)[0]
+    small = plot_file(files["up"], tmp_path / "small", style=Style(dpi=50, panels=False), warn=pytest.fail)[0]
+    large = plot_file(files["up"], tmp_path / "large", style=Style(dpi=150, panels=False), warn=pytest.fail)[0]
     from PIL import Image  # matplotlib's own dependency
 
     assert Image.open(large).size[0] == 3 * Image.open(small).size[0]
