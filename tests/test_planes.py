@@ -179,9 +179,11 @@ def test_a_crafted_outer_parameter_never_leads_out_of_the_output_folder(tmp_path
     with h5py.File(tmp_path / "p.h5", "r+") as f:  # HDF5 takes '..' as a plain name: the file still reads
         f["plane"][crafted] = f["plane"]["F"][()]
         f.attrs["outer_parameter"] = crafted
+    from bevelsweep.plotting import plot_file
+    from bevelsweep.plotting.common import Style
+
     out = tmp_path / "deep" / "figs"
-    plot = cli("plot", tmp_path / "p.h5", "-o", out, "--row", "0.14")
-    assert plot.returncode == 0, plot.stderr
+    plot_file(tmp_path / "p.h5", out, row=0.14, style=Style(panels=False), warn=pytest.fail)
     pngs = list(tmp_path.rglob("*.png"))
     assert pngs and all(out in p.parents for p in pngs), pngs
     assert (out / "row_outer=0.14" / "sweep.png").exists()
