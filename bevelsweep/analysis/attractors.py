@@ -161,7 +161,7 @@ class AttractorMapper:
                 return i
         return -1
 
-    def __call__(self, sig, row):
+    def __call__(self, sig: Signature, row: int) -> int:
         """The id of the attractor of ``sig``, the start of row ``row``; a new attractor if none matches."""
         i = self.match(sig)
         if i < 0:
