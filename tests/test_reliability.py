@@ -300,3 +300,26 @@ def test_a_sigterm_after_the_sweep_completed_does_not_ask_to_resume(tmp_path):
         launch(None, cfg, output=path, echo=lambda text: None, jobs=1, progress=False, on_chunk=terminate)
     assert is_complete(path)
     assert stop_line(stopped.value) == f"terminated (SIGTERM): {path} is complete: nothing is left to run"
+
+
+def test_a_stop_during_a_wait_on_the_loky_workers_comes_after_the_wait(monkeypatch):
+    """SIGTERM raised in the middle of concurrent.futures' wait can leave a future's lock held; loky's shutdown
+    then waits for ever for the thread that needs it (a group SIGTERM once left a run that never ended).  The
+    pool's wait defers the stop to the end of one short wait, and raises it there."""
+    from types import SimpleNamespace
+
+    from bevelsweep.errors import Terminated
+    from bevelsweep.runtime import pool
+    from bevelsweep.runtime.signals import stop_signals
+
+    seen = []
+
+    def wait(futures, timeout=None, return_when=None):
+        os.kill(os.getpid(), signal.SIGTERM)  # delivered here, while the wait runs
+        seen.append(timeout)  # the wait went on
+        return SimpleNamespace(done=set())
+
+    monkeypatch.setattr(pool, "wait", wait)
+    with stop_signals(), pytest.raises(Terminated):
+        pool.Loky.wait(object.__new__(pool.Loky), ["a future"])  # no workers: only the wait is under test
+    assert len(seen) == 1 and 0 < seen[0] <= 0.1  # one short wait (the stop waits no longer), then the stop

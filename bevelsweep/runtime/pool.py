@@ -33,6 +33,7 @@ CLUSTER_HINT = "pip install bevelsweep[cluster]"  # what a missing dask needs
 DASK_WAIT_S = 30  # how long to wait for a dask scheduler to answer, or for a worker while the cluster has none
 DASK_WAIT_VARIABLE = "BEVELSWEEP_DASK_WAIT_S"  # sets that time, in seconds
 POLL_S = 1.0  # how often a wait on a dask cluster looks at its workers
+STOP_POLL_S = 0.1  # the longest a Ctrl-C or SIGTERM waits while this process waits for the loky workers
 LOCALHOST = "127.0.0.1"  # where a local cluster listens: never on every interface
 SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # the comm protocols of dask.distributed addresses
 WORKER_IDLE_S = 300  # an idle loky worker exits after this
@@ -133,7 +134,14 @@ class Loky(InProcess):
             return self._executor.submit(_packed, fn, *args)
 
     def wait(self, futures: list) -> set:
-        return wait(futures, return_when=FIRST_COMPLETED).done
+        """The futures of ``futures`` that are done, once one is.  A stop is raised between two short waits,
+        never inside one: raised in the middle of concurrent.futures' wait it can leave a future's lock held,
+        and then the executor's shutdown waits for ever for the thread that needs that lock."""
+        while True:
+            with deferred():
+                done = wait(futures, timeout=STOP_POLL_S, return_when=FIRST_COMPLETED).done
+            if done:
+                return done
 
     def done(self, futures: list) -> list:
         return [f for f in futures if f.done()]
