@@ -146,16 +146,16 @@ def test_every_repair_starts_once_from_the_final_rows_before_it(tmp_path, monkey
 
 def test_the_value_after_a_chunk_is_the_next_of_its_direction():
     """Up then down over six values in two chunks a direction: a chunk is followed by the next chunk's first value
-    while the direction goes on, by nothing at the turn and at the end; a plane's rows, alike, agree."""
+    while the direction goes on, by nothing at the turn and at the end; a plane's rows each end their chain."""
+    from bevelsweep.sweeps.plan import plan_of
+
     grid = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
-    cfg = cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "sweep.direction=both")
-    up0, up1, down0, down1 = (np.array(v) for v in ([0.5, 0.6, 0.7], [0.8, 0.9, 1.0], [1.0, 0.9, 0.8], [0.7, 0.6, 0.5]))
-    assert chains.following_values(cfg, [up0]) == [0.8] and chains.following_values(cfg, [up1]) == [None]
-    assert chains.following_values(cfg, [down0]) == [0.7] and chains.following_values(cfg, [down1]) == [None]
-    assert chains.following_values(cfg, [up0, up1]) == [0.8, None]
-    plane = cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "plane.parameter=F", "plane.start=0.1", "plane.stop=0.2",
-                   "plane.points=2")
-    assert chains.following_values(plane, [up0]) == [0.8] and chains.following_values(plane, [up1]) == [None]
+    plan = plan_of(cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "sweep.direction=both"))
+    assert [plan.following(c, c.stop) for c in plan.chunks] == [0.8, None, 0.7, None]
+    assert [plan.following(c, c.start + 1) for c in plan.chunks] == [0.6, 0.9, 0.9, 0.6]  # inside a chunk
+    plane = plan_of(cfg_of(f"sweep.values={grid}", "sweep.chunks=2", "plane.parameter=F", "plane.start=0.1",
+                           "plane.stop=0.2", "plane.points=2"))
+    assert [plane.following(c, c.stop) for c in plane.chunks] == [0.8, None, 0.8, None]
 
 
 def test_a_repaired_chunk_s_last_point_is_rechecked_against_the_next_chunk():
@@ -174,6 +174,6 @@ def test_a_repaired_chunk_s_last_point_is_rechecked_against_the_next_chunk():
     [alone] = chains.repair(cfg, np.array([0.3]), start, START_PREDECESSOR, twin)  # nothing after it: no recheck
     assert alone.motion == Motion.NOT_SETTLED
     [[repaired]] = chains.repair_chain([cfg], [np.array([0.3])], start, START_PREDECESSOR, [twin],
-                                       [([spec[0].status], [spec[0].final_state])])
+                                       [([spec[0].status], [spec[0].final_state])], following=[0.301])
     assert repaired.label == "1-0-0" and repaired.transient == 5 + 20 + 100
     assert repaired.tle == pytest.approx(-0.01, rel=1e-4)

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ..analysis.attractors import Signature, same_attractor, signature_of
 from ..analysis.classify import START_GRID, START_INITIAL, START_PREDECESSOR, START_RESTART, Motion
 from ..analysis.inputs import active_columns, model_tables
@@ -25,6 +23,7 @@ from ..errors import Status
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
+    import numpy as np
     from ..analysis.result import PointResult
     from ..config import Config
     from ..dynamics.kernel_tables import KernelTables
@@ -117,36 +116,12 @@ def run_points(cfg: Config, values: np.ndarray, state: np.ndarray | None = None,
     return results
 
 
-def following_values(cfg: Config, values: Sequence[np.ndarray]) -> list[float | None]:
-    """The value after each of consecutive chunks ``values`` of one chain of ``cfg``'s plan: the first of the next
-    chunk when it continues the chain in the same direction, else None (the end of a direction's run).
-
-    The chunks are found in :func:`~bevelsweep.sweeps.plan.plan_of` by their values; where several places of the
-    plan hold the same values (the rows of a plane, all alike) and disagree on what follows (a grid run up and
-    down whose chunk reads the same both ways), None: the file then still does not depend on the run.
-    """
-    from .plan import plan_of
-
-    chunks = plan_of(cfg).chunks
-
-    def after(j):
-        nxt = chunks[j + 1] if j + 1 < len(chunks) else None
-        ok = nxt is not None and nxt.chain == chunks[j].chain and nxt.direction == chunks[j].direction
-        return float(nxt.values[0]) if ok else None
-
-    found = set()
-    for j in range(len(chunks) - len(values) + 1):
-        if all(chunks[j + i].chain == chunks[j].chain and np.array_equal(chunks[j + i].values, v)
-               for i, v in enumerate(values)):
-            found.add(tuple(after(j + i) for i in range(len(values))))
-    return list(found.pop()) if len(found) == 1 else [None] * len(values)
-
-
 def repair(cfg: Config, values: np.ndarray, state: np.ndarray | None, code: int, signatures: Sequence[Signature], *,
            tables: KernelTables | None = None, following: float | None = None) -> list[PointResult]:
     """Re-run a speculative chunk's ``values`` from (``state``, ``code``) up to the first point that
     :func:`rejoins` its twin (``signatures``, one per value): the re-run points, all of them if none rejoins.
-    ``following``: the value after the chunk in its direction (:func:`following_values`), for :func:`_checked`."""
+    ``following``: the value after the chunk in its direction (:meth:`~bevelsweep.sweeps.plan.SweepPlan.following`),
+    for :func:`_checked`."""
     results, ahead = [], None
     for k, (value, twin) in enumerate(zip(values, signatures)):
         r = ahead if ahead is not None else _point(cfg, value, state, code, tables)
@@ -161,17 +136,18 @@ def repair(cfg: Config, values: np.ndarray, state: np.ndarray | None, code: int,
 
 def repair_chain(cfgs: Sequence[Config], values: Sequence[np.ndarray], state: np.ndarray | None, code: int,
                  signatures: Sequence[Sequence[Signature]], speculative: Sequence[tuple[np.ndarray, np.ndarray]], *,
-                 tables: KernelTables | None = None, points: int | None = None) -> list[list[PointResult]]:
+                 tables: KernelTables | None = None, points: int | None = None,
+                 following: Sequence[float | None] | None = None) -> list[list[PointResult]]:
     """:func:`repair` consecutive chunks of one chain, each from the final rows of the one before: its re-run
-    points, then the speculative ones that stand (``speculative[i]``: statuses and final states of chunk i).
+    points, then the speculative ones that stand (``speculative[i]``: statuses and final states of chunk i;
+    ``following[i]``: the value after chunk i in its direction, None or omitted for none).
 
     The results are those of repairing the chunks one at a time; with ``points`` no further chunk starts once that
     many points were re-run (the memory of a task).  Returns the re-run points of each chunk repaired.
     """
     out, ran = [], 0
-    rechecks = bool(cfgs) and bool(cfgs[0].integration.recheck_transient_periods) and cfgs[0].sweep.continuation
-    followers = following_values(cfgs[0], values) if rechecks else [None] * len(cfgs)  # only the recheck needs them
-    for cfg, vals, sigs, (status, finals), nxt in zip(cfgs, values, signatures, speculative, followers):
+    for cfg, vals, sigs, (status, finals), nxt in zip(cfgs, values, signatures, speculative,
+                                                      following or [None] * len(cfgs)):
         if out and points is not None and ran >= points:
             break
         results = repair(cfg, vals, state, code, sigs, tables=tables, following=nxt)

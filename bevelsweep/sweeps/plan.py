@@ -106,6 +106,15 @@ class SweepPlan:
     def chunk_chain(self) -> np.ndarray:
         return np.array([c.chain for c in self.chunks], dtype=np.int64)
 
+    def following(self, chunk: Chunk, stop: int) -> float | None:
+        """The value the chain of ``chunk`` runs after its row ``stop`` − 1: the next row of the chunk, or the first
+        of the next chunk when that continues the chain in the same direction; None at the end of a direction's
+        run (the turn of ``direction = "both"``, a plane row's end, the sweep's end)."""
+        if stop < chunk.stop:
+            return float(self.values[stop])
+        nxt = self.chunks[chunk.index + 1] if chunk.index + 1 < len(self.chunks) else None
+        return float(nxt.values[0]) if nxt and nxt.chain == chunk.chain and nxt.direction == chunk.direction else None
+
     @property
     def grid(self) -> PlaneGrid | BasinGrid | None:
         """A plane's or basin map's grid (None for a sweep)."""

@@ -38,7 +38,7 @@ FALLBACK_COLUMNS = 80  # the progress bar's width in a terminal that reports 0 c
 
 
 def _piece_task(cfg, values, state, code, tables, following=None):
-    """What a worker returns for a piece of a chunk (``following``: the value after it in its chunk, or None):
+    """What a worker returns for a piece of a chunk (``following``: the value after it in its direction, or None):
     its results, [their ω]."""
     return run_points(cfg, values, state, code, tables=tables, following=following), [swept_omegas(cfg, values)]
 
@@ -48,9 +48,11 @@ def _starts_task(cfg, starts, tables):
     return run_starts(cfg, starts, tables=tables), [np.full(len(starts), cfg.parameters.omega)]
 
 
-def _repair_task(cfgs, values, state, code, signatures, speculative, tables):
-    """What a worker returns for a repair (:func:`repair_chain`): the re-run points of each chunk, [their ω]."""
-    chain = repair_chain(cfgs, values, state, code, signatures, speculative, tables=tables, points=PIECE_POINTS)
+def _repair_task(cfgs, values, state, code, signatures, speculative, tables, following):
+    """What a worker returns for a repair (:func:`repair_chain`; ``following``: the value after each chunk in its
+    direction, or None): the re-run points of each chunk, [their ω]."""
+    chain = repair_chain(cfgs, values, state, code, signatures, speculative, tables=tables, points=PIECE_POINTS,
+                         following=following)
     return chain, [swept_omegas(cfg, vals[:len(results)]) for cfg, vals, results in zip(cfgs, values, chain)]
 
 
@@ -189,13 +191,11 @@ def _submit(pool, cfg, plan, schedule, task, tables):
     if isinstance(task, Piece) and plan.basins is not None:
         return pool.submit(_starts_task, cfg, plan.basins.states(task.start, task.stop), tables)
     if isinstance(task, Piece):
-        following = (float(plan.values[task.stop]) if task.stop < task.chunk.stop or (
-            task.stop < plan.rows and plan.chunks[task.chunk.index + 1].chain == task.chunk.chain
-            and plan.direction[task.stop] == task.chunk.direction) else None)  # the chain's next value, one direction
         return pool.submit(_piece_task, chunk_config(cfg, plan, task.chunk), plan.values[task.start:task.stop],
-                           task.state, task.code, tables, following)
+                           task.state, task.code, tables, plan.following(task.chunk, task.stop))
     return pool.submit(_repair_task, [chunk_config(cfg, plan, c) for c in task.chunks], [c.values for c in task.chunks],
-                       task.state, task.code, *schedule.repair_inputs(task), tables)
+                       task.state, task.code, *schedule.repair_inputs(task), tables,
+                       [plan.following(c, c.stop) for c in task.chunks])
 
 
 def _run_sweep(cfg, plan, path, *, jobs, backend, scheduler, progress, overwrite, on_chunk, note):
