@@ -323,17 +323,18 @@ def test_not_a_bevelsweep_file(tmp_path):
 # --- the command line ----------------------------------------------------------------------------------------------
 
 def test_cli_plot(files, tmp_path):
-    runner = CliRunner(mix_stderr=False) if "mix_stderr" in CliRunner.__init__.__code__.co_varnames else CliRunner()
-    done = runner.invoke(main, ["plot", str(files["partial"]), "-o", str(tmp_path / "p"), "--format", "pdf"])
-    assert done.exit_code == 0, done.output
+    from helpers import cli
+
+    done = cli("plot", files["partial"], "-o", tmp_path / "p", "--format", "pdf")
+    assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == [f"wrote {tmp_path / 'p' / n}.pdf" for n in
                                         ("sweep", "strip", "bifurcation", "impacts", "tle", "floquet", "outputs")]
     assert "points computed" in done.stderr
     with h5py.File(tmp_path / "other.h5", "w") as f:
         f["x"] = 1
-    bad = runner.invoke(main, ["plot", str(tmp_path / "other.h5")])
-    assert bad.exit_code == 2 and bad.stderr.startswith("Error: ") and len(bad.stderr.splitlines()) == 1
-    assert runner.invoke(main, ["plot", str(files["up"]), "--var", "v_n"]).exit_code == 2
+    bad = cli("plot", tmp_path / "other.h5")
+    assert bad.returncode == 2 and bad.stderr.startswith("Error: ") and len(bad.stderr.splitlines()) == 1
+    assert cli("plot", files["up"], "--var", "v_n").returncode == 2
 
 
 def test_figure_style_title_limits_and_resolution(files, tmp_path):
